@@ -1,0 +1,168 @@
+"""A recorded episode: arrays sampled at the control rate, in SI units.
+
+The recording is the one hand-off between the physics layer and everything that
+analyses an episode (effort, fitness, plots, CSV). Row ``k`` describes the state
+at time ``t[k]``; ``work[k]`` and ``tau[k]`` describe the control step that *ended*
+at ``t[k]`` (row 0 has zero work).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Recording:
+    """One episode.
+
+    Attributes (T rows, J body joints):
+        t: (T,) time, s.
+        theta: (T,) swing angle of the pivot-to-seat line from vertical, rad (+ forward).
+        theta_dot: (T,) its rate, rad/s.
+        energy: (T,) total mechanical energy (kinetic + gravitational, ground = 0), J.
+        com_radius: (T,) distance pivot -> centre of mass of the rider (bob for the pendulum), m.
+        joint_names: names of the J actuated body joints (pendulum: "length", "flywheel").
+        joint_units: "rad" or "m" per joint (prismatic length joint is in m).
+        q: (T, J) joint positions (rad or m); qd: (T, J) rates.
+        target: (T, J) PD target commanded during the step ending at t (nan in torque mode).
+        tau: (T, J) mean commanded torque (N m) or force (N) over the step ending at t.
+        work: (T, J) mechanical work done by each actuator during the step ending at t, J.
+        tau_sq: (T, J) integral of tau^2 dt over that step, N^2 m^2 s.
+        friction_work: (T,) work done by pivot and joint friction during the step (<= 0), J.
+        action: (T, A) the controller's action in [-1, 1] (row k: action applied after t[k]).
+        meta: model name, parameters, segment masses/lengths, hand-foot geometry.
+        status: "ok", or "blowup: <reason>" when the run stopped early.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    energy: np.ndarray
+    com_radius: np.ndarray
+    joint_names: tuple[str, ...]
+    joint_units: tuple[str, ...]
+    q: np.ndarray
+    qd: np.ndarray
+    target: np.ndarray
+    tau: np.ndarray
+    work: np.ndarray
+    tau_sq: np.ndarray
+    friction_work: np.ndarray
+    action: np.ndarray
+    hand_gap: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    meta: dict[str, Any] = field(default_factory=dict)
+    status: str = "ok"
+
+    @property
+    def dt(self) -> float:
+        """Control period, s."""
+        return float(self.t[1] - self.t[0]) if len(self.t) > 1 else 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def positive_work(self) -> float:
+        """Total positive actuator work, J."""
+        return float(np.clip(self.work, 0.0, None).sum())
+
+    def negative_work(self) -> float:
+        """Total negative actuator work (<= 0), J."""
+        return float(np.clip(self.work, None, 0.0).sum())
+
+    def energy_balance_error(self) -> np.ndarray:
+        """(T,) E(t) - E(0) - actuator work - friction work: zero for exact physics, J."""
+        w = self.work.sum(axis=1).cumsum() + self.friction_work.cumsum()
+        return self.energy - self.energy[0] - w
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write ``trajectory.csv``: one row per control step, SI units in the header."""
+        cols = ["t_s", "theta_rad", "theta_dot_rad_s", "energy_J", "com_radius_m", "friction_work_J"]
+        for name, unit in zip(self.joint_names, self.joint_units):
+            rate = "m_s" if unit == "m" else "rad_s"
+            eff = "N" if unit == "m" else "Nm"
+            cols += [f"{name}_q_{unit}", f"{name}_qd_{rate}", f"{name}_target_{unit}",
+                     f"{name}_tau_{eff}", f"{name}_work_J"]
+        data = [self.t, self.theta, self.theta_dot, self.energy, self.com_radius, self.friction_work]
+        for j in range(len(self.joint_names)):
+            data += [self.q[:, j], self.qd[:, j], self.target[:, j], self.tau[:, j], self.work[:, j]]
+        if self.hand_gap.size:
+            cols.append("hand_gap_m")
+            data.append(self.hand_gap)
+        arr = np.column_stack(data) if data else np.zeros((0, 0))
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            for row in arr:
+                w.writerow([f"{v:.9g}" for v in row])
+
+
+def half_cycle_peaks(theta: np.ndarray, hysteresis: float = math.radians(0.5)) -> np.ndarray:
+    """Signed turning-point amplitudes, one per half cycle, rad.
+
+    A half cycle runs between two crossings of the vertical; a crossing only
+    counts once the angle has gone ``hysteresis`` rad past zero, so jitter near
+    the bottom cannot split a swing into many fake half cycles. The peak of a
+    half cycle is its largest ``|theta|`` (with sign). A swing that never crosses
+    gives one peak: its largest excursion.
+    """
+    theta = np.asarray(theta, dtype=float)
+    if theta.size == 0:
+        return np.zeros(0)
+    peaks = []
+    side = 0  # sign of the current half cycle, 0 until the angle leaves the dead band
+    best = 0.0
+    for x in theta:
+        s = 1 if x > hysteresis else (-1 if x < -hysteresis else 0)
+        if s != 0 and side != 0 and s != side:
+            peaks.append(best)
+            best = 0.0
+        if s != 0:
+            side = s
+        if abs(x) > abs(best):
+            best = x
+    peaks.append(best)
+    return np.asarray(peaks)
+
+
+def summary(rec: Recording) -> dict[str, Any]:
+    """The numbers a user looks for first: amplitude, peaks, pumps, energy and work."""
+    peaks = half_cycle_peaks(rec.theta)
+    return {
+        "model": rec.meta.get("model"),
+        "status": rec.status,
+        "duration_s": float(rec.t[-1]) if len(rec.t) else 0.0,
+        "max_amplitude_deg": float(np.degrees(np.max(np.abs(peaks)))) if peaks.size else 0.0,
+        "peaks_deg": [round(float(np.degrees(abs(p))), 4) for p in peaks],
+        "pumps": count_pumps(rec.action),
+        "initial_energy_J": float(rec.energy[0]) if len(rec.energy) else 0.0,
+        "final_energy_J": float(rec.energy[-1]) if len(rec.energy) else 0.0,
+        "positive_work_J": rec.positive_work(),
+        "negative_work_J": rec.negative_work(),
+        "friction_work_J": float(rec.friction_work.sum()),
+        "max_energy_balance_error_J": float(np.max(np.abs(rec.energy_balance_error()))) if len(rec.t) else 0.0,
+        "parameters": rec.meta.get("parameters"),
+    }
+
+
+def count_pumps(action: np.ndarray, threshold: float = 0.0) -> int:
+    """Number of changes of the first action channel between its two halves.
+
+    For the pendulum this is the seed's n (eq. 70/71): the number of length
+    changes (stand <-> squat). For humanoids it counts posture switches of the
+    first actuated joint.
+    """
+    if action.size == 0:
+        return 0
+    a = np.asarray(action)[:, 0]
+    state = np.sign(a - threshold)
+    state = state[state != 0]
+    if state.size == 0:
+        return 0
+    return int(np.count_nonzero(np.diff(state)))
