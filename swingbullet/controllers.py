@@ -1,0 +1,187 @@
+"""Controllers: objects with one method from observation to action.
+
+A controller sees the world's observation vector (``SwingWorld.observation_names``:
+theta, theta_dot, then each actuated joint's position and rate) and returns one
+action in [-1, 1] per actuated joint (``SwingWorld.action_names``). Evolved
+networks (``swingbullet.evolution``) plug into the same interface.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numpy as np
+
+from .errors import UserError
+from .world import SwingWorld
+
+NAMES = ("none", "heuristic", "bangbang", "keyboard")
+_AT_REST = 1e-3  # rad and rad/s: below both the swing counts as at rest
+_SQUAT_FRACTION = 0.9  # seed makeDecision: squat once |theta| passes this share of the last peak
+
+
+class Controller(Protocol):
+    """Observation (rad, rad/s, ...) -> action in [-1, 1] per actuated joint."""
+
+    def reset(self) -> None: ...
+
+    def act(self, obs: np.ndarray) -> np.ndarray: ...
+
+
+class HoldController:
+    """``none``: hold the start posture (motors keep the body still; the rider does not pump)."""
+
+    def __init__(self, world: SwingWorld) -> None:
+        self._a = world.start_action
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return self._a
+
+
+class TwoPostureController:
+    """Switches between two postures: ``high`` (stand / sit up) and ``low`` (squat / lean back)."""
+
+    def __init__(self, world: SwingWorld, high: str, low: str) -> None:
+        self._high = world.action_for(world.posture(high))
+        self._low = world.action_for(world.posture(low))
+        self.reset()
+
+    def reset(self) -> None:
+        self._low_now = False
+
+    def _out(self, low: bool) -> np.ndarray:
+        self._low_now = low
+        return self._low if low else self._high
+
+
+class BangBangController(TwoPostureController):
+    """``bangbang``: stand while rising (theta * theta_dot > 0), squat while falling.
+
+    Time-optimal for the variable-length pendulum (Piccoli & Kulkarni 2005).
+    """
+
+    def __init__(self, world: SwingWorld) -> None:
+        super().__init__(world, "stand", "squat")
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        theta, theta_dot = obs[0], obs[1]
+        return self._out(not theta * theta_dot > 0)
+
+
+class StandingHeuristic(TwoPostureController):
+    """``heuristic`` (standing): the seed's makeDecision.
+
+    Stand when the swing passes the vertical; squat near the turning point, i.e.
+    once |theta| reaches 90 % of the previous peak or the swing starts to fall.
+    """
+
+    def __init__(self, world: SwingWorld) -> None:
+        super().__init__(world, "stand", "squat")
+
+    def reset(self) -> None:
+        super().reset()
+        self._last_peak = 0.0
+        self._peak = 0.0
+        self._side = 0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        theta, theta_dot = obs[0], obs[1]
+        side = int(np.sign(theta))
+        if side != 0 and side != self._side:  # passed the vertical: stand up
+            self._side = side
+            self._last_peak, self._peak = self._peak, 0.0
+            return self._out(False)
+        self._peak = max(self._peak, abs(theta))
+        falling = theta * theta_dot < 0
+        near_top = self._last_peak > 0 and abs(theta) >= _SQUAT_FRACTION * self._last_peak
+        if falling or near_top:
+            return self._out(True)
+        return self._out(self._low_now)
+
+
+class SeatedHeuristic(TwoPostureController):
+    """``heuristic`` (seated): lean back and extend the legs going forward, sit up and tuck going back.
+
+    From rest it leans back first, which sets the swing moving.
+    """
+
+    def __init__(self, world: SwingWorld) -> None:
+        super().__init__(world, "upright", "lean")
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        theta, theta_dot = obs[0], obs[1]
+        if abs(theta) < _AT_REST and abs(theta_dot) < _AT_REST:
+            return self._out(True)
+        return self._out(theta_dot > 0)
+
+
+class KeyboardController:
+    """``keyboard`` (needs ``--gui``): the seed's arrow keys.
+
+    Up: stand / sit up. Down: squat / lean back. Left / right: lean the torso
+    back / forward. Space: motors off (go limp) until the next arrow key.
+    """
+
+    _LEAN_STEP = 0.1  # action units per key press
+
+    def __init__(self, world: SwingWorld) -> None:
+        self._world = world
+        names = ("stand", "squat") if world.model != "seated" else ("upright", "lean")
+        self._high = world.action_for(world.posture(names[0]))
+        self._low = world.action_for(world.posture(names[1]))
+        self._hip = world.joint_names.index("hip") if "hip" in world.joint_names else None
+        self.reset()
+
+    def reset(self) -> None:
+        self._a = self._high.copy()
+        self._lean = 0.0
+        self._limp = False
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        import pybullet as pb
+        keys = self._world.client.getKeyboardEvents()
+        down = pb.KEY_WAS_TRIGGERED
+        if keys.get(pb.B3G_UP_ARROW, 0) & down:
+            self._a, self._limp = self._high.copy(), False
+        if keys.get(pb.B3G_DOWN_ARROW, 0) & down:
+            self._a, self._limp = self._low.copy(), False
+        if keys.get(pb.B3G_LEFT_ARROW, 0) & down:
+            self._lean -= self._LEAN_STEP
+        if keys.get(pb.B3G_RIGHT_ARROW, 0) & down:
+            self._lean += self._LEAN_STEP
+        if keys.get(ord(" "), 0) & down:
+            self._limp = True
+        a = self._a.copy()
+        if self._hip is not None:
+            a[self._hip] = float(np.clip(a[self._hip] + self._lean, -1, 1))
+        if self._limp:
+            return np.asarray(obs[2:2 + len(a)] * 0 + self._world.action_for(
+                dict(zip(self._world.joint_names, obs[2:2 + len(a)]))))
+        return a
+
+
+def make_controller(name: str, world: SwingWorld, gui: bool = False) -> Controller:
+    """Build the controller ``name`` for ``world``; raises UserError when it does not fit."""
+    if name == "none":
+        return HoldController(world)
+    if name == "bangbang":
+        if world.model == "seated":
+            raise UserError("bangbang changes the rider's length; for the seated model use --controller heuristic")
+        return BangBangController(world)
+    if name == "heuristic":
+        if world.model == "pendulum":
+            return BangBangController(world)
+        if world.model == "standing":
+            return StandingHeuristic(world)
+        return SeatedHeuristic(world)
+    if name == "keyboard":
+        if not gui:
+            raise UserError("the keyboard controller needs a window: add --gui")
+        return KeyboardController(world)
+    raise UserError(f"unknown controller {name!r}: choose one of {', '.join(NAMES)}")
+
+

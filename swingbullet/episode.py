@@ -1,0 +1,89 @@
+"""Run a controller in a world for one episode and record it."""
+
+from __future__ import annotations
+
+import logging
+from typing import Callable
+
+import numpy as np
+
+from .controllers import Controller
+from .errors import SimulationBlowup
+from .recording import Recording
+from .world import SwingWorld
+
+log = logging.getLogger(__name__)
+
+
+def run_episode(world: SwingWorld, controller: Controller, duration: float,
+                progress: Callable[[int], None] | None = None, energy: bool = True) -> Recording:
+    """Step ``world`` under ``controller`` for ``duration`` s from its current state.
+
+    Records every control step. ``energy=False`` skips the (costly) energy and
+    COM read-outs, for evolution runs that only need angles and work. A blow-up
+    ends the episode early: the recording keeps every step up to it and its
+    ``status`` says what happened.
+    """
+    n = int(round(duration / world.control_dt))
+    nj = len(world.joint_names)
+    t = np.zeros(n + 1)
+    theta = np.zeros(n + 1)
+    theta_dot = np.zeros(n + 1)
+    en = np.full(n + 1, np.nan)
+    com_r = np.full(n + 1, np.nan)
+    gap = np.zeros(n + 1) if world.geometry.grip is not None else np.zeros(0)
+    q = np.zeros((n + 1, nj))
+    qd = np.zeros((n + 1, nj))
+    target = np.full((n + 1, nj), np.nan)
+    tau = np.zeros((n + 1, nj))
+    work = np.zeros((n + 1, nj))
+    tau_sq = np.zeros((n + 1, nj))
+    fwork = np.zeros(n + 1)
+    action = np.zeros((n + 1, nj))
+    controller.reset()
+    obs = world.observation()
+    status = "ok"
+    t0 = world.time
+    last = n
+    for k in range(n + 1):
+        t[k] = world.time - t0
+        theta[k], theta_dot[k] = obs[0], obs[1]
+        q[k] = obs[2:2 + nj]
+        qd[k] = obs[2 + nj:2 + 2 * nj]
+        if energy:
+            en[k] = world.energy()
+            com_r[k] = world.com_radius()
+        if gap.size:
+            gap[k] = world.hand_gap()
+        if k == n:
+            break
+        a = np.clip(np.asarray(controller.act(obs), dtype=float), -1.0, 1.0)
+        action[k] = a
+        try:
+            tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = world.step(a)
+        except SimulationBlowup as exc:
+            status = f"blowup: {exc}"
+            log.warning("simulation stopped early: %s", exc)
+            last = k
+            break
+        target[k + 1] = world.target
+        obs = world.observation()
+        if progress is not None:
+            progress(1)
+    if status != "ok":
+        cut = slice(0, last + 1)
+        t, theta, theta_dot, en, com_r = t[cut], theta[cut], theta_dot[cut], en[cut], com_r[cut]
+        q, qd, target, tau, work, tau_sq, fwork, action = (x[cut] for x in
+                                                          (q, qd, target, tau, work, tau_sq, fwork, action))
+        gap = gap[cut] if gap.size else gap
+    else:
+        action[n] = action[n - 1] if n > 0 else action[n]
+    units = tuple(j.unit for j in world.joints)
+    meta = {"model": world.model, "parameters": world.params.as_dict(),
+            "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
+                         for k, s in world.geometry.segments.items()},
+            "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
+            "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
+            "joint_max_effort": [j.max_effort for j in world.joints]}
+    return Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
+                     tau_sq, fwork, action, gap, meta, status)

@@ -1,0 +1,510 @@
+"""The physics layer: one PyBullet simulation of one swing model.
+
+Only this module touches PyBullet indices and tuples; everything else asks it
+by name (``swing_angle()``, ``joint_names``). One
+``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live
+side by side in one process. Measured PyBullet 3.2.7 traps are handled here
+(see ../shared/DESIGN.md section 4): inertia from the URDF, default motors and
+link damping off, split impulse off so joint limits hold under torque control,
+links looked up by name, commanded torques logged by us.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+from pybullet_utils.bullet_client import BulletClient
+
+from .constants import G
+from .errors import SimulationBlowup, UserError
+from .params import Params
+from .posture import solve_seated_arms, solve_standing
+from .urdf_builder import ModelGeometry, build
+
+log = logging.getLogger(__name__)
+
+_GRIP_MAX_FORCE = 1e6  # N, hand-on-rope constraint strength (effectively unbreakable)
+_GRIP_BREAK = 0.05  # m, a hand further than this from its grip point means the loop came apart
+_STATE_LIMIT = 1e4  # rad/s or m/s: a joint rate beyond this is a blow-up
+
+
+@dataclass(frozen=True)
+class JointInfo:
+    """One actuated body joint as the controller sees it."""
+    name: str
+    lower: float  # rad (or m for the pendulum length)
+    upper: float
+    max_effort: float  # N m (or N)
+    unit: str  # "rad" or "m"
+    torque_only: bool  # driven by torque even in target mode (the flywheel)
+
+
+def _joint_caps(params: Params) -> dict[str, float]:
+    m = params.model
+    if m == "pendulum":
+        return {"length": params.pendulum.length_force, "flywheel": params.pendulum.flywheel_torque}
+    s = params.standing if m == "standing" else params.seated
+    return {"knee": s.knee_torque, "hip": s.hip_torque, "shoulder": s.shoulder_torque,
+            "elbow": s.elbow_torque}
+
+
+class SwingWorld:
+    """A swing model in PyBullet, stepped at ``sim.physics_hz`` and controlled at ``sim.control_hz``.
+
+    Observation (``observation_names``): swing angle (rad) and rate (rad/s), then
+    each actuated joint's position and rate. Action (``action_names``): one value
+    in [-1, 1] per actuated joint: in target mode it maps linearly onto the joint's
+    range (-1 lower limit, +1 upper limit) and a PyBullet motor with the joint's
+    torque cap drives it there; in torque mode it is the fraction of the cap.
+    """
+
+    def __init__(self, params: Params, gui: bool = False, urdf_path: str | Path | None = None) -> None:
+        self.params = params
+        self.model = params.model
+        sim = params.sim
+        self.dt = 1.0 / sim.physics_hz
+        self.substeps = sim.substeps
+        self.control_dt = self.dt * self.substeps
+        self.geometry: ModelGeometry = build(params)
+        self._client = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+        c = self._client
+        c.resetSimulation()
+        c.setGravity(0, 0, -G)
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=0, useSplitImpulse=0,
+                                    numSolverIterations=sim.solver_iterations, deterministicOverlappingPairs=1)
+        self.pivot_height = params.swing.pivot_height if self.model != "pendulum" else params.pendulum.l_squat + 1.0
+        path = Path(urdf_path) if urdf_path is not None else self._write_urdf()
+        self.urdf_path = path
+        try:
+            self.body = c.loadURDF(str(path), basePosition=[0, 0, self.pivot_height], useFixedBase=True,
+                                   flags=pb.URDF_USE_INERTIA_FROM_FILE)
+        except pb.error:
+            raise UserError(f"URDF {path} could not be loaded by PyBullet: check that it exists and is valid "
+                            f"URDF") from None
+        self._index_names()
+        self._configure_dynamics()
+        self._setup_joints()
+        self._grip_constraint = None
+        if self.geometry.grip is not None:
+            self._add_grip()
+        self.reset(math.radians(sim.theta0_deg))
+        self._saved = None
+
+    # ------------------------------------------------------------------ set-up
+    def _write_urdf(self) -> Path:
+        text = self.geometry.urdf
+        digest = hashlib.sha1(text.encode()).hexdigest()[:16]
+        cache = Path(os.environ.get("SWINGBULLET_CACHE", Path(tempfile.gettempdir()) / "swingbullet-urdf"))
+        cache.mkdir(parents=True, exist_ok=True)
+        path = cache / f"{self.model}-{digest}.urdf"
+        if not path.exists():
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        return path
+
+    def _index_names(self) -> None:
+        c = self._client
+        self._joint_index: dict[str, int] = {}
+        self._link_index: dict[str, int] = {"pivot": -1}
+        for j in range(c.getNumJoints(self.body)):
+            info = c.getJointInfo(self.body, j)
+            self._joint_index[info[1].decode()] = j
+            self._link_index[info[12].decode()] = j
+        needed_links = self.geometry.rope_links + [self.geometry.seat_link] + self.geometry.rider_links
+        needed_joints = self.geometry.body_joints
+        for name in needed_links:
+            if name not in self._link_index:
+                raise UserError(f"URDF {self.urdf_path} has no link named {name!r}, which the {self.model} "
+                                f"model needs")
+        for name in needed_joints:
+            if name not in self._joint_index:
+                raise UserError(f"URDF {self.urdf_path} has no joint named {name!r}, which the {self.model} "
+                                f"model needs")
+        self._links = [j for j in range(c.getNumJoints(self.body))]
+        self._mass = np.array([c.getDynamicsInfo(self.body, j)[0] for j in self._links])
+        self._inertia = np.array([c.getDynamicsInfo(self.body, j)[2] for j in self._links])
+        rider = set(self.geometry.rider_links)
+        self._rider_mask = np.array([self._link_name(j) in rider for j in self._links])
+        self.rider_mass = float(self._mass[self._rider_mask].sum())
+        self.total_mass = float(self._mass.sum())
+        self._seat = self._link_index[self.geometry.seat_link]
+
+    def _link_name(self, j: int) -> str:
+        for n, i in self._link_index.items():
+            if i == j:
+                return n
+        raise KeyError(j)
+
+    def _configure_dynamics(self) -> None:
+        c = self._client
+        for j in [-1] + self._links:
+            c.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+        n = c.getNumJoints(self.body)
+        # Default velocity motors off (otherwise every joint is a brake).
+        c.setJointMotorControlArray(self.body, list(range(n)), pb.VELOCITY_CONTROL,
+                                    targetVelocities=[0.0] * n, forces=[0.0] * n)
+
+    def _setup_joints(self) -> None:
+        c = self._client
+        p = self.params
+        caps = _joint_caps(p)
+        self.joints: list[JointInfo] = []
+        for name in [n for n in self.geometry.body_joints if n in caps]:
+            info = c.getJointInfo(self.body, self._joint_index[name])
+            lo, hi = float(info[8]), float(info[9])
+            if lo > hi:  # no limit in the file (continuous): use the configured range for actions
+                lo, hi = self._configured_range(name)
+            unit = "m" if info[2] == pb.JOINT_PRISMATIC else "rad"
+            self.joints.append(JointInfo(name, lo, hi, caps[name], unit, name == "flywheel"))
+        self.joint_names = tuple(j.name for j in self.joints)
+        self._jidx = [self._joint_index[n] for n in self.joint_names]
+        self._lo = np.array([j.lower for j in self.joints])
+        self._hi = np.array([j.upper for j in self.joints])
+        self._cap = np.array([j.max_effort for j in self.joints])
+        # PD targets span the joint range; the pendulum's length targets reach past its stops.
+        od = p.pendulum.length_overdrive if self.model == "pendulum" else 0.0
+        over = np.array([od if j.unit == "m" else 0.0 for j in self.joints])
+        self._tlo, self._thi = self._lo - over, self._hi + over
+        self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
+        if self.model == "pendulum":
+            kp, kd = p.pendulum.length_kp, p.pendulum.length_kd
+            visc, coul, body_fric = p.pendulum.pivot_viscous, p.pendulum.pivot_coulomb, 0.0
+        else:
+            s = p.standing if self.model == "standing" else p.seated
+            kp, kd = s.kp, s.kd
+            visc, coul, body_fric = p.swing.pivot_viscous, p.swing.pivot_coulomb, s.joint_friction
+        self._kp = np.full(len(self.joints), kp)
+        self._kd = np.full(len(self.joints), kd)
+        # Ragdoll (seed ragdollEnabled): every body motor off; the pendulum's length muscle stays on.
+        self._limp = bool(p.sim.ragdoll)
+        self._limp_mask = np.array([self.model != "pendulum" for _ in self.joints])
+        self.passive_joint = "ankle" if self.model == "standing" else None
+        self._pivot = self._joint_index["pivot"]
+        self._viscous = visc
+        # Dry friction: a velocity motor with target 0 and the friction torque as its cap.
+        fric_joints = [(self._pivot, coul)] if coul > 0 else []
+        if body_fric > 0:
+            fric_joints += [(self._joint_index[n], body_fric) for n in self.geometry.body_joints]
+        self._fric = fric_joints
+        # Joints whose state the hot loop reads: actuated, then the pivot, then friction joints.
+        read = self._jidx + [self._pivot] + [j for j, _ in fric_joints]
+        self._read = list(dict.fromkeys(read))
+        pos = {j: k for k, j in enumerate(self._read)}
+        self._pivot_pos = pos[self._pivot]
+        self._fric_pos = [pos[j] for j, _ in fric_joints]
+        self.observation_names = ("theta", "theta_dot") + tuple(f"{n}_q" for n in self.joint_names) + \
+            tuple(f"{n}_qd" for n in self.joint_names)
+        self.action_names = self.joint_names
+
+    def _configured_range(self, name: str) -> tuple[float, float]:
+        s = self.params.standing if self.model == "standing" else self.params.seated
+        return math.radians(getattr(s, f"{name}_min_deg")), math.radians(getattr(s, f"{name}_max_deg"))
+
+    def _add_grip(self) -> None:
+        c = self._client
+        hand_link, hand_pt, rope_link, rope_pt = self.geometry.grip
+        hi, ri = self._link_index[hand_link], self._link_index[rope_link]
+        # Constraint pivots are in each link's centre-of-mass frame.
+        hand_com = np.array(c.getDynamicsInfo(self.body, hi)[3])
+        rope_com = np.array(c.getDynamicsInfo(self.body, ri)[3])
+        self._grip_points = (hi, np.array(hand_pt), ri, np.array(rope_pt))
+        self._grip_constraint = c.createConstraint(
+            self.body, hi, self.body, ri, pb.JOINT_POINT2POINT, [0, 0, 0],
+            (np.array(hand_pt) - hand_com).tolist(), (np.array(rope_pt) - rope_com).tolist())
+        c.changeConstraint(self._grip_constraint, maxForce=_GRIP_MAX_FORCE)
+
+    # ------------------------------------------------------------- postures
+    def posture(self, name: str) -> dict[str, float]:
+        """Named body posture as joint angles (rad): ``stand``/``squat`` (standing), ``upright``/``lean`` (seated).
+
+        Standing postures close the hand loop with the centre of mass over the feet.
+        """
+        if self.model == "standing":
+            s = self.params.standing
+            lim = {n: self._range_of(n) for n in ("ankle", "shoulder", "elbow")}
+            knee, hip = (0.0, 0.0) if name == "stand" else (math.radians(s.squat_knee_deg),
+                                                            math.radians(0.7 * s.squat_knee_deg))
+            try:
+                return solve_standing(self.geometry.segments, s.grip_height, knee, hip, lim)
+            except ValueError as exc:
+                raise UserError(f"{exc}: change standing.grip_height or standing.squat_knee_deg") from None
+        if self.model == "seated":
+            s = self.params.seated
+            if name == "upright":
+                q = {"hip": 0.0, "knee": math.radians(90.0)}
+            else:  # lean back, legs out
+                q = {"hip": math.radians(s.hip_min_deg) * 0.8, "knee": math.radians(s.knee_min_deg) + 0.1}
+            if s.arms:
+                ex = self.geometry.extra
+                lim = {n: self._range_of(n) for n in ("shoulder", "elbow")}
+                try:
+                    q.update(solve_seated_arms(self.geometry.segments, ex["grip_height"], q["hip"],
+                                               (ex["hip_x"], ex["hip_z"]), ex["shoulder_z"], lim))
+                except ValueError as exc:
+                    raise UserError(f"{exc}: arms need a different seated posture") from None
+            return q
+        p = self.params.pendulum
+        return {"length": p.l_stand if name == "stand" else p.l_squat, "flywheel": 0.0}
+
+    def _range_of(self, name: str) -> tuple[float, float]:
+        info = self._client.getJointInfo(self.body, self._joint_index[name])
+        lo, hi = float(info[8]), float(info[9])
+        return (lo, hi) if lo <= hi else self._configured_range(name)
+
+    def action_for(self, q: dict[str, float]) -> np.ndarray:
+        """The target-mode action that asks for joint positions ``q`` (missing joints: mid-range)."""
+        a = np.zeros(len(self.joints))
+        for k, j in enumerate(self.joints):
+            if j.name in q and not j.torque_only:
+                a[k] = 2.0 * (q[j.name] - j.lower) / (j.upper - j.lower) - 1.0
+        return np.clip(a, -1.0, 1.0)
+
+    # --------------------------------------------------------------- state
+    def reset(self, theta0: float, theta_dot0: float = 0.0) -> np.ndarray:
+        """Put the swing at ``theta0`` rad (chain straight), the body in its start posture, at rest."""
+        c = self._client
+        for j in range(c.getNumJoints(self.body)):
+            c.resetJointState(self.body, j, 0.0, 0.0)
+        start = self.posture("stand" if self.model in ("standing", "pendulum") else "upright")
+        for name, val in start.items():
+            if name in self._joint_index:
+                c.resetJointState(self.body, self._joint_index[name], val, 0.0)
+        c.resetJointState(self.body, self._pivot, theta0, theta_dot0)
+        self._start_action = self.action_for(start)
+        self._apply_action(self._start_action)
+        self._send_friction()
+        self._step_count = 0
+        return self.observation()
+
+    def save(self) -> None:
+        """Remember the current state (cheap to return to with :meth:`restore`)."""
+        self._saved = self._client.saveState()
+
+    def restore(self) -> None:
+        """Return to the saved state and re-send motor targets (PyBullet forgets them)."""
+        self._client.restoreState(self._saved)
+        self._apply_action(self._start_action)
+        self._send_friction()
+        self._step_count = 0
+
+    def close(self) -> None:
+        try:
+            self._client.disconnect()
+        except pb.error:
+            pass
+
+    def __enter__(self) -> "SwingWorld":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def time(self) -> float:
+        """Simulated time since the last reset, s."""
+        return self._step_count * self.dt
+
+    @property
+    def start_action(self) -> np.ndarray:
+        return self._start_action.copy()
+
+    # ------------------------------------------------------------- control
+    def _apply_action(self, action: np.ndarray) -> None:
+        """Turn an action into PD targets (target mode) or torque commands (torque mode)."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        self._target = self._tlo + (a + 1.0) * 0.5 * (self._thi - self._tlo)
+        self._direct = a * self._cap  # torque-mode command, N m (N)
+
+    def _send_friction(self) -> None:
+        for j, tau_f in self._fric:
+            self._client.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0, force=tau_f)
+
+    def _torques(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Commanded joint torques (N m, N) for positions ``q`` and rates ``qd``: PD with caps."""
+        pd = self._kp * (self._target - q) - self._kd * qd
+        tau = np.where(self._torque_mask, self._direct, pd)
+        if self._limp:
+            tau = np.where(self._limp_mask, 0.0, tau)
+        return np.clip(tau, -self._cap, self._cap)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """Advance one control step (``substeps`` physics steps) with ``action``.
+
+        Every physics step the PD law turns targets into torques from the state
+        after the previous step, applied with TORQUE_CONTROL (so the commanded
+        torque is the applied torque, and is logged). Returns (mean torque per
+        joint over the step, work per joint, integral of torque^2 dt, friction
+        work), in N m (N), J, N^2 m^2 s, J. Work is tau * (v_before + v_after) / 2 * dt
+        per physics step, which matches the energy change (DESIGN.md section 4).
+        Raises SimulationBlowup on NaN or a loop coming apart.
+        """
+        c = self._client
+        self._apply_action(action)
+        nj = len(self._jidx)
+        dt = self.dt
+        body, read, jidx = self.body, self._read, self._jidx
+        fric = self._fric_pos
+        visc, pivot_k = self._viscous, self._pivot_pos
+        states = c.getJointStates(body, read)
+        q = np.array([s[0] for s in states[:nj]])
+        v_before = np.array([s[1] for s in states])
+        tau_sum = np.zeros(nj)
+        work = np.zeros(nj)
+        tau_sq = np.zeros(nj)
+        fwork = 0.0
+        torque_mode = pb.TORQUE_CONTROL
+        for _ in range(self.substeps):
+            tau = self._torques(q, v_before[:nj])
+            c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau.tolist())
+            if visc > 0:
+                tv = -visc * v_before[pivot_k]
+                c.setJointMotorControl2(body, self._pivot, torque_mode, force=tv)
+            c.stepSimulation()
+            states = c.getJointStates(body, read)
+            v_after = np.array([s[1] for s in states])
+            q = np.array([s[0] for s in states[:nj]])
+            vmean = 0.5 * (v_before + v_after)
+            work += tau * vmean[:nj] * dt
+            tau_sum += tau
+            tau_sq += tau * tau * dt
+            if visc > 0:
+                fwork += tv * vmean[pivot_k] * dt
+            for k in fric:
+                fwork += states[k][3] * vmean[k] * dt
+            v_before = v_after
+        self._step_count += self.substeps
+        if not (np.all(np.isfinite(v_before)) and np.all(np.abs(v_before) < _STATE_LIMIT)):
+            raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+        if self._grip_constraint is not None:
+            gap = self.hand_gap()
+            if not gap < _GRIP_BREAK:
+                raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
+        return tau_sum / self.substeps, work, tau_sq, fwork
+
+    # ---------------------------------------------------------- read-outs
+    def joint_positions(self) -> np.ndarray:
+        """Actuated joint positions (rad, or m for the length), in ``joint_names`` order."""
+        return np.array([s[0] for s in self._client.getJointStates(self.body, self._jidx)])
+
+    def joint_velocities(self) -> np.ndarray:
+        return np.array([s[1] for s in self._client.getJointStates(self.body, self._jidx)])
+
+    def all_joint_angles(self) -> dict[str, float]:
+        """Every non-fixed joint's position by name (rad or m)."""
+        c = self._client
+        out = {}
+        for name, j in self._joint_index.items():
+            if c.getJointInfo(self.body, j)[2] != pb.JOINT_FIXED:
+                out[name] = c.getJointState(self.body, j)[0]
+        return out
+
+    @property
+    def target(self) -> np.ndarray:
+        """Current PD targets (nan for torque-driven joints)."""
+        t = self._target.copy()
+        t[self._torque_mask] = np.nan
+        return t
+
+    def _seat_vector(self) -> tuple[np.ndarray, np.ndarray]:
+        """Seat position relative to the pivot and seat velocity in the x-z plane."""
+        if self.model == "pendulum":
+            ls = self._client.getLinkState(self.body, self._link_index["bob"], computeLinkVelocity=1)
+        else:
+            ls = self._client.getLinkState(self.body, self._seat, computeLinkVelocity=1)
+        pos, vel = np.array(ls[0]), np.array(ls[6])
+        return np.array([pos[0], pos[2] - self.pivot_height]), np.array([vel[0], vel[2]])
+
+    def swing_angle(self) -> tuple[float, float]:
+        """(theta rad, theta_dot rad/s) of the pivot-to-seat line from vertical, + forward."""
+        if self.model == "pendulum":
+            s = self._client.getJointState(self.body, self._pivot)
+            return float(s[0]), float(s[1])
+        d, v = self._seat_vector()
+        theta = math.atan2(d[0], -d[1])
+        theta_dot = (-d[1] * v[0] + d[0] * v[1]) / float(d @ d)
+        return theta, theta_dot
+
+    def observation(self) -> np.ndarray:
+        """(theta, theta_dot, q..., qd...) as in ``observation_names``."""
+        th, thd = self.swing_angle()
+        states = self._client.getJointStates(self.body, self._jidx)
+        return np.array([th, thd] + [s[0] for s in states] + [s[1] for s in states])
+
+    def link_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """COM positions (n,3) m, COM velocities (n,3) m/s, angular velocities (n,3) rad/s, orientations (n,4)."""
+        ls = self._client.getLinkStates(self.body, self._links, computeLinkVelocity=1)
+        pos = np.array([s[0] for s in ls])
+        orn = np.array([s[1] for s in ls])
+        vel = np.array([s[6] for s in ls])
+        omega = np.array([s[7] for s in ls])
+        return pos, vel, omega, orn
+
+    def energy(self) -> float:
+        """Total mechanical energy: kinetic (translation + rotation) + gravitational (ground z = 0), J."""
+        pos, vel, omega, orn = self.link_states()
+        ke = 0.5 * float(self._mass @ np.einsum("ij,ij->i", vel, vel))
+        for k in range(len(self._links)):
+            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
+            w_local = r.T @ omega[k]
+            ke += 0.5 * float(w_local @ (self._inertia[k] * w_local))
+        pe = G * float(self._mass @ pos[:, 2])
+        return ke + pe
+
+    def rider_com(self) -> np.ndarray:
+        """Rider (or bob) centre of mass, world (x, y, z), m."""
+        pos = self.link_states()[0]
+        m = self._mass * self._rider_mask
+        return (m @ pos) / m.sum()
+
+    def com_radius(self) -> float:
+        """Distance from the pivot to the rider's centre of mass, m."""
+        com = self.rider_com()
+        return float(math.hypot(com[0], com[2] - self.pivot_height))
+
+    def out_of_plane(self) -> float:
+        """Largest |y| of any link COM, m (0 for an exactly planar model)."""
+        return float(np.max(np.abs(self.link_states()[0][:, 1])))
+
+    def hand_gap(self) -> float:
+        """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
+        if self._grip_constraint is None:
+            return 0.0
+        hi, hp, ri, rp = self._grip_points
+        c = self._client
+        hs = c.getLinkState(self.body, hi, computeForwardKinematics=1)
+        rs = c.getLinkState(self.body, ri, computeForwardKinematics=1)
+        ph = np.array(hs[4]) + np.array(c.getMatrixFromQuaternion(hs[5])).reshape(3, 3) @ hp
+        pr = np.array(rs[4]) + np.array(c.getMatrixFromQuaternion(rs[5])).reshape(3, 3) @ rp
+        return float(np.linalg.norm(ph - pr))
+
+    def inertia_about_com(self) -> tuple[float, float, np.ndarray]:
+        """Rider mass (kg), moment of inertia about its COM about y (kg m^2), COM (x, z) world, m."""
+        pos, _, _, orn = self.link_states()
+        m = self._mass * self._rider_mask
+        com = (m @ pos) / m.sum()
+        inertia = 0.0
+        for k in range(len(self._links)):
+            if not self._rider_mask[k]:
+                continue
+            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
+            inertia += float((r @ np.diag(self._inertia[k]) @ r.T)[1, 1])
+            d = pos[k] - com
+            inertia += float(self._mass[k] * (d[0] ** 2 + d[2] ** 2))
+        return float(m.sum()), inertia, np.array([com[0], com[2]])
+
+    @property
+    def client(self) -> BulletClient:
+        """The BulletClient (for rendering; do not index joints outside this module)."""
+        return self._client
+
+    def link_index(self, name: str) -> int:
+        return self._link_index[name]
