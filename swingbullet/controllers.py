@@ -18,6 +18,8 @@ from .world import SwingWorld
 
 NAMES = ("none", "heuristic", "bangbang", "keyboard")
 _AT_REST = 1e-3  # rad and rad/s: below both the swing counts as at rest
+_DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
+_DEAD_BAND_RATE = 1.0  # rad/s: with _DEAD_BAND, the least |theta * theta_dot| that counts as falling
 _SQUAT_FRACTION = 0.9  # seed makeDecision: squat once |theta| passes this share of the last peak
 
 
@@ -90,13 +92,13 @@ class StandingHeuristic(TwoPostureController):
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         theta, theta_dot = obs[0], obs[1]
-        side = int(np.sign(theta))
+        side = 1 if theta > _DEAD_BAND else (-1 if theta < -_DEAD_BAND else 0)
         if side != 0 and side != self._side:  # passed the vertical: stand up
             self._side = side
             self._last_peak, self._peak = self._peak, 0.0
             return self._out(False)
         self._peak = max(self._peak, abs(theta))
-        falling = theta * theta_dot < 0
+        falling = theta * theta_dot < -_DEAD_BAND * _DEAD_BAND_RATE
         near_top = self._last_peak > 0 and abs(theta) >= _SQUAT_FRACTION * self._last_peak
         if falling or near_top:
             return self._out(True)

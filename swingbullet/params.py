@@ -88,12 +88,18 @@ class StandingParams:
     height: float = _p(1.75, "m", "rider height (sets all segment lengths, seed table 1)", positive=True)
     mass: float = _p(70.0, "kg", "rider mass (sets all segment masses, seed table 1)", positive=True)
     grip_height: float = _p(1.9, "m", "height of the hands on the rope above the seat", positive=True)
-    kp: float = _p(3000.0, "N m/rad", "PD stiffness of every body motor (target mode)", nonneg=True)
-    kd: float = _p(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
-    knee_torque: float = _p(400.0, "N m", "knee torque cap", positive=True)
-    hip_torque: float = _p(400.0, "N m", "hip torque cap", positive=True)
+    kp: float = _p(3000.0, "N m/rad", "PD stiffness of ankle, knee and hip (target mode)", nonneg=True)
+    kd: float = _p(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
+    max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
+                              "tracks the moving target", positive=True)
+    ankle_torque: float = _p(300.0, "N m", "ankle torque cap (both feet)", positive=True)
+    knee_torque: float = _p(600.0, "N m", "knee torque cap (both legs)", positive=True)
+    hip_torque: float = _p(600.0, "N m", "hip torque cap (both legs)", positive=True)
     shoulder_torque: float = _p(150.0, "N m", "shoulder torque cap", positive=True)
     elbow_torque: float = _p(150.0, "N m", "elbow torque cap", positive=True)
+    arm_kp: float = _p(500.0, "N m/rad", "PD stiffness of shoulder and elbow: compliant, since with the hands "
+                       "on the rope the legs already fix the loop's 3 degrees of freedom", nonneg=True)
+    arm_kd: float = _p(2.0, "N m s/rad", "PD damping of shoulder and elbow", nonneg=True)
     joint_friction: float = _p(0.0, "N m", "dry friction torque in every body joint", nonneg=True)
     ankle_min_deg: float = _p(-20.0, "deg", "ankle limit: plantarflexion (shank tilted back)")
     ankle_max_deg: float = _p(45.0, "deg", "ankle limit: dorsiflexion (shank tilted forward)")
@@ -105,7 +111,7 @@ class StandingParams:
     shoulder_max_deg: float = _p(180.0, "deg", "shoulder limit: flexion (table 2)")
     elbow_min_deg: float = _p(0.0, "deg", "elbow limit: full extension (table 2)")
     elbow_max_deg: float = _p(150.0, "deg", "elbow limit: flexion (table 2)")
-    squat_knee_deg: float = _p(100.0, "deg", "knee flexion of the squat posture (heuristic, action scale)")
+    squat_knee_deg: float = _p(80.0, "deg", "knee flexion of the squat posture (heuristic, action scale)")
 
 
 @dataclass(frozen=True)
@@ -116,6 +122,8 @@ class SeatedParams:
     arms: bool = _p(False, "-", "arms gripping the chain (closes a loop through the hands)")
     kp: float = _p(3000.0, "N m/rad", "PD stiffness of every body motor (target mode)", nonneg=True)
     kd: float = _p(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
+    max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
+                              "tracks the moving target", positive=True)
     hip_torque: float = _p(300.0, "N m", "hip torque cap", positive=True)
     knee_torque: float = _p(150.0, "N m", "knee torque cap", positive=True)
     shoulder_torque: float = _p(100.0, "N m", "shoulder torque cap (arms only)", positive=True)

@@ -23,7 +23,8 @@ class Recording:
 
     Attributes (T rows, J body joints):
         t: (T,) time, s.
-        theta: (T,) swing angle of the pivot-to-seat line from vertical, rad (+ forward).
+        theta: (T,) swing angle, rad (+ forward): pendulum rope angle; humanoids: angle of the
+            pivot-to-centre-of-mass line of the whole swing (rope, seat, rider).
         theta_dot: (T,) its rate, rad/s.
         energy: (T,) total mechanical energy (kinetic + gravitational, ground = 0), J.
         com_radius: (T,) distance pivot -> centre of mass of the rider (bob for the pendulum), m.

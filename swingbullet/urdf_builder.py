@@ -218,7 +218,8 @@ def build_standing(params: Params) -> ModelGeometry:
     ropes, _, lengths = _swing(u, params, s.grip_height)
     skin, cloth = "0.9 0.75 0.6 1", "0.2 0.45 0.7 1"
     _limb(u, seg["shank"], +1, cloth)
-    u.joint("ankle", _rev(lim), "seat", "shank", (0, 0, 0), AXIS_CW, _lim(lim, s.ankle_min_deg, s.ankle_max_deg))
+    u.joint("ankle", _rev(lim), "seat", "shank", (0, 0, 0), AXIS_CW, _lim(lim, s.ankle_min_deg, s.ankle_max_deg),
+            s.ankle_torque)
     _limb(u, seg["thigh"], +1, cloth)
     u.joint("knee", _rev(lim), "shank", "thigh", (0, 0, seg["shank"].length), AXIS_CCW,
             _lim(lim, s.knee_min_deg, s.knee_max_deg), s.knee_torque)

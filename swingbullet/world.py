@@ -51,9 +51,12 @@ def _joint_caps(params: Params) -> dict[str, float]:
     m = params.model
     if m == "pendulum":
         return {"length": params.pendulum.length_force, "flywheel": params.pendulum.flywheel_torque}
-    s = params.standing if m == "standing" else params.seated
-    return {"knee": s.knee_torque, "hip": s.hip_torque, "shoulder": s.shoulder_torque,
-            "elbow": s.elbow_torque}
+    if m == "standing":
+        s = params.standing
+        return {"ankle": s.ankle_torque, "knee": s.knee_torque, "hip": s.hip_torque,
+                "shoulder": s.shoulder_torque, "elbow": s.elbow_torque}
+    s = params.seated
+    return {"hip": s.hip_torque, "knee": s.knee_torque, "shoulder": s.shoulder_torque, "elbow": s.elbow_torque}
 
 
 class SwingWorld:
@@ -182,12 +185,16 @@ class SwingWorld:
             s = p.standing if self.model == "standing" else p.seated
             kp, kd = s.kp, s.kd
             visc, coul, body_fric = p.swing.pivot_viscous, p.swing.pivot_coulomb, s.joint_friction
+        speed = math.inf if self.model == "pendulum" else math.radians(s.max_speed_deg)
+        self._ref_step = np.full(len(self.joints), speed * self.dt)  # rad per physics step
         self._kp = np.full(len(self.joints), kp)
         self._kd = np.full(len(self.joints), kd)
+        if self.model == "standing":
+            arm = np.array([j.name in ("shoulder", "elbow") for j in self.joints])
+            self._kp[arm], self._kd[arm] = s.arm_kp, s.arm_kd
         # Ragdoll (seed ragdollEnabled): every body motor off; the pendulum's length muscle stays on.
         self._limp = bool(p.sim.ragdoll)
         self._limp_mask = np.array([self.model != "pendulum" for _ in self.joints])
-        self.passive_joint = "ankle" if self.model == "standing" else None
         self._pivot = self._joint_index["pivot"]
         self._viscous = visc
         # Dry friction: a velocity motor with target 0 and the friction torque as its cap.
@@ -239,18 +246,25 @@ class SwingWorld:
                 raise UserError(f"{exc}: change standing.grip_height or standing.squat_knee_deg") from None
         if self.model == "seated":
             s = self.params.seated
+            lean = math.radians(s.hip_min_deg) * 0.8
             if name == "upright":
                 q = {"hip": 0.0, "knee": math.radians(90.0)}
             else:  # lean back, legs out
-                q = {"hip": math.radians(s.hip_min_deg) * 0.8, "knee": math.radians(s.knee_min_deg) + 0.1}
+                q = {"hip": lean, "knee": math.radians(s.knee_min_deg) + 0.1}
             if s.arms:
                 ex = self.geometry.extra
                 lim = {n: self._range_of(n) for n in ("shoulder", "elbow")}
-                try:
-                    q.update(solve_seated_arms(self.geometry.segments, ex["grip_height"], q["hip"],
-                                               (ex["hip_x"], ex["hip_z"]), ex["shoulder_z"], lim))
-                except ValueError as exc:
-                    raise UserError(f"{exc}: arms need a different seated posture") from None
+                # With the hands on the rope the lean is as deep as the arms allow.
+                for frac in np.linspace(1.0, 0.0, 21):
+                    try:
+                        q["hip"] = frac * lean if name != "upright" else 0.0
+                        q.update(solve_seated_arms(self.geometry.segments, ex["grip_height"], q["hip"],
+                                                   (ex["hip_x"], ex["hip_z"]), ex["shoulder_z"], lim))
+                        break
+                    except ValueError as exc:
+                        err = exc
+                else:
+                    raise UserError(f"{err}: change seated.height or swing.length") from None
             return q
         p = self.params.pendulum
         return {"length": p.l_stand if name == "stand" else p.l_squat, "flywheel": 0.0}
@@ -281,6 +295,7 @@ class SwingWorld:
         c.resetJointState(self.body, self._pivot, theta0, theta_dot0)
         self._start_action = self.action_for(start)
         self._apply_action(self._start_action)
+        self._ref = self._target.copy()
         self._send_friction()
         self._step_count = 0
         return self.observation()
@@ -293,6 +308,7 @@ class SwingWorld:
         """Return to the saved state and re-send motor targets (PyBullet forgets them)."""
         self._client.restoreState(self._saved)
         self._apply_action(self._start_action)
+        self._ref = self._target.copy()
         self._send_friction()
         self._step_count = 0
 
@@ -330,7 +346,10 @@ class SwingWorld:
 
     def _torques(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Commanded joint torques (N m, N) for positions ``q`` and rates ``qd``: PD with caps."""
-        pd = self._kp * (self._target - q) - self._kd * qd
+        ref_prev = self._ref
+        self._ref = ref_prev + np.clip(self._target - ref_prev, -self._ref_step, self._ref_step)
+        ref_vel = (self._ref - ref_prev) / self.dt
+        pd = self._kp * (self._ref - q) + self._kd * (ref_vel - qd)
         tau = np.where(self._torque_mask, self._direct, pd)
         if self._limp:
             tau = np.where(self._limp_mask, 0.0, tau)
@@ -414,23 +433,27 @@ class SwingWorld:
         t[self._torque_mask] = np.nan
         return t
 
-    def _seat_vector(self) -> tuple[np.ndarray, np.ndarray]:
-        """Seat position relative to the pivot and seat velocity in the x-z plane."""
-        if self.model == "pendulum":
-            ls = self._client.getLinkState(self.body, self._link_index["bob"], computeLinkVelocity=1)
-        else:
-            ls = self._client.getLinkState(self.body, self._seat, computeLinkVelocity=1)
-        pos, vel = np.array(ls[0]), np.array(ls[6])
-        return np.array([pos[0], pos[2] - self.pivot_height]), np.array([vel[0], vel[2]])
-
     def swing_angle(self) -> tuple[float, float]:
-        """(theta rad, theta_dot rad/s) of the pivot-to-seat line from vertical, + forward."""
+        """(theta rad, theta_dot rad/s): the swing angle, + forward.
+
+        Pendulum: the rope angle. Standing and seated: the angle from vertical of
+        the line from the pivot to the centre of mass of the whole swing (rope,
+        seat and rider). Unlike the seat's own angle, it does not jump when the
+        rider's joint torques kick the seat, so turning points and zero crossings
+        are clean.
+        """
+        c = self._client
         if self.model == "pendulum":
-            s = self._client.getJointState(self.body, self._pivot)
+            s = c.getJointState(self.body, self._pivot)
             return float(s[0]), float(s[1])
-        d, v = self._seat_vector()
-        theta = math.atan2(d[0], -d[1])
-        theta_dot = (-d[1] * v[0] + d[0] * v[1]) / float(d @ d)
+        ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
+        m = self._mass
+        px = sum(mk * s[0][0] for mk, s in zip(m, ls)) / self.total_mass
+        pz = sum(mk * s[0][2] for mk, s in zip(m, ls)) / self.total_mass - self.pivot_height
+        vx = sum(mk * s[6][0] for mk, s in zip(m, ls)) / self.total_mass
+        vz = sum(mk * s[6][2] for mk, s in zip(m, ls)) / self.total_mass
+        theta = math.atan2(px, -pz)
+        theta_dot = (-pz * vx + px * vz) / (px * px + pz * pz)
         return theta, theta_dot
 
     def observation(self) -> np.ndarray:

@@ -1,0 +1,131 @@
+"""``swingbullet simulate``: run one model with one controller, headless, and write its results."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+from pathlib import Path
+
+from ..controllers import NAMES as CONTROLLERS
+from ..controllers import make_controller
+from ..episode import run_episode
+from ..errors import UserError
+from ..outputs import write_episode
+from ..params import MODELS, load_params, parse_override
+from ..progress import progress_bar
+
+log = logging.getLogger(__name__)
+
+
+def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True) -> None:
+    """Arguments shared by every command that builds a world (simulate, replay)."""
+    p.add_argument("--model", choices=MODELS, required=model_required,
+                   help="pendulum: the seed's variable-length pendulum; standing: stickman standing on the "
+                        "seat, hands on the rope; seated: seated rider")
+    p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
+                   "(default chain; standing/seated only)")
+    p.add_argument("--links", type=int, metavar="N", help="number of chain links (default 2)")
+    p.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default 30)")
+    p.add_argument("--theta0", type=float, metavar="DEG", help="initial swing angle in degrees (default 10)")
+    p.add_argument("--config", metavar="FILE.toml", help="TOML file of parameters, one table per section")
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter by dotted name, e.g. swing.length=2.2 (repeatable; "
+                        "`swingbullet params --model M` lists them)")
+    p.add_argument("--urdf", metavar="FILE", help="load this URDF instead of the one built from the "
+                   "parameters (it must have the model's link and joint names)")
+    p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
+    p.add_argument("--gif", action="store_true", help="also write animation.gif (TinyRenderer, headless)")
+    p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
+
+
+def params_from_args(args: argparse.Namespace, model: str | None = None):
+    """Parameters from --config, the shorthand flags and --param overrides (validated)."""
+    model = model or args.model
+    overrides: dict[str, str] = {}
+    if args.swing is not None or args.links is not None:
+        if model == "pendulum":
+            raise UserError("--swing and --links apply to the standing and seated models; the pendulum has "
+                            "its own variable-length rope")
+        if args.swing is not None:
+            overrides["swing.kind"] = args.swing
+        if args.links is not None:
+            overrides["swing.links"] = str(args.links)
+    if args.duration is not None:
+        overrides["sim.duration"] = str(args.duration)
+    if args.theta0 is not None:
+        overrides["sim.theta0_deg"] = str(args.theta0)
+    for text in args.param:
+        key, value = parse_override(text)
+        overrides[key] = value
+    return load_params(model, args.config, overrides)
+
+
+def check_urdf(path: str | None) -> None:
+    if path is None:
+        return
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"URDF file {p} not found: give the path of a URDF file")
+    import xml.etree.ElementTree as ET
+    try:
+        root = ET.parse(p).getroot()
+    except ET.ParseError as exc:
+        raise UserError(f"URDF file {p} is not well-formed XML ({exc}): fix or regenerate it "
+                        f"with `swingbullet urdf`") from None
+    if root.tag != "robot":
+        raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("simulate", help="run a model with a controller and write trajectory, summary, plots",
+                       description="Run one swing model with one controller in PyBullet (headless DIRECT "
+                                   "mode unless --gui) and write trajectory.csv, summary.json, angle.png, "
+                                   "energy.png (and animation.gif with --gif) to DIR.")
+    add_world_arguments(p)
+    p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
+                   help="none: hold the start posture; heuristic: the seed's makeDecision (standing) or "
+                        "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
+                        "keyboard: arrow keys (needs --gui)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..world import SwingWorld
+
+    params = params_from_args(args)
+    check_urdf(args.urdf)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} is a file: give a directory")
+    world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
+    try:
+        controller = make_controller(args.controller, world, gui=args.gui)
+        world.reset(math.radians(params.sim.theta0_deg))
+        gif = None
+        if args.gif:
+            from ..render import GifRecorder
+            gif = GifRecorder(world)
+        steps = int(round(params.sim.duration / world.control_dt))
+        with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
+            def hook(n: int) -> None:
+                bar.update(n)
+                if gif is not None:
+                    gif(n)
+                if args.gui:
+                    import time
+                    time.sleep(world.control_dt)
+            rec = run_episode(world, controller, params.sim.duration, progress=hook)
+        summ = write_episode(rec, out, {"controller": args.controller})
+        if gif is not None:
+            gif.save(out / "animation.gif")
+    finally:
+        world.close()
+    log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
+             params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
+             len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
+    if not rec.ok:
+        log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
+                  rec.status, out)
+        return 1
+    return 0

@@ -1,0 +1,397 @@
+"""Effort of a recorded episode: the modelling group's equations and mechanical work.
+
+Pure functions of a :class:`~swingbullet.recording.Recording` (or of plain
+arrays), SI units. Each returns an :class:`Effort`: named terms (J unless
+stated) and their total, which is their sum.
+
+How a recorded episode is cut into the seed's "Delta" quantities:
+
+- A *movement* of a joint (or of the centre-of-mass radius) is a stretch
+  between two turning points of that coordinate, found with hysteresis
+  ``threshold`` (smaller wiggles are not movements). Its size Delta q is the
+  difference of the two turning values; its duration Delta t is the time spent
+  between 2 % and 98 % of the way, divided by 0.96 (exact for a movement at
+  constant speed, and blind to the dwell before and after).
+- A *stand* is a movement that shortens ``com_radius`` (pivot to rider's
+  centre of mass) by Delta h = -Delta r >= ``min_dh``; a *squat* lengthens it.
+- A *half period* of the swing runs between two zero crossings of theta for
+  the standing terms (:func:`half_periods`, as in
+  :func:`swingbullet.recording.half_cycle_peaks`) and between two turning points
+  for the seated eq. 61/62 (:func:`swings`), where the seed's Delta cos(theta)
+  runs "from the beginning to the end of one half period".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
+from .recording import Recording
+
+THIGH_MASS_FRACTION = 0.21  # seed eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
+ARM_MASS_FRACTION = 0.114  # seed eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
+MOVE_FRACTION = 0.02  # a movement's duration is timed from 2 % to 98 % of its size
+DEFAULT_MOVE_THRESHOLD = math.radians(2.0)  # rad: smaller joint wiggles are not movements
+DEFAULT_MIN_DH = 0.01  # m: smaller centre-of-mass radius changes are not stands or squats
+
+
+@dataclass(frozen=True)
+class Effort:
+    """Named effort terms and their total (the sum of the terms).
+
+    Attributes:
+        terms: read-only mapping name -> value.
+        total: sum of the terms.
+        unit: unit of every term and of the total.
+    """
+    terms: Mapping[str, float]
+    total: float
+    unit: str = "J"
+
+    @classmethod
+    def of(cls, terms: Mapping[str, float], unit: str = "J") -> "Effort":
+        clean = {k: float(v) for k, v in terms.items()}
+        return cls(MappingProxyType(clean), float(sum(clean.values())), unit)
+
+
+@dataclass(frozen=True)
+class Movement:
+    """One monotonic movement of a coordinate: start/end times (s), size and duration."""
+    t_start: float
+    t_end: float
+    delta: float  # change of the coordinate (rad or m), signed
+    duration: float  # s, see the module docstring
+
+    @property
+    def t_mid(self) -> float:
+        return 0.5 * (self.t_start + self.t_end)
+
+
+# --------------------------------------------------------------------------- segmentation
+
+def movements(t: np.ndarray, q: np.ndarray, threshold: float) -> list[Movement]:
+    """Monotonic movements of ``q`` (rad or m) sampled at ``t`` (s), hysteresis ``threshold``."""
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if q.size < 2:
+        return []
+    pivots = [0]
+    direction = 0
+    ext = 0  # index of the running extremum since the last pivot
+    for k in range(1, q.size):
+        if direction == 0:
+            if q[k] - q[0] >= threshold:
+                direction, ext = 1, k
+            elif q[0] - q[k] >= threshold:
+                direction, ext = -1, k
+            continue
+        if direction * (q[k] - q[ext]) > 0:
+            ext = k
+        elif direction * (q[ext] - q[k]) >= threshold:
+            pivots.append(ext)
+            direction, ext = -direction, k
+    if direction != 0:
+        pivots.append(ext)
+    out = []
+    for a, b in zip(pivots[:-1], pivots[1:]):
+        dq = q[b] - q[a]
+        if abs(dq) < threshold:
+            continue
+        seg_t, seg_q = t[a:b + 1], (q[a:b + 1] - q[a]) / dq  # 0 -> 1
+        t_lo = _first_crossing(seg_t, seg_q, MOVE_FRACTION)
+        t_hi = _first_crossing(seg_t, seg_q, 1.0 - MOVE_FRACTION)
+        out.append(Movement(float(t[a]), float(t[b]), float(dq), (t_hi - t_lo) / (1.0 - 2.0 * MOVE_FRACTION)))
+    return out
+
+
+def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float:
+    """First time x (rising from 0 to 1) reaches ``level``, linearly interpolated, s."""
+    i = int(np.argmax(x >= level))
+    if i == 0:
+        return float(t[0])
+    x0, x1 = x[i - 1], x[i]
+    return float(t[i - 1] + (level - x0) / (x1 - x0) * (t[i] - t[i - 1]))
+
+
+def half_periods(theta: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges (start, end) between successive zero crossings of theta (plus the ends).
+
+    A crossing is placed on whichever of the two samples around the sign change is nearer zero.
+    """
+    theta = np.asarray(theta, dtype=float)
+    s = np.sign(theta)
+    cross = []
+    for k in range(1, theta.size):
+        if s[k] != 0 and s[k - 1] != 0 and s[k] != s[k - 1]:
+            cross.append(k if abs(theta[k]) < abs(theta[k - 1]) else k - 1)
+    return _ranges([0] + cross + [theta.size - 1])
+
+
+def swings(theta: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges (start, end) between successive turning points of theta (plus the ends).
+
+    The "half period" of eq. 61/62: from one extreme of the swing to the next.
+    """
+    theta = np.asarray(theta, dtype=float)
+    d = np.diff(theta)
+    turns = []
+    last = 0.0
+    for k in range(1, theta.size - 1):
+        if d[k - 1] != 0:
+            last = d[k - 1]
+        if last * d[k] < 0:
+            turns.append(k)
+    return _ranges([0] + turns + [theta.size - 1])
+
+
+def _ranges(edges: list[int]) -> list[tuple[int, int]]:
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def _kinetic_movement_term(mass: float, radius: float, moves: Sequence[Movement]) -> float:
+    """sum m r^2 Dq^2 / Dt^2 over movements, J (the rotation terms of eq. 19 and 61)."""
+    return float(sum(mass * radius ** 2 * m.delta ** 2 / m.duration ** 2 for m in moves if m.duration > 0))
+
+
+def _joint(rec: Recording, name: str) -> int:
+    try:
+        return rec.joint_names.index(name)
+    except ValueError:
+        raise ValueError(f"joint {name!r} not in recording (has {', '.join(rec.joint_names)})") from None
+
+
+# --------------------------------------------------------------------------- standing, eq. 19
+
+def standing_effort_arrays(t: np.ndarray, theta: np.ndarray, com_radius: np.ndarray, thigh_angle: np.ndarray,
+                           arm_angle: np.ndarray, *, mass: float, thigh_radius: float, arm_radius: float,
+                           seat_distance: float, efficiency: float = MUSCLE_EFFICIENCY_SEED,
+                           move_threshold: float = DEFAULT_MOVE_THRESHOLD, min_dh: float = DEFAULT_MIN_DH,
+                           g: float = G) -> Effort:
+    """Standing effort, seed eq. 19, from arrays; every term is divided by ``efficiency``.
+
+    Terms (J, metabolic):
+
+    - ``thigh_rotation``: sum over thigh movements of 0.21 m r_th^2 Dtheta^2 / Dt^2;
+    - ``arm_rotation``: sum over arm movements of 0.114 m r_a^2 Dtheta^2 / Dt^2;
+    - ``stand``: sum over stands of m g (3 - 2 cos theta_max) Dh (eq. 27), theta_max
+      the largest |theta| of the last half period that ended before the stand began
+      (the previous amplitude; |theta| at the start if there is none);
+    - ``squat``: sum over squats of m (a_s + g cos theta) Dh (eq. 29), theta at the
+      squat's midpoint and a_s = 4 Dh / Dt^2 (speed up then slow down uniformly);
+    - ``balance``: eq. 31 integrated step by step, sum of m g (h/2) |cos th_k+1 - cos th_k|
+      with h/2 = seat_distance - com_radius the height of the centre of mass above the
+      feet. (Eq. 32, (h/2) m g (1 - cos Dtheta), is this integral only for a swing that
+      starts at the vertical; the step sum counts 1 - cos A for a swing 0 -> A as the seed does.)
+
+    Args:
+        t: (T,) s. theta: (T,) swing angle, rad. com_radius: (T,) pivot to centre of mass, m.
+        thigh_angle, arm_angle: (T,) angles of thigh and upper arm (any fixed reference), rad.
+        mass: rider mass m, kg. thigh_radius, arm_radius: r_th and r_a, m (joint to segment
+            centre of mass, the radius of the rotation). seat_distance: pivot to feet, m.
+        efficiency: muscle efficiency, - (seed 0.15: the factor 100/15).
+        move_threshold: rad; min_dh: m (see the module docstring).
+    """
+    if not 0 < efficiency <= 1:
+        raise ValueError(f"efficiency must be in (0, 1], got {efficiency}")
+    t = np.asarray(t, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    r = np.asarray(com_radius, dtype=float)
+    thigh = _kinetic_movement_term(THIGH_MASS_FRACTION * mass, thigh_radius, movements(t, thigh_angle, move_threshold))
+    arm = _kinetic_movement_term(ARM_MASS_FRACTION * mass, arm_radius, movements(t, arm_angle, move_threshold))
+    halves = half_periods(theta)
+    stand = squat = 0.0
+    for mv in movements(t, r, min_dh):
+        dh = abs(mv.delta)
+        if mv.delta < 0:  # radius shortens: stand up
+            k0 = int(np.searchsorted(t, mv.t_start))
+            done = [(a, b) for a, b in halves if b <= k0]
+            th_max = float(np.max(np.abs(theta[done[-1][0]:done[-1][1] + 1]))) if done else abs(theta[k0])
+            stand += mass * g * (3.0 - 2.0 * math.cos(th_max)) * dh
+        else:
+            a_s = 4.0 * dh / mv.duration ** 2 if mv.duration > 0 else 0.0
+            th = float(np.interp(mv.t_mid, t, theta))
+            squat += mass * (a_s + g * math.cos(th)) * dh
+    half_h = seat_distance - r
+    hmid = 0.5 * (half_h[1:] + half_h[:-1])
+    balance = float(np.sum(mass * g * hmid * np.abs(np.diff(np.cos(theta)))))
+    k = 1.0 / efficiency
+    return Effort.of({"thigh_rotation": k * thigh, "arm_rotation": k * arm, "stand": k * stand,
+                      "squat": k * squat, "balance": k * balance})
+
+
+def standing_effort(rec: Recording, *, mass: float, thigh_radius: float, arm_radius: float,
+                    seat_distance: float, thigh_joint: str = "hip", arm_joint: str = "shoulder",
+                    efficiency: float = MUSCLE_EFFICIENCY_SEED, move_threshold: float = DEFAULT_MOVE_THRESHOLD,
+                    min_dh: float = DEFAULT_MIN_DH) -> Effort:
+    """Eq. 19 of a recorded standing episode (see :func:`standing_effort_arrays`).
+
+    The thigh angle is the recorded ``thigh_joint`` position and the arm angle the
+    ``arm_joint`` position (rad); the stand/squat events come from ``rec.com_radius``.
+    """
+    return standing_effort_arrays(rec.t, rec.theta, rec.com_radius, rec.q[:, _joint(rec, thigh_joint)],
+                                  rec.q[:, _joint(rec, arm_joint)], mass=mass, thigh_radius=thigh_radius,
+                                  arm_radius=arm_radius, seat_distance=seat_distance, efficiency=efficiency,
+                                  move_threshold=move_threshold, min_dh=min_dh)
+
+
+# --------------------------------------------------------------------------- seated, eq. 61 / 62
+
+@dataclass(frozen=True)
+class Limb:
+    """A body segment for eq. 61.
+
+    Attributes:
+        name: label of the terms (``legs``, ``body``).
+        joint: recorded joint whose position is the segment angle relative to the rope, rad.
+        mass: segment mass m_i, kg.
+        radius: r_i, half the segment length (joint to centre), m.
+        offset: angle added to the joint position so that 0 means hanging straight down
+            along the rope, rad.
+    """
+    name: str
+    joint: str
+    mass: float
+    radius: float
+    offset: float = 0.0
+
+
+def seated_effort_arrays(t: np.ndarray, theta: np.ndarray, limb_angles: Mapping[str, np.ndarray],
+                         limbs: Sequence[Limb], *, efficiency: float = 1.0,
+                         move_threshold: float = DEFAULT_MOVE_THRESHOLD, g: float = G) -> Effort:
+    """Seated effort, seed eq. 61: sum_i m_i (r_i^2 Dtheta_i^2/Dt_i^2 + g r_i Dcos(theta'_i)).
+
+    For each limb i two terms (J): ``<name>_rotation``, the sum over its movements of
+    m_i r_i^2 Dtheta_i^2 / Dt_i^2, and ``<name>_gravity``, the sum over half periods
+    of m_i g r_i |Dcos theta'_i|, theta'_i = limb angle (+ offset) + theta, the change
+    taken from the start to the end of each half period, i.e. between successive
+    turning points of theta (:func:`swings`; the seed's signed Dcos would telescope to
+    a single difference over an episode, so the work against gravity is counted
+    positive in each half period). The seed applies no muscle efficiency; ``efficiency`` (default 1)
+    divides every term.
+
+    Args:
+        t: (T,) s. theta: (T,) swing angle, rad.
+        limb_angles: limb name -> (T,) angle relative to the rope, rad.
+    """
+    if not 0 < efficiency <= 1:
+        raise ValueError(f"efficiency must be in (0, 1], got {efficiency}")
+    t = np.asarray(t, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    terms: dict[str, float] = {}
+    halves = swings(theta)
+    for limb in limbs:
+        q = np.asarray(limb_angles[limb.name], dtype=float)
+        rot = _kinetic_movement_term(limb.mass, limb.radius, movements(t, q, move_threshold))
+        c = np.cos(q + limb.offset + theta)
+        grav = sum(limb.mass * g * limb.radius * abs(c[b] - c[a]) for a, b in halves)
+        terms[f"{limb.name}_rotation"] = rot / efficiency
+        terms[f"{limb.name}_gravity"] = grav / efficiency
+    return Effort.of(terms)
+
+
+def seated_effort(rec: Recording, limbs: Sequence[Limb], *, efficiency: float = 1.0,
+                  move_threshold: float = DEFAULT_MOVE_THRESHOLD) -> Effort:
+    """Eq. 61 of a recorded seated episode; each limb's angle is ``rec.q`` of its joint."""
+    angles = {limb.name: rec.q[:, _joint(rec, limb.joint)] for limb in limbs}
+    return seated_effort_arrays(rec.t, rec.theta, angles, limbs, efficiency=efficiency,
+                                move_threshold=move_threshold)
+
+
+def barbell_effort(t: np.ndarray, theta: np.ndarray, alpha: np.ndarray, *, end_mass: float, arm: float,
+                   efficiency: float = 1.0, move_threshold: float = DEFAULT_MOVE_THRESHOLD,
+                   g: float = G) -> Effort:
+    """Seed eq. 62 for the barbell: e = m (2 a^2 Dalpha^2/Dt^2 + 2 g a Dcos(theta)), J.
+
+    Terms: ``rotation``, the sum over body movements of 2 m a^2 Dalpha^2/Dt^2 (two end
+    masses m at radius a), and ``gravity``, the sum over half periods (turning point to
+    turning point, :func:`swings`) of 2 m g a |Dcos theta|.
+    ``efficiency`` (default 1, as the seed) divides both.
+
+    Args:
+        t: (T,) s. theta: (T,) swing angle, rad. alpha: (T,) body angle relative to the rope, rad.
+        end_mass: m, kg. arm: a, m.
+    """
+    theta = np.asarray(theta, dtype=float)
+    rot = _kinetic_movement_term(2.0 * end_mass, arm, movements(t, alpha, move_threshold))
+    c = np.cos(theta)
+    grav = sum(2.0 * end_mass * g * arm * abs(c[b] - c[a]) for a, b in swings(theta))
+    return Effort.of({"rotation": rot / efficiency, "gravity": grav / efficiency})
+
+
+# --------------------------------------------------------------------------- per step, eq. 72 / 74
+
+def joint_accelerations(rec: Recording) -> np.ndarray:
+    """(T, J) joint accelerations by backward difference of ``rec.qd``, row 0 = 0 (rad/s^2 or m/s^2)."""
+    acc = np.zeros_like(rec.qd, dtype=float)
+    if len(rec.t) > 1:
+        acc[1:] = np.diff(rec.qd, axis=0) / np.diff(rec.t)[:, None]
+    return acc
+
+
+def step_effort(rec: Recording, b: Mapping[str, float], c: Mapping[str, float]) -> Effort:
+    """Seed eq. 72 summed over the episode: sum_t sum_i (B_i alpha_dot_i^2 + C_i alpha_ddot_i^2).
+
+    Terms ``B_<joint>`` = B_i sum_t alpha_dot^2 and ``C_<joint>`` = C_i sum_t alpha_ddot^2
+    for each joint named in ``b`` / ``c`` (joints not named carry no weight). The sum is
+    over control steps, as in the seed, so it depends on the control rate; B_i is in
+    effort units s^2/rad^2 and C_i in effort units s^4/rad^2 (unit "-": the seed's
+    weights are tuned, not physical).
+
+    Raises:
+        ValueError: a weight names a joint that is not in the recording.
+    """
+    acc = joint_accelerations(rec)
+    terms: dict[str, float] = {}
+    for name, w in b.items():
+        terms[f"B_{name}"] = w * float(np.sum(rec.qd[:, _joint(rec, name)] ** 2))
+    for name, w in c.items():
+        terms[f"C_{name}"] = w * float(np.sum(acc[:, _joint(rec, name)] ** 2))
+    return Effort.of(terms, unit="-")
+
+
+def hand_foot_penalty(rec: Recording, weight: float = 1.0) -> float:
+    """sum_t weight |Dd_t| of eq. 74, with Dd_t = ``rec.hand_gap`` (m): 0 for an empty gap record.
+
+    Erratum: eq. 74 writes F = A theta_max^2 - sum_t (E_t - Dd_t), which *rewards* a
+    hand-foot mismatch; the penalty must add to the effort, F = A theta_max^2 -
+    sum_t (E_t + weight |Dd_t|). Units: weight's unit per metre.
+    """
+    gap = np.asarray(rec.hand_gap, dtype=float)
+    return float(weight * np.sum(np.abs(gap))) if gap.size else 0.0
+
+
+# --------------------------------------------------------------------------- work and torque
+
+def mechanical_work(rec: Recording) -> Effort:
+    """Actuator work from ``rec.work``: terms ``positive`` (>= 0) and ``negative`` (<= 0), J.
+
+    Each control step's work of each joint is counted as positive or negative as a
+    whole; the total is the net work.
+    """
+    w = np.asarray(rec.work, dtype=float)
+    return Effort.of({"positive": float(np.clip(w, 0, None).sum()), "negative": float(np.clip(w, None, 0).sum())})
+
+
+def metabolic_energy(rec: Recording, efficiency: float = MUSCLE_EFFICIENCY_SEED,
+                     negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> Effort:
+    """Metabolic estimate W+/efficiency + |W-|/1.2 (Margaria), J.
+
+    Terms ``positive`` = W+/efficiency and ``negative`` = |W-|/negative_efficiency.
+    Default efficiency is the seed's 0.15 (Margaria used 0.25; cycling 0.20-0.26).
+    """
+    if not 0 < efficiency <= 1 or negative_efficiency <= 0:
+        raise ValueError("efficiencies must be positive (and efficiency <= 1)")
+    mw = mechanical_work(rec)
+    return Effort.of({"positive": mw.terms["positive"] / efficiency,
+                      "negative": abs(mw.terms["negative"]) / negative_efficiency})
+
+
+def torque_squared(rec: Recording) -> Effort:
+    """Integral of tau^2 dt per joint from ``rec.tau_sq``, N^2 m^2 s (N^2 s for prismatic joints)."""
+    tsq = np.asarray(rec.tau_sq, dtype=float)
+    return Effort.of({name: float(tsq[:, j].sum()) for j, name in enumerate(rec.joint_names)}, unit="N^2 m^2 s")

@@ -1,0 +1,186 @@
+"""Fitness presets: pure functions of a recorded episode returning named terms.
+
+Every preset returns a :class:`FitnessResult` whose ``total`` is exactly the sum
+of its ``terms`` (amplitude and effort terms reported separately); ``info``
+carries diagnostics that are not summed (amplitude, pumps, ...).
+
+Amplitude is the swing's turning-point amplitude: the largest half-cycle peak
+(:func:`swingbullet.recording.half_cycle_peaks`, with hysteresis at the vertical)
+of the swing angle after a centred moving average over ``smooth_s`` seconds.
+The average removes limb-shaking jitter (tens of Hz) and leaves the swing
+itself (period ~3 s) almost untouched, so a rider who shakes to fake amplitude
+(the seed's DQN, section 4.4.6) gains nothing; the pump count (eq. 70/71) and
+the rate and jerk terms (eq. 72) penalise the shaking on top.
+
+Presets (weights are keys of the config's ``[fitness]`` section):
+
+============  ==========================================================
+eq70          (theta_max - theta_init) / n, degrees, n = pumps (length changes)
+eq71          (theta_max - theta_init)^2 / sqrt(n)   (the seed's final choice)
+eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddot^2 (eq. 72)
+eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
+effort        A theta_max^2 - W_model * model effort (eq. 19 standing, 61/62 seated,
+              work for the pendulum) - W_work * metabolic work (J)
+============  ==========================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import UserError
+from ..recording import Recording, count_pumps, half_cycle_peaks
+
+_POS_WORK_EFFICIENCY = 0.25  # Margaria: metabolic cost of positive work = work / 0.25
+_NEG_WORK_EFFICIENCY = 1.2  # Margaria: metabolic cost of negative work = |work| / 1.2
+
+
+@dataclass(frozen=True)
+class FitnessWeights:
+    """Weights of the presets (config section ``[fitness]``), with units."""
+    amplitude_cap_deg: float = 90.0  # deg: amplitude counted up to this (seed: 90)
+    smooth_s: float = 0.1  # s: moving-average window applied to theta before peak finding
+    A: float = 1.0  # 1/deg^2: amplitude weight (eq. 73/74, effort)
+    B: float = 1.0  # s^2/rad^2 per control step: rate weight of eq. 72
+    C: float = 1e-3  # s^4/rad^2 per control step: acceleration weight of eq. 72
+    D: float = 100.0  # 1/m per control step: hand-foot gap penalty of eq. 74
+    W_model: float = 1.0  # 1/J: weight of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
+    W_work: float = 0.0  # 1/J: weight of metabolic work (positive/0.25 + |negative|/1.2)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any], where: str = "[fitness]") -> "FitnessWeights":
+        """Build from ``{key: value}`` (strings allowed); unknown keys are refused."""
+        known = {f.name.lower(): f.name for f in fields(cls)}  # INI keys arrive lower-cased
+        kw = {}
+        for raw, val in values.items():
+            key = known.get(raw.lower())
+            if key is None:
+                raise UserError(f"{where}: unknown fitness weight {raw!r} "
+                                f"(known: {', '.join(sorted(known.values()))})")
+            try:
+                kw[key] = float(val)
+            except (TypeError, ValueError):
+                raise UserError(f"{where}: fitness weight {key} must be a number, got {val!r}") from None
+            if not math.isfinite(kw[key]) or kw[key] < 0:
+                raise UserError(f"{where}: fitness weight {key} must be finite and >= 0, got {val!r}")
+        if kw.get("amplitude_cap_deg", 1.0) <= 0:
+            raise UserError(f"{where}: amplitude_cap_deg must be positive")
+        return cls(**kw)
+
+
+@dataclass
+class FitnessResult:
+    """total = sum(terms.values()); info: diagnostics (not summed)."""
+    terms: dict[str, float]
+    info: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def total(self) -> float:
+        return float(sum(self.terms.values()))
+
+
+def smoothed_angle(theta: np.ndarray, dt: float, window_s: float) -> np.ndarray:
+    """Centred moving average of ``theta`` over ``window_s`` s (edges: shrinking window), rad."""
+    theta = np.asarray(theta, dtype=float)
+    n = int(round(window_s / dt)) if dt > 0 else 1
+    if n <= 1 or theta.size < n:
+        return theta
+    kernel = np.ones(n) / n
+    num = np.convolve(theta, kernel, mode="same")
+    den = np.convolve(np.ones_like(theta), kernel, mode="same")
+    return num / den
+
+
+def amplitude(rec: Recording, w: FitnessWeights) -> float:
+    """Turning-point amplitude (largest half-cycle peak of the smoothed angle), rad, uncapped."""
+    peaks = half_cycle_peaks(smoothed_angle(rec.theta, rec.dt, w.smooth_s))
+    return float(np.max(np.abs(peaks))) if peaks.size else 0.0
+
+
+def _amplitude_deg(rec: Recording, w: FitnessWeights) -> tuple[float, float]:
+    """(capped amplitude, initial amplitude), degrees."""
+    amp = min(math.degrees(amplitude(rec, w)), w.amplitude_cap_deg)
+    init = math.degrees(abs(float(rec.theta[0]))) if len(rec.theta) else 0.0
+    return amp, init
+
+
+def _base_info(rec: Recording, w: FitnessWeights) -> dict[str, float]:
+    amp, init = _amplitude_deg(rec, w)
+    return {"theta_max_deg": amp, "theta_init_deg": init, "pumps": float(count_pumps(rec.action))}
+
+
+def eq70(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    info = _base_info(rec, w)
+    n = info["pumps"]
+    f = (info["theta_max_deg"] - info["theta_init_deg"]) / n if n > 0 else 0.0
+    return FitnessResult({"amplitude_per_pump": f}, info)
+
+
+def eq71(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    info = _base_info(rec, w)
+    n = info["pumps"]
+    gain = info["theta_max_deg"] - info["theta_init_deg"]
+    f = math.copysign(gain * gain, gain) / math.sqrt(n) if n > 0 else 0.0
+    return FitnessResult({"amplitude_sq_per_sqrt_pump": f}, info)
+
+
+def _step_effort(rec: Recording, w: FitnessWeights) -> float:
+    """sum_t E_t of eq. 72 (rates and accelerations of every actuated joint)."""
+    from .. import effort
+    return float(np.sum(effort.per_step_effort(rec, B=w.B, C=w.C)))
+
+
+def _hand_foot(rec: Recording, w: FitnessWeights) -> float:
+    """sum_t D |gap_t| of eq. 74 (0 for models without hands on the rope)."""
+    from .. import effort
+    return float(w.D * effort.hand_foot_penalty(rec))
+
+
+def eq73(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    info = _base_info(rec, w)
+    amp = info["theta_max_deg"]
+    return FitnessResult({"amplitude": w.A * amp * amp, "effort_eq72": -_step_effort(rec, w)}, info)
+
+
+def eq74(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    r = eq73(rec, w)
+    r.terms["hand_foot_gap"] = -_hand_foot(rec, w)
+    return r
+
+
+def metabolic_work(rec: Recording) -> float:
+    """Positive work / 0.25 + |negative work| / 1.2 (Margaria), J."""
+    return rec.positive_work() / _POS_WORK_EFFICIENCY - rec.negative_work() / _NEG_WORK_EFFICIENCY
+
+
+def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    from .. import effort
+    info = _base_info(rec, w)
+    amp = info["theta_max_deg"]
+    model_effort = float(effort.model_effort(rec))
+    metabolic = metabolic_work(rec)
+    info.update({"model_effort_J": model_effort, "metabolic_work_J": metabolic})
+    return FitnessResult({"amplitude": w.A * amp * amp, "model_effort": -w.W_model * model_effort,
+                          "metabolic_work": -w.W_work * metabolic}, info)
+
+
+PRESETS: dict[str, Callable[[Recording, FitnessWeights], FitnessResult]] = {
+    "eq70": eq70, "eq71": eq71, "eq73": eq73, "eq74": eq74, "effort": effort_preset,
+}
+
+
+def get_preset(name: str) -> Callable[[Recording, FitnessWeights], FitnessResult]:
+    """The preset ``name``; raises UserError listing the known ones."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise UserError(f"unknown fitness preset {name!r}: choose one of {', '.join(PRESETS)}") from None
+
+
+def evaluate(name: str, rec: Recording, weights: FitnessWeights | None = None) -> FitnessResult:
+    """Score ``rec`` with preset ``name``."""
+    return get_preset(name)(rec, weights or FitnessWeights())

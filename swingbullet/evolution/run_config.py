@@ -1,0 +1,134 @@
+"""One evolution config file -> :class:`RunConfig`.
+
+A config file in ``neat_configs/`` is an INI file with:
+
+- ``[swingbullet]``: ``model``, ``fitness`` (preset name), ``episode`` (s),
+  ``theta0_deg`` (start angle; empty = the model's default), ``generations``,
+  ``network`` (NEAT only: feedforward | recurrent) and ``params`` (optional
+  world parameter overrides, ``section.field=value`` separated by spaces);
+- ``[fitness]``: weights of the presets (:class:`.fitness.FitnessWeights`);
+- either ``[GA]`` (:class:`.ga.GAConfig`) or the five neat-python sections
+  (``[NEAT]``, ``[DefaultGenome]``, ...), every key written out.
+
+Unknown sections and keys are refused with a UserError naming the file.
+"""
+
+from __future__ import annotations
+
+import configparser
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import UserError
+from ..params import MODELS, parse_override
+from .fitness import PRESETS, FitnessWeights, get_preset
+from .ga import GAConfig
+from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
+
+ALGOS = ("neat", "ga")
+_RUN_KEYS = ("model", "fitness", "episode", "theta0_deg", "generations", "network", "params")
+
+
+def config_dir() -> Path:
+    """``neat_configs/`` at the top of the project (beside the package)."""
+    return Path(__file__).resolve().parents[2] / "neat_configs"
+
+
+def default_config_path(algo: str, model: str, network: str = "feedforward") -> Path:
+    """The shipped config for ``algo`` and ``model`` (``neat_pendulum.ini``, ``ga_standing.ini``, ...)."""
+    suffix = "_recurrent" if algo == "neat" and network == "recurrent" else ""
+    return config_dir() / f"{algo}_{model}{suffix}.ini"
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything an evolution run is configured with (after CLI overrides)."""
+    algo: str
+    model: str
+    fitness: str
+    episode_s: float
+    theta0_deg: float | None
+    generations: int
+    network: str
+    param_overrides: dict[str, str]
+    weights: FitnessWeights
+    ga: GAConfig | None
+    neat_text: str | None
+    path: str
+    text: str = field(repr=False, default="")
+
+    def with_overrides(self, **kw: Any) -> "RunConfig":
+        """Copy with the given fields replaced (None values ignored), re-validated."""
+        kw = {k: v for k, v in kw.items() if v is not None}
+        out = replace(self, **kw)
+        _validate(out)
+        return out
+
+
+def _validate(rc: RunConfig) -> None:
+    get_preset(rc.fitness)
+    if rc.model not in MODELS:
+        raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(MODELS)}")
+    if not rc.episode_s > 0:
+        raise UserError(f"episode length must be positive, got {rc.episode_s}")
+    if rc.generations < 1:
+        raise UserError(f"generations must be at least 1, got {rc.generations}")
+    if rc.network not in NETWORKS:
+        raise UserError(f"{rc.path}: network must be one of {', '.join(NETWORKS)}, got {rc.network!r}")
+
+
+def load_run_config(path: str | Path) -> RunConfig:
+    """Parse and validate one config file; raises UserError with one clear line."""
+    path = Path(path)
+    where = str(path)
+    if not path.is_file():
+        raise UserError(f"config file {path} not found (shipped configs: {config_dir()})")
+    text = path.read_text()
+    parser = configparser.ConfigParser(interpolation=None)
+    try:
+        parser.read_string(text, source=where)
+    except configparser.Error as exc:
+        msg = " ".join(str(exc).split())
+        raise UserError(f"config file {path} is not a valid INI file: {msg}") from None
+    sections = set(parser.sections())
+    has_ga = "GA" in sections
+    has_neat = bool(sections & set(NEAT_SECTIONS))
+    if has_ga == has_neat:
+        raise UserError(f"{where}: a config needs either a [GA] section or the neat-python sections "
+                        f"({', '.join(NEAT_SECTIONS)}), not {'both' if has_ga else 'neither'}")
+    allowed = {"swingbullet", "fitness"} | ({"GA"} if has_ga else set(NEAT_SECTIONS))
+    extra = sorted(sections - allowed)
+    if extra:
+        raise UserError(f"{where}: unknown section(s) {', '.join('[' + s + ']' for s in extra)}")
+    if "swingbullet" not in sections:
+        raise UserError(f"{where}: missing section [swingbullet] (model, fitness, episode, generations)")
+    run = parser["swingbullet"]
+    for key in run:
+        if key not in _RUN_KEYS:
+            raise UserError(f"{where}: unknown key {key!r} in [swingbullet] (known: {', '.join(_RUN_KEYS)})")
+    if "model" not in run:
+        raise UserError(f"{where}: [swingbullet] needs model = {' | '.join(MODELS)}")
+    try:
+        episode = float(run.get("episode", "20"))
+        generations = int(run.get("generations", "30"))
+        th = run.get("theta0_deg", "").strip()
+        theta0 = float(th) if th else None
+    except ValueError as exc:
+        raise UserError(f"{where}: [swingbullet] has a bad number ({exc})") from None
+    overrides = dict(parse_override(tok) for tok in run.get("params", "").split())
+    weights = FitnessWeights.from_mapping(dict(parser["fitness"]) if "fitness" in sections else {},
+                                          where=f"{where} [fitness]")
+    # configparser lower-cases keys: map back the capital weight names (A, B, C, D, W_model, W_work)
+    algo = "ga" if has_ga else "neat"
+    rc = RunConfig(
+        algo=algo, model=run["model"].strip(), fitness=run.get("fitness", "eq71").strip(), episode_s=episode,
+        theta0_deg=theta0, generations=generations, network=run.get("network", "feedforward").strip(),
+        param_overrides=overrides, weights=weights,
+        ga=GAConfig.from_section(parser["GA"], where) if has_ga else None,
+        neat_text=split_neat_text(parser) if has_neat else None, path=where, text=text)
+    _validate(rc)
+    return rc
+
+
+__all__ = ["ALGOS", "PRESETS", "RunConfig", "config_dir", "default_config_path", "load_run_config"]
