@@ -61,7 +61,12 @@ class Effort:
 
 @dataclass(frozen=True)
 class Movement:
-    """One monotonic movement of a coordinate: start/end times (s), size and duration."""
+    """One monotonic movement of a coordinate.
+
+    ``t_start``/``t_end`` (s) are where a constant-speed motion through the 2 % and 98 %
+    points would begin and end (the dwell at the turning values is excluded), so
+    ``t_end - t_start == duration``.
+    """
     t_start: float
     t_end: float
     delta: float  # change of the coordinate (rad or m), signed
@@ -105,7 +110,8 @@ def movements(t: np.ndarray, q: np.ndarray, threshold: float) -> list[Movement]:
         seg_t, seg_q = t[a:b + 1], (q[a:b + 1] - q[a]) / dq  # 0 -> 1
         t_lo = _first_crossing(seg_t, seg_q, MOVE_FRACTION)
         t_hi = _first_crossing(seg_t, seg_q, 1.0 - MOVE_FRACTION)
-        out.append(Movement(float(t[a]), float(t[b]), float(dq), (t_hi - t_lo) / (1.0 - 2.0 * MOVE_FRACTION)))
+        dur = (t_hi - t_lo) / (1.0 - 2.0 * MOVE_FRACTION)
+        out.append(Movement(t_lo - MOVE_FRACTION * dur, t_hi + MOVE_FRACTION * dur, float(dq), dur))
     return out
 
 
