@@ -144,7 +144,7 @@ class KeyboardController:
         self._limp = False
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        import pybullet as pb
+        from ._bullet import pb
         keys = self._world.client.getKeyboardEvents()
         down = pb.KEY_WAS_TRIGGERED
         if keys.get(pb.B3G_UP_ARROW, 0) & down:

@@ -5,8 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
-
+from ._bullet import pb
 from .world import SwingWorld
 
 WIDTH, HEIGHT = 320, 240  # px

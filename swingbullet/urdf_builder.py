@@ -91,13 +91,18 @@ def _xyz(v: tuple[float, float, float]) -> str:
     return " ".join(_f(c) for c in v)
 
 
+def _material(rgba: str) -> str:
+    """A stable material name for a colour (URDF text must not change between runs)."""
+    return "rgba_" + "_".join(f"{float(c):.2f}".replace(".", "") for c in rgba.split())
+
+
 def _cylinder(length: float, radius: float, center: tuple[float, float, float], along_x: bool = False,
               rgba: str = "0.8 0.6 0.4 1") -> ET.Element:
     vis = ET.Element("visual")
     ET.SubElement(vis, "origin", xyz=_xyz(center), rpy=f"0 {_f(math.pi / 2) if along_x else '0'} 0")
     geom = ET.SubElement(vis, "geometry")
     ET.SubElement(geom, "cylinder", length=_f(max(length, 1e-3)), radius=_f(radius))
-    mat = ET.SubElement(vis, "material", name=f"c{abs(hash(rgba)) % 10000}")
+    mat = ET.SubElement(vis, "material", name=_material(rgba))
     ET.SubElement(mat, "color", rgba=rgba)
     return vis
 
@@ -107,7 +112,7 @@ def _sphere(radius: float, rgba: str) -> ET.Element:
     ET.SubElement(vis, "origin", xyz="0 0 0", rpy="0 0 0")
     geom = ET.SubElement(vis, "geometry")
     ET.SubElement(geom, "sphere", radius=_f(radius))
-    mat = ET.SubElement(vis, "material", name=f"s{abs(hash(rgba)) % 10000}")
+    mat = ET.SubElement(vis, "material", name=_material(rgba))
     ET.SubElement(mat, "color", rgba=rgba)
     return vis
 
@@ -117,7 +122,7 @@ def _box(size: tuple[float, float, float], center: tuple[float, float, float], r
     ET.SubElement(vis, "origin", xyz=_xyz(center), rpy="0 0 0")
     geom = ET.SubElement(vis, "geometry")
     ET.SubElement(geom, "box", size=_xyz(size))
-    mat = ET.SubElement(vis, "material", name=f"b{abs(hash(rgba)) % 10000}")
+    mat = ET.SubElement(vis, "material", name=_material(rgba))
     ET.SubElement(mat, "color", rgba=rgba)
     return vis
 

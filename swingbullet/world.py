@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
-from pybullet_utils.bullet_client import BulletClient
+
+from ._bullet import BulletClient, connect, pb
 
 from .constants import G
 from .errors import SimulationBlowup, UserError
@@ -77,7 +77,7 @@ class SwingWorld:
         self.substeps = sim.substeps
         self.control_dt = self.dt * self.substeps
         self.geometry: ModelGeometry = build(params)
-        self._client = BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+        self._client = connect(gui)
         c = self._client
         c.resetSimulation()
         c.setGravity(0, 0, -G)
@@ -103,7 +103,13 @@ class SwingWorld:
 
     # ------------------------------------------------------------------ set-up
     def _write_urdf(self) -> Path:
+        """The shipped file in urdf/ when it matches these parameters, else a cached build."""
         text = self.geometry.urdf
+        shipped = Path(__file__).resolve().parents[1] / "urdf"
+        if shipped.is_dir():
+            for f in sorted(shipped.glob("*.urdf")):
+                if f.read_text() == text:
+                    return f
         digest = hashlib.sha1(text.encode()).hexdigest()[:16]
         cache = Path(os.environ.get("SWINGBULLET_CACHE", Path(tempfile.gettempdir()) / "swingbullet-urdf"))
         cache.mkdir(parents=True, exist_ok=True)

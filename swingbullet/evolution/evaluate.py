@@ -284,8 +284,7 @@ class DaskEvaluator(Evaluator):
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
         spec_f = self._client.scatter(self.spec, broadcast=True)
-        futs = {self._client.submit(evaluate_task, spec_f, k, p, pure=False, key=f"genome-{k}-{os.getpid()}-"
-                                    f"{id(tasks)}"): k for k, p in tasks}
+        futs = {self._client.submit(evaluate_task, spec_f, k, p, pure=False): k for k, p in tasks}
         out: dict[int, EvalResult] = {}
         for fut in as_completed(list(futs)):
             k = futs[fut]

@@ -1,0 +1,52 @@
+"""PyBullet import and connection, without the C library's banner on stdout.
+
+pybullet prints "pybullet build time ..." on import and "argv[0]=" on connect
+straight to file descriptor 1; that would pollute ``--json`` output and pipes.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from contextlib import contextmanager
+from typing import Iterator
+
+
+@contextmanager
+def _quiet(stream=sys.stdout) -> Iterator[None]:
+    """Send a standard stream's file descriptor to /dev/null for the duration."""
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):  # stream replaced (pytest capture, notebooks)
+        yield
+        return
+    stream.flush()
+    saved = os.dup(fd)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+        yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+        os.close(devnull)
+
+
+@contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    with _quiet(sys.stdout), _quiet(sys.stderr):
+        yield
+
+
+with _quiet_stdout():
+    import pybullet as pb  # noqa: E402
+    from pybullet_utils.bullet_client import BulletClient  # noqa: E402
+
+
+def connect(gui: bool = False) -> BulletClient:
+    """A new physics client: DIRECT (headless) or GUI."""
+    with _quiet_stdout():
+        return BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+
+
+__all__ = ["pb", "BulletClient", "connect"]

@@ -1,0 +1,32 @@
+"""``swingbullet urdf``: write the URDF of a model for the given parameters."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from ..params import MODELS, load_params, parse_override
+from ..urdf_builder import build
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("urdf", help="write a model's URDF file (open it in any URDF viewer)",
+                       description="Write the URDF that `simulate` would load for these parameters. "
+                                   "The files in urdf/ are these with default parameters.")
+    p.add_argument("--model", choices=MODELS, required=True)
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--config", metavar="FILE.toml")
+    p.add_argument("--out", required=True, metavar="FILE.urdf")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    overrides = dict(parse_override(t) for t in args.param)
+    geometry = build(load_params(args.model, args.config, overrides))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    tmp.write_text(geometry.urdf)
+    os.replace(tmp, out)
+    return 0

@@ -1,0 +1,106 @@
+"""The best genome: ``best.json`` (safe, human-readable) and ``best.pkl`` (for neat-python users).
+
+best.json fields:
+
+- ``format``: "swingbullet-best-1"; ``algo``: "neat" | "ga"; ``model``;
+  ``generation`` and ``genome_key`` where it was found; ``seed``;
+- ``fitness``: ``preset``, ``total``, ``terms`` (sum to total), ``info``, ``weights``;
+- ``episode_s``, ``theta0_deg``, ``param_overrides``, ``params`` (every world parameter);
+- ``inputs``: ``names``, ``centre``, ``scale`` (network input = (obs - centre) * scale);
+  ``outputs``: ``names`` (actions, clipped to [-1, 1]);
+- ``network``: NEAT: ``kind`` (feedforward | recurrent), ``input_keys``,
+  ``output_keys``, ``nodes`` (key, activation, aggregation, bias, response),
+  ``connections`` (in, out, weight, enabled); GA: ``kind`` "mlp", ``sizes``,
+  activations and ``layers`` (weights [n_in][n_out], biases);
+- ``config``: ``file`` and ``text`` (the full INI the run used: what a
+  neat-python user needs to rebuild the genome).
+
+best.pkl: NEAT: the ``neat.DefaultGenome`` itself; GA: a dict with the weight
+vector and the MLP spec.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import UserError
+from .checkpoint import write_atomic, write_json_atomic
+from .network import MLP, MLPSpec, NetworkController
+
+FORMAT = "swingbullet-best-1"
+
+
+def neat_network_dict(genome: Any, config: Any, kind: str) -> dict[str, Any]:
+    gc = config.genome_config
+    return {
+        "kind": kind,
+        "input_keys": list(gc.input_keys), "output_keys": list(gc.output_keys),
+        "nodes": [{"key": k, "activation": n.activation, "aggregation": n.aggregation,
+                   "bias": n.bias, "response": n.response} for k, n in sorted(genome.nodes.items())],
+        "connections": [{"in": k[0], "out": k[1], "weight": c.weight, "enabled": bool(c.enabled)}
+                        for k, c in sorted(genome.connections.items())],
+    }
+
+
+def mlp_network_dict(spec: MLPSpec, weights: np.ndarray) -> dict[str, Any]:
+    net = MLP(spec, weights)
+    return {"kind": "mlp", **spec.as_dict(),
+            "layers": [{"weights": w.tolist(), "biases": b.tolist()} for w, b in net.layers]}
+
+
+def write_best(out: Path, doc: dict[str, Any], pickled: Any) -> None:
+    """Write best.json and best.pkl atomically."""
+    write_json_atomic(Path(out) / "best.json", {"format": FORMAT, **doc})
+    write_atomic(Path(out) / "best.pkl", pickle.dumps(pickled, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def read_best(path: str | Path) -> dict[str, Any]:
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise UserError(f"cannot read {path} ({exc})") from None
+    if doc.get("format") != FORMAT:
+        raise UserError(f"{path} is not a swingbullet best.json")
+    return doc
+
+
+def network_from_best(doc: dict[str, Any]) -> Any:
+    """A network (``activate``, maybe ``reset``) rebuilt from best.json alone (no pickle)."""
+    net = doc["network"]
+    if net["kind"] == "mlp":
+        spec = MLPSpec(tuple(net["sizes"]), net["hidden_activation"], net["output_activation"])
+        flat = np.concatenate([np.concatenate([np.ravel(layer["weights"]), layer["biases"]])
+                               for layer in net["layers"]])
+        return MLP(spec, flat)
+    import neat
+    from .neat_run import load_neat_config, make_network, split_neat_text
+    import configparser
+    parser = configparser.ConfigParser(interpolation=None)
+    parser.read_string(doc["config"]["text"])
+    config = load_neat_config(split_neat_text(parser), where="best.json config")
+    genome = neat.DefaultGenome(doc.get("genome_key", 0))
+    gc = config.genome_config
+    for n in net["nodes"]:
+        node = gc.node_gene_type(n["key"])
+        node.activation, node.aggregation = n["activation"], n["aggregation"]
+        node.bias, node.response = n["bias"], n["response"]
+        genome.nodes[n["key"]] = node
+    for c in net["connections"]:
+        key = (c["in"], c["out"])
+        conn = gc.connection_gene_type(key, innovation=0)
+        conn.weight, conn.enabled = c["weight"], c["enabled"]
+        genome.connections[key] = conn
+    return make_network(genome, config, net["kind"])
+
+
+def controller_from_best(doc: dict[str, Any]) -> NetworkController:
+    """The rider of best.json as a controller for a world of its model."""
+    net = network_from_best(doc)
+    return NetworkController(net, np.array(doc["inputs"]["centre"]), np.array(doc["inputs"]["scale"]),
+                             len(doc["outputs"]["names"]), reset_fn=getattr(net, "reset", None))
