@@ -19,6 +19,7 @@ from .errors import UserError
 COMMANDS: tuple[tuple[str, str], ...] = (
     ("simulate", "swingbullet.commands.simulate"),
     ("params", "swingbullet.commands.params"),
+    ("model", "swingbullet.commands.model"),
     ("urdf", "swingbullet.commands.urdf"),
 )
 
