@@ -73,7 +73,7 @@ class _Context:
     def __init__(self, spec: EvalSpec) -> None:
         from ..params import load_params
         from ..world import SwingWorld
-        from .fitness import FitnessWeights, get_preset
+        from .fitness import NEEDS_COM, FitnessWeights, get_preset
         from .network import MLPSpec, input_transform
         overrides: dict[str, Any] = dict(spec.param_overrides)
         overrides["sim.duration"] = spec.episode_s
@@ -86,6 +86,7 @@ class _Context:
         self.centre, self.scale = input_transform(self.world)
         self.n_actions = len(self.world.action_names)
         self.preset = get_preset(spec.fitness)
+        self.needs_com = spec.fitness in NEEDS_COM and spec.model != "pendulum"
         self.weights = FitnessWeights(**spec.weights)
         self.neat_config = None
         self.mlp = None
@@ -109,7 +110,7 @@ class _Context:
         """The episode of one genome (a Recording)."""
         from ..episode import run_episode
         self.world.restore()
-        return run_episode(self.world, self.controller(payload), self.spec.episode_s, energy=False)
+        return run_episode(self.world, self.controller(payload), self.spec.episode_s, energy=self.needs_com)
 
     def evaluate(self, payload: Any) -> EvalResult:
         try:

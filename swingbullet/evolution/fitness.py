@@ -19,8 +19,9 @@ eq70          (theta_max - theta_init) / n, degrees, n = pumps (length changes)
 eq71          (theta_max - theta_init)^2 / sqrt(n)   (the seed's final choice)
 eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddot^2 (eq. 72)
 eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
-effort        A theta_max^2 - W_model * model effort (eq. 19 standing, 61/62 seated,
-              work for the pendulum) - W_work * metabolic work (J)
+effort        A theta_max^2 - W_model * model effort (eq. 19 standing, 61 seated,
+              positive work for the pendulum) - W_work * metabolic energy (J,
+              swingbullet.effort.metabolic_energy: W+/0.15 + |W-|/1.2)
 ============  ==========================================================
 """
 
@@ -33,10 +34,9 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import UserError
+from .. import effort
 from ..recording import Recording, count_pumps, half_cycle_peaks
 
-_POS_WORK_EFFICIENCY = 0.25  # Margaria: metabolic cost of positive work = work / 0.25
-_NEG_WORK_EFFICIENCY = 1.2  # Margaria: metabolic cost of negative work = |work| / 1.2
 
 
 @dataclass(frozen=True)
@@ -45,11 +45,11 @@ class FitnessWeights:
     amplitude_cap_deg: float = 90.0  # deg: amplitude counted up to this (seed: 90)
     smooth_s: float = 0.1  # s: moving-average window applied to theta before peak finding
     A: float = 1.0  # 1/deg^2: amplitude weight (eq. 73/74, effort)
-    B: float = 1.0  # s^2/rad^2 per control step: rate weight of eq. 72
-    C: float = 1e-3  # s^4/rad^2 per control step: acceleration weight of eq. 72
+    B: float = 0.01  # s^2/rad^2 per control step: rate weight of eq. 72
+    C: float = 1e-5  # s^4/rad^2 per control step: acceleration weight of eq. 72
     D: float = 100.0  # 1/m per control step: hand-foot gap penalty of eq. 74
-    W_model: float = 1.0  # 1/J: weight of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
-    W_work: float = 0.0  # 1/J: weight of metabolic work (positive/0.25 + |negative|/1.2)
+    W_model: float = 0.01  # 1/J: weight of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
+    W_work: float = 0.0  # 1/J: weight of metabolic energy (effort.metabolic_energy)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], where: str = "[fitness]") -> "FitnessWeights":
@@ -129,15 +129,9 @@ def eq71(rec: Recording, w: FitnessWeights) -> FitnessResult:
 
 
 def _step_effort(rec: Recording, w: FitnessWeights) -> float:
-    """sum_t E_t of eq. 72 (rates and accelerations of every actuated joint)."""
-    from .. import effort
-    return float(np.sum(effort.per_step_effort(rec, B=w.B, C=w.C)))
-
-
-def _hand_foot(rec: Recording, w: FitnessWeights) -> float:
-    """sum_t D |gap_t| of eq. 74 (0 for models without hands on the rope)."""
-    from .. import effort
-    return float(w.D * effort.hand_foot_penalty(rec))
+    """sum_t E_t of eq. 72 over every actuated joint (swingbullet.effort.step_effort)."""
+    joints = list(rec.joint_names)
+    return effort.step_effort(rec, b={j: w.B for j in joints}, c={j: w.C for j in joints}).total
 
 
 def eq73(rec: Recording, w: FitnessWeights) -> FitnessResult:
@@ -148,24 +142,46 @@ def eq73(rec: Recording, w: FitnessWeights) -> FitnessResult:
 
 def eq74(rec: Recording, w: FitnessWeights) -> FitnessResult:
     r = eq73(rec, w)
-    r.terms["hand_foot_gap"] = -_hand_foot(rec, w)
+    r.terms["hand_foot_gap"] = -effort.hand_foot_penalty(rec, weight=w.D)
     return r
 
 
-def metabolic_work(rec: Recording) -> float:
-    """Positive work / 0.25 + |negative work| / 1.2 (Margaria), J."""
-    return rec.positive_work() / _POS_WORK_EFFICIENCY - rec.negative_work() / _NEG_WORK_EFFICIENCY
+def model_effort(rec: Recording) -> float:
+    """The modelling group's effort of the episode, J.
+
+    standing: eq. 19 (thigh = hip joint, arm = shoulder joint, radii half the
+    segment lengths, feet at the seat); seated: eq. 61 with the legs (shank at
+    the knee) and the body (trunk at the hip); pendulum: positive mechanical work.
+    Needs ``rec.com_radius`` (record with energy=True) for the standing model.
+    """
+    model = rec.meta.get("model")
+    seg = rec.meta.get("segments", {})
+    if model == "standing":
+        return effort.standing_effort(
+            rec, mass=rec.meta["rider_mass_kg"], thigh_radius=0.5 * seg["thigh"]["length_m"],
+            arm_radius=0.5 * seg["upper_arm"]["length_m"],
+            seat_distance=rec.meta["parameters"]["swing"]["length"]).total
+    if model == "seated":
+        limbs = [effort.Limb("legs", "knee", seg["shank"]["mass_kg"], 0.5 * seg["shank"]["length_m"],
+                             offset=-math.pi / 2),  # knee at 90 deg: shank hangs along the rope
+                 effort.Limb("body", "hip", seg["trunk"]["mass_kg"], 0.5 * seg["trunk"]["length_m"],
+                             offset=math.pi)]  # hip at 0: trunk upright, opposite the rope
+        return effort.seated_effort(rec, limbs).total
+    return effort.mechanical_work(rec).terms["positive"]
 
 
 def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
-    from .. import effort
     info = _base_info(rec, w)
     amp = info["theta_max_deg"]
-    model_effort = float(effort.model_effort(rec))
-    metabolic = metabolic_work(rec)
-    info.update({"model_effort_J": model_effort, "metabolic_work_J": metabolic})
-    return FitnessResult({"amplitude": w.A * amp * amp, "model_effort": -w.W_model * model_effort,
-                          "metabolic_work": -w.W_work * metabolic}, info)
+    me = model_effort(rec)
+    metabolic = effort.metabolic_energy(rec).total
+    info.update({"model_effort_J": me, "metabolic_J": metabolic})
+    return FitnessResult({"amplitude": w.A * amp * amp, "model_effort": -w.W_model * me,
+                          "metabolic": -w.W_work * metabolic}, info)
+
+
+# presets that need the energy / centre-of-mass read-outs of the episode (slower to record)
+NEEDS_COM = {"effort"}
 
 
 PRESETS: dict[str, Callable[[Recording, FitnessWeights], FitnessResult]] = {
