@@ -21,6 +21,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("params", "swingbullet.commands.params"),
     ("model", "swingbullet.commands.model"),
     ("urdf", "swingbullet.commands.urdf"),
+    ("evolve", "swingbullet.commands.evolve"),
 )
 
 
