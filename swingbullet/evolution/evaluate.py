@@ -33,7 +33,7 @@ log = logging.getLogger(__name__)
 
 Task = tuple[int, Any]
 ProgressFn = Callable[[int], None]
-_CLUSTER_TIMEOUT_S = 10.0  # s: how long to wait for a Dask scheduler before giving up
+_CLUSTER_TIMEOUT_S = 5.0  # s: how long to wait for a Dask scheduler before giving up
 
 
 @dataclass(frozen=True)
@@ -197,8 +197,9 @@ class PoolEvaluator(Evaluator):
     status "worker died".
     """
 
-    def __init__(self, spec: EvalSpec, workers: int) -> None:
+    def __init__(self, spec: EvalSpec, workers: int, task: Callable = evaluate_task) -> None:
         super().__init__(spec)
+        self.task = task  # the per-genome function (module level, picklable); tests inject faults here
         self.workers = workers
         self.description = f"{workers} local processes"
         self._pool = self._new_pool(workers)
@@ -209,7 +210,7 @@ class PoolEvaluator(Evaluator):
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out: dict[int, EvalResult] = {}
-        futures = {self._pool.submit(evaluate_task, self.spec, k, p): (k, p) for k, p in tasks}
+        futures = {self._pool.submit(self.task, self.spec, k, p): (k, p) for k, p in tasks}
         suspects: list[Task] = []
         for fut in cf.as_completed(futures):
             try:
@@ -233,7 +234,7 @@ class PoolEvaluator(Evaluator):
     def _isolated(self, key: int, payload: Any) -> EvalResult:
         pool = self._new_pool(1)
         try:
-            return pool.submit(evaluate_task, self.spec, key, payload).result()[1]
+            return pool.submit(self.task, self.spec, key, payload).result()[1]
         except cf.process.BrokenProcessPool:
             log.warning("genome %s kills its worker process: no fitness", key)
             return EvalResult(math.nan, status="worker died")

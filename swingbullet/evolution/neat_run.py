@@ -177,7 +177,10 @@ class NeatAlgorithm:
         """Next generation (as in neat.Population.run, including reset_on_extinction)."""
         cfg = self.config
         with private_random(self.rng):
-            self.population = self.reproduction.reproduce(cfg, self.species, cfg.pop_size, self.generation)
+            try:
+                self.population = self.reproduction.reproduce(cfg, self.species, cfg.pop_size, self.generation)
+            except RuntimeError as exc:  # neat-python reports config conflicts as RuntimeError
+                raise UserError(f"NEAT: {' '.join(str(exc).split())}") from None
             if not self.species.species:
                 self.extinctions += 1
                 if not cfg.reset_on_extinction:

@@ -31,7 +31,7 @@ def generation_row(generation: int, evaluations: int, fitness: dict[int, float],
                            "best_fitness": float(f.max()), "mean_fitness": float(f.mean()),
                            "stdev_fitness": float(f.std()), "best_genome": best,
                            "failures": sum(1 for r in results.values() if not r.ok)}
-    ok = [r for r in results.values() if r.ok]
+    ok = [results[k] for k in keys if results[k].ok]  # population order: sums independent of completion order
     br = results[best]
     names = list(br.terms) if br.ok else (list(ok[0].terms) if ok else [])
     for name in names:
