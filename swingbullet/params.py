@@ -48,6 +48,13 @@ class SimParams:
 
 
 @dataclass(frozen=True)
+class HumanoidSimParams(SimParams):
+    """Time stepping for the humanoids: 960 Hz physics, since at 240 Hz a limb driven by its
+    full torque runs up to 12 deg into a joint stop inside the hand loop (1.2 deg at 960 Hz)."""
+    physics_hz: float = _p(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
+
+
+@dataclass(frozen=True)
 class SwingParams:
     """The swing: one rigid rod or a chain of rigid links, pivot at the top."""
     kind: str = _p("chain", "-", "rod (one rigid link) or chain (links rigid links)", choices=("rod", "chain"))
@@ -141,8 +148,8 @@ class SeatedParams:
 
 SECTIONS: dict[str, dict[str, type]] = {
     "pendulum": {"sim": SimParams, "pendulum": PendulumParams},
-    "standing": {"sim": SimParams, "swing": SwingParams, "standing": StandingParams},
-    "seated": {"sim": SimParams, "swing": SwingParams, "seated": SeatedParams},
+    "standing": {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams},
+    "seated": {"sim": HumanoidSimParams, "swing": SwingParams, "seated": SeatedParams},
 }
 
 

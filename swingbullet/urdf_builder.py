@@ -74,9 +74,9 @@ class _Urdf:
             ET.SubElement(j, "dynamics", damping="0", friction="0")
         if limit is not None:
             ET.SubElement(j, "limit", lower=_f(limit[0]), upper=_f(limit[1]), effort=_f(effort),
-                          velocity="100")
+                          velocity="10000")
         elif jtype in ("continuous", "revolute"):
-            ET.SubElement(j, "limit", effort=_f(effort), velocity="100")
+            ET.SubElement(j, "limit", effort=_f(effort), velocity="10000")
 
     def text(self) -> str:
         ET.indent(self.root)

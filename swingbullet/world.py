@@ -33,6 +33,8 @@ log = logging.getLogger(__name__)
 
 _GRIP_MAX_FORCE = 1e6  # N, hand-on-rope constraint strength (effectively unbreakable)
 _GRIP_BREAK = 0.05  # m, a hand further than this from its grip point means the loop came apart
+_LIMIT_FORCE = 1e7  # N or N m: joint stops that hold whatever a muscle does
+_MAX_JOINT_SPEED = 1e4  # rad/s or m/s: PyBullet's default cap (100) silently clamps a flywheel
 _STATE_LIMIT = 1e4  # rad/s or m/s: a joint rate beyond this is a blow-up
 
 
@@ -157,6 +159,10 @@ class SwingWorld:
         c = self._client
         for j in [-1] + self._links:
             c.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+        for j in self._links:
+            # The default joint-limit impulse cap lets a fast limb run 0.3 m or 20 deg into its stop.
+            c.changeDynamics(self.body, j, jointLimitForce=_LIMIT_FORCE)
+            c.changeDynamics(self.body, j, maxJointVelocity=_MAX_JOINT_SPEED)
         n = c.getNumJoints(self.body)
         # Default velocity motors off (otherwise every joint is a brake).
         c.setJointMotorControlArray(self.body, list(range(n)), pb.VELOCITY_CONTROL,
@@ -219,6 +225,8 @@ class SwingWorld:
         self.action_names = self.joint_names
 
     def _configured_range(self, name: str) -> tuple[float, float]:
+        if self.model == "pendulum":  # the flywheel: torque-driven, no range
+            return -math.pi, math.pi
         s = self.params.standing if self.model == "standing" else self.params.seated
         return math.radians(getattr(s, f"{name}_min_deg")), math.radians(getattr(s, f"{name}_max_deg"))
 

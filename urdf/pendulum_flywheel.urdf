@@ -38,7 +38,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="bob">
     <inertial>
@@ -62,7 +62,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 0 -1" />
     <dynamics damping="0" friction="0" />
-    <limit lower="2.5" upper="3.5" effort="5000" velocity="100" />
+    <limit lower="2.5" upper="3.5" effort="5000" velocity="10000" />
   </joint>
   <link name="flywheel">
     <inertial>
@@ -86,6 +86,6 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="50" velocity="100" />
+    <limit effort="50" velocity="10000" />
   </joint>
 </robot>

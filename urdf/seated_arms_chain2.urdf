@@ -38,7 +38,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="rope_2">
     <inertial>
@@ -62,7 +62,7 @@
     <origin xyz="0 0 -1.2375" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="seat">
     <inertial>
@@ -128,7 +128,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-1.22173048" upper="0.523598776" effort="300" velocity="100" />
+    <limit lower="-1.22173048" upper="0.523598776" effort="300" velocity="10000" />
   </joint>
   <link name="shank">
     <inertial>
@@ -152,7 +152,7 @@
     <origin xyz="0.406 0 0" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="0" upper="2.26892803" effort="150" velocity="100" />
+    <limit lower="0" upper="2.26892803" effort="150" velocity="10000" />
   </joint>
   <link name="upper_arm">
     <inertial>
@@ -176,7 +176,7 @@
     <origin xyz="0 0 0.5705" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-1.04719755" upper="3.14159265" effort="100" velocity="100" />
+    <limit lower="-1.04719755" upper="3.14159265" effort="100" velocity="10000" />
   </joint>
   <link name="forearm">
     <inertial>
@@ -200,6 +200,6 @@
     <origin xyz="0 0 -0.366766467" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="0" upper="2.61799388" effort="100" velocity="100" />
+    <limit lower="0" upper="2.61799388" effort="100" velocity="10000" />
   </joint>
 </robot>

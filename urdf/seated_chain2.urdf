@@ -38,7 +38,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="rope_2">
     <inertial>
@@ -62,7 +62,7 @@
     <origin xyz="0 0 -1.1" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="seat">
     <inertial>
@@ -128,7 +128,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-1.22173048" upper="0.523598776" effort="300" velocity="100" />
+    <limit lower="-1.22173048" upper="0.523598776" effort="300" velocity="10000" />
   </joint>
   <link name="shank">
     <inertial>
@@ -152,6 +152,6 @@
     <origin xyz="0.406 0 0" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="0" upper="2.26892803" effort="150" velocity="100" />
+    <limit lower="0" upper="2.26892803" effort="150" velocity="10000" />
   </joint>
 </robot>

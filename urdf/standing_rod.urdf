@@ -38,7 +38,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit effort="0" velocity="100" />
+    <limit effort="0" velocity="10000" />
   </joint>
   <link name="seat">
     <inertial>
@@ -83,7 +83,7 @@
     <origin xyz="0 0 0" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-0.34906585" upper="0.785398163" effort="300" velocity="100" />
+    <limit lower="-0.34906585" upper="0.785398163" effort="300" velocity="10000" />
   </joint>
   <link name="thigh">
     <inertial>
@@ -107,7 +107,7 @@
     <origin xyz="0 0 0.461077844" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-0.261799388" upper="2.26892803" effort="600" velocity="100" />
+    <limit lower="-0.261799388" upper="2.26892803" effort="600" velocity="10000" />
   </joint>
   <link name="torso">
     <inertial>
@@ -131,7 +131,7 @@
     <origin xyz="0 0 0.502994012" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-0.523598776" upper="2.0943951" effort="600" velocity="100" />
+    <limit lower="-0.523598776" upper="2.0943951" effort="600" velocity="10000" />
   </joint>
   <link name="head">
     <inertial>
@@ -176,7 +176,7 @@
     <origin xyz="0 0 0.681137725" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="-1.04719755" upper="3.14159265" effort="150" velocity="100" />
+    <limit lower="-1.04719755" upper="3.14159265" effort="150" velocity="10000" />
   </joint>
   <link name="forearm">
     <inertial>
@@ -200,6 +200,6 @@
     <origin xyz="0 0 -0.366766467" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <dynamics damping="0" friction="0" />
-    <limit lower="0" upper="2.61799388" effort="150" velocity="100" />
+    <limit lower="0" upper="2.61799388" effort="150" velocity="10000" />
   </joint>
 </robot>
