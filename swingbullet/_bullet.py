@@ -33,20 +33,21 @@ def _quiet(stream=sys.stdout) -> Iterator[None]:
 
 
 @contextmanager
-def _quiet_stdout() -> Iterator[None]:
+def quiet_native_output() -> Iterator[None]:
+    """Silence what the C library writes to stdout and stderr (banners, URDF warnings)."""
     with _quiet(sys.stdout), _quiet(sys.stderr):
         yield
 
 
-with _quiet_stdout():
+with quiet_native_output():
     import pybullet as pb  # noqa: E402
     from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 
 def connect(gui: bool = False) -> BulletClient:
     """A new physics client: DIRECT (headless) or GUI."""
-    with _quiet_stdout():
+    with quiet_native_output():
         return BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
 
 
-__all__ = ["pb", "BulletClient", "connect"]
+__all__ = ["pb", "BulletClient", "connect", "quiet_native_output"]

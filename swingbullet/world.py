@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._bullet import BulletClient, connect, pb
+from ._bullet import BulletClient, connect, pb, quiet_native_output
 
 from .constants import G
 from .errors import SimulationBlowup, UserError
@@ -89,8 +89,9 @@ class SwingWorld:
         path = Path(urdf_path) if urdf_path is not None else self._write_urdf()
         self.urdf_path = path
         try:
-            self.body = c.loadURDF(str(path), basePosition=[0, 0, self.pivot_height], useFixedBase=True,
-                                   flags=pb.URDF_USE_INERTIA_FROM_FILE)
+            with quiet_native_output():
+                self.body = c.loadURDF(str(path), basePosition=[0, 0, self.pivot_height], useFixedBase=True,
+                                       flags=pb.URDF_USE_INERTIA_FROM_FILE)
         except pb.error:
             raise UserError(f"URDF {path} could not be loaded by PyBullet: check that it exists and is valid "
                             f"URDF") from None
