@@ -359,17 +359,6 @@ class SwingWorld:
         for j, tau_f in self._fric:
             self._client.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0, force=tau_f)
 
-    def _torques(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Commanded joint torques (N m, N) for positions ``q`` and rates ``qd``: PD with caps."""
-        ref_prev = self._ref
-        self._ref = ref_prev + np.clip(self._target - ref_prev, -self._ref_step, self._ref_step)
-        ref_vel = (self._ref - ref_prev) / self.dt
-        pd = self._kp * (self._ref - q) + self._kd * (ref_vel - qd)
-        tau = np.where(self._torque_mask, self._direct, pd)
-        if self._limp:
-            tau = np.where(self._limp_mask, 0.0, tau)
-        return np.clip(tau, -self._cap, self._cap)
-
     def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Advance one control step (``substeps`` physics steps) with ``action``.
 
@@ -387,42 +376,66 @@ class SwingWorld:
         dt = self.dt
         body, read, jidx = self.body, self._read, self._jidx
         fric = self._fric_pos
-        visc, pivot_k = self._viscous, self._pivot_pos
+        visc, pivot_k, pivot = self._viscous, self._pivot_pos, self._pivot
+        # Plain Python floats: for 1-5 joints this loop is several times faster than numpy.
+        kp, kd, cap = self._kp.tolist(), self._kd.tolist(), self._cap.tolist()
+        rstep, target = self._ref_step.tolist(), self._target.tolist()
+        direct = [0.0 if self._limp and self._limp_mask[k] else float(self._direct[k]) for k in range(nj)]
+        pd_joint = [not (self._torque_mask[k] or (self._limp and self._limp_mask[k])) for k in range(nj)]
+        ref = self._ref.tolist()
+        inv_dt = 1.0 / dt
         states = c.getJointStates(body, read)
-        q = np.array([s[0] for s in states[:nj]])
-        v_before = np.array([s[1] for s in states])
-        tau_sum = np.zeros(nj)
-        work = np.zeros(nj)
-        tau_sq = np.zeros(nj)
+        q = [s[0] for s in states[:nj]]
+        v_before = [s[1] for s in states]
+        tau_sum = [0.0] * nj
+        work = [0.0] * nj
+        tau_sq = [0.0] * nj
         fwork = 0.0
         torque_mode = pb.TORQUE_CONTROL
+        tau = [0.0] * nj
+        joints = range(nj)
         for _ in range(self.substeps):
-            tau = self._torques(q, v_before[:nj])
-            c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau.tolist())
+            for k in joints:
+                if pd_joint[k]:
+                    r0 = ref[k]
+                    dr = target[k] - r0
+                    lim = rstep[k]
+                    dr = lim if dr > lim else (-lim if dr < -lim else dr)
+                    ref[k] = r0 + dr
+                    t = kp[k] * (ref[k] - q[k]) + kd[k] * (dr * inv_dt - v_before[k])
+                else:
+                    t = direct[k]
+                m = cap[k]
+                tau[k] = m if t > m else (-m if t < -m else t)
+            c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau)
             if visc > 0:
                 tv = -visc * v_before[pivot_k]
-                c.setJointMotorControl2(body, self._pivot, torque_mode, force=tv)
+                c.setJointMotorControl2(body, pivot, torque_mode, force=tv)
             c.stepSimulation()
             states = c.getJointStates(body, read)
-            v_after = np.array([s[1] for s in states])
-            q = np.array([s[0] for s in states[:nj]])
-            vmean = 0.5 * (v_before + v_after)
-            work += tau * vmean[:nj] * dt
-            tau_sum += tau
-            tau_sq += tau * tau * dt
+            v_after = [s[1] for s in states]
+            for k in joints:
+                t = tau[k]
+                work[k] += t * 0.5 * (v_before[k] + v_after[k]) * dt
+                tau_sum[k] += t
+                tau_sq[k] += t * t * dt
+                q[k] = states[k][0]
             if visc > 0:
-                fwork += tv * vmean[pivot_k] * dt
+                fwork += tv * 0.5 * (v_before[pivot_k] + v_after[pivot_k]) * dt
             for k in fric:
-                fwork += states[k][3] * vmean[k] * dt
+                fwork += states[k][3] * 0.5 * (v_before[k] + v_after[k]) * dt
             v_before = v_after
+        self._ref = np.array(ref)
+        tau_sum_a = np.array(tau_sum)
+        work_a, tau_sq_a = np.array(work), np.array(tau_sq)
         self._step_count += self.substeps
-        if not (np.all(np.isfinite(v_before)) and np.all(np.abs(v_before) < _STATE_LIMIT)):
+        if not all(abs(v) < _STATE_LIMIT for v in v_before):  # also False for NaN
             raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
             gap = self.hand_gap()
             if not gap < _GRIP_BREAK:
                 raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
-        return tau_sum / self.substeps, work, tau_sq, fwork
+        return tau_sum_a / self.substeps, work_a, tau_sq_a, fwork
 
     # ---------------------------------------------------------- read-outs
     def joint_positions(self) -> np.ndarray:
