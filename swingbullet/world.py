@@ -462,7 +462,7 @@ class SwingWorld:
         return t
 
     def swing_angle(self) -> tuple[float, float]:
-        """(theta rad, theta_dot rad/s): the swing angle, + forward.
+        """(theta rad in (-pi, pi], theta_dot rad/s): the swing angle, + forward.
 
         Pendulum: the rope angle. Standing and seated: the angle from vertical of
         the line from the pivot to the centre of mass of the whole swing (rope,
@@ -473,7 +473,7 @@ class SwingWorld:
         c = self._client
         if self.model == "pendulum":
             s = c.getJointState(self.body, self._pivot)
-            return float(s[0]), float(s[1])
+            return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
         m = self._mass
         px = sum(mk * s[0][0] for mk, s in zip(m, ls)) / self.total_mass
