@@ -22,6 +22,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("model", "swingbullet.commands.model"),
     ("urdf", "swingbullet.commands.urdf"),
     ("evolve", "swingbullet.commands.evolve"),
+    ("inspect", "swingbullet.commands.inspect"),
 )
 
 

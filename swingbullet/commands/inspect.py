@@ -1,0 +1,53 @@
+"""``swingbullet inspect PATH``: the genome's network, fitness and provenance; ``--draw`` draws it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+log = logging.getLogger(__name__)
+
+
+def add_trust_argument(p: argparse.ArgumentParser) -> None:
+    """``--trust-pickle``, shared by inspect, replay, compare and export."""
+    p.add_argument("--trust-pickle", action="store_true",
+                   help="allow PATH to be a pickle (a checkpoint or best.pkl); loading a pickle runs code "
+                        "from it, so only use files you trust (best.json needs no trust)")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("inspect", help="show an evolved genome's network, fitness and provenance",
+                       description="Show the genome of a best.json, a run directory or (with --trust-pickle) "
+                                   "a checkpoint: nodes and connections with named inputs and outputs, "
+                                   "enabled/disabled and unused counts, activations, fitness and its terms, "
+                                   "model and config.")
+    p.add_argument("path", metavar="PATH", help="best.json, a run directory of `swingbullet evolve`, or a "
+                                                "checkpoint / best.pkl (with --trust-pickle)")
+    p.add_argument("--draw", metavar="FILE", help="draw the network to FILE.png, .svg or .pdf (matplotlib)")
+    p.add_argument("--prune", action="store_true", help="drop hidden nodes that reach no output, and disabled "
+                                                        "connections, from the table and the drawing")
+    p.add_argument("--json", action="store_true", help="print the same information as JSON")
+    add_trust_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..inspection.drawing import draw_network
+    from ..inspection.genome_view import describe, format_table, graph_of
+    from ..inspection.source import load_genome
+
+    genome = load_genome(args.path, trust_pickle=args.trust_pickle)
+    info = describe(genome, prune=args.prune)
+    if args.draw:
+        g = graph_of(genome.doc)
+        drawn = draw_network(g.pruned() if args.prune else g, args.draw,
+                             title=f"{genome.label}, fitness {info['fitness']['total']:.4g}")
+        info["drawing"] = {"path": str(drawn.path), "nodes": drawn.nodes, "edges": drawn.edges}
+        log.info("drew %d nodes and %d connections to %s", drawn.nodes, drawn.edges, drawn.path)
+    if args.json:
+        sys.stdout.write(json.dumps(info, indent=2) + "\n")
+    else:
+        sys.stdout.write(format_table(info))
+    return 0

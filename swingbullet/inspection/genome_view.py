@@ -1,0 +1,216 @@
+"""A genome's network as a graph: named nodes, connections, pruning, a table and JSON.
+
+NEAT and the GA's fixed MLP become one :class:`Graph` with neat-python's key
+convention: inputs -1..-n (named after the observation: theta, theta_dot,
+knee_q, ...), outputs 0..m-1 (named after the actions: knee, hip, ...),
+hidden nodes the other keys (MLP: numbered layer by layer from m).
+
+A node is *used* when an enabled path leads from it to an output; pruning
+drops the hidden nodes that are not used and every connection that is
+disabled or touches a dropped node (what neat-python's feed-forward network
+evaluates anyway).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from .source import Genome
+
+
+@dataclass(frozen=True)
+class Node:
+    key: int
+    kind: str  # "input" | "hidden" | "output"
+    name: str  # observation / action name, or "h<key>"
+    activation: str
+    aggregation: str
+    bias: float
+    response: float
+    used: bool = True
+
+
+@dataclass(frozen=True)
+class Connection:
+    src: int
+    dst: int
+    weight: float
+    enabled: bool
+    used: bool = True
+
+
+@dataclass(frozen=True)
+class Graph:
+    kind: str  # feedforward | recurrent | mlp
+    nodes: tuple[Node, ...]
+    connections: tuple[Connection, ...]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def node(self, key: int) -> Node:
+        return next(n for n in self.nodes if n.key == key)
+
+    def counts(self) -> dict[str, int]:
+        """Node and connection counts: by kind, enabled/disabled, and the unused ones pruning drops."""
+        by = {k: sum(1 for n in self.nodes if n.kind == k) for k in ("input", "hidden", "output")}
+        return {
+            "inputs": by["input"], "hidden": by["hidden"], "outputs": by["output"], "nodes": len(self.nodes),
+            "connections": len(self.connections),
+            "enabled": sum(1 for c in self.connections if c.enabled),
+            "disabled": sum(1 for c in self.connections if not c.enabled),
+            "unused_hidden": sum(1 for n in self.nodes if n.kind == "hidden" and not n.used),
+            "unused_inputs": sum(1 for n in self.nodes if n.kind == "input" and not n.used),
+            "unused_connections": sum(1 for c in self.connections if c.enabled and not c.used),
+        }
+
+    def pruned(self) -> "Graph":
+        """Only used hidden nodes (inputs and outputs stay) and used enabled connections."""
+        nodes = tuple(n for n in self.nodes if n.kind != "hidden" or n.used)
+        keep = {n.key for n in nodes}
+        conns = tuple(c for c in self.connections if c.enabled and c.used and c.src in keep and c.dst in keep)
+        return Graph(self.kind, nodes, conns, dict(self.meta, pruned=True))
+
+
+def _used_nodes(outputs: list[int], conns: list[tuple[int, int, bool]]) -> set[int]:
+    """Nodes from which an enabled path leads to an output (outputs included)."""
+    back: dict[int, list[int]] = {}
+    for s, d, en in conns:
+        if en:
+            back.setdefault(d, []).append(s)
+    seen = set(outputs)
+    todo = list(outputs)
+    while todo:
+        k = todo.pop()
+        for s in back.get(k, []):
+            if s not in seen:
+                seen.add(s)
+                todo.append(s)
+    return seen
+
+
+def _finish(kind: str, raw_nodes: list[dict[str, Any]], raw_conns: list[tuple[int, int, float, bool]],
+            outputs: list[int], meta: dict[str, Any]) -> Graph:
+    used = _used_nodes(outputs, [(s, d, e) for s, d, _, e in raw_conns])
+    nodes = tuple(Node(**n, used=n["key"] in used) for n in raw_nodes)
+    conns = tuple(Connection(s, d, w, e, used=e and d in used and s in used) for s, d, w, e in raw_conns)
+    return Graph(kind, nodes, conns, meta)
+
+
+def graph_of(doc: dict[str, Any]) -> Graph:
+    """The network of a best.json document as a :class:`Graph`."""
+    in_names = list(doc["inputs"]["names"])
+    out_names = list(doc["outputs"]["names"])
+    net = doc["network"]
+    meta = {"model": doc["model"], "algo": doc["algo"]}
+    if net["kind"] == "mlp":
+        return _mlp_graph(net, in_names, out_names, meta)
+    in_keys, out_keys = list(net["input_keys"]), list(net["output_keys"])
+    nodes: list[dict[str, Any]] = [dict(key=k, kind="input", name=in_names[i], activation="identity",
+                                        aggregation="none", bias=0.0, response=1.0)
+                                   for i, k in enumerate(in_keys)]
+    out_pos = {k: i for i, k in enumerate(out_keys)}
+    for n in net["nodes"]:
+        k = n["key"]
+        kind = "output" if k in out_pos else "hidden"
+        nodes.append(dict(key=k, kind=kind, name=out_names[out_pos[k]] if kind == "output" else f"h{k}",
+                          activation=n["activation"], aggregation=n["aggregation"], bias=float(n["bias"]),
+                          response=float(n["response"])))
+    conns = [(c["in"], c["out"], float(c["weight"]), bool(c["enabled"])) for c in net["connections"]]
+    return _finish(net["kind"], nodes, conns, out_keys, meta)
+
+
+def _mlp_graph(net: dict[str, Any], in_names: list[str], out_names: list[str], meta: dict[str, Any]) -> Graph:
+    sizes = list(net["sizes"])
+    n_out = sizes[-1]
+    keys: list[list[int]] = [[-(i + 1) for i in range(sizes[0])]]
+    nxt = n_out
+    for size in sizes[1:-1]:
+        keys.append(list(range(nxt, nxt + size)))
+        nxt += size
+    keys.append(list(range(n_out)))
+    nodes: list[dict[str, Any]] = [dict(key=k, kind="input", name=in_names[i], activation="identity",
+                                        aggregation="none", bias=0.0, response=1.0) for i, k in enumerate(keys[0])]
+    conns: list[tuple[int, int, float, bool]] = []
+    last = len(sizes) - 2
+    for li, layer in enumerate(net["layers"]):
+        out = li == last
+        act = net["output_activation"] if out else net["hidden_activation"]
+        for j, k in enumerate(keys[li + 1]):
+            nodes.append(dict(key=k, kind="output" if out else "hidden", name=out_names[j] if out else f"h{k}",
+                              activation=act, aggregation="sum", bias=float(layer["biases"][j]), response=1.0))
+            for i, s in enumerate(keys[li]):
+                conns.append((s, k, float(layer["weights"][i][j]), True))
+    return _finish("mlp", nodes, conns, keys[-1], meta)
+
+
+def describe(genome: Genome, prune: bool = False) -> dict[str, Any]:
+    """Everything ``inspect`` shows, as plain data (what ``--json`` prints)."""
+    doc = genome.doc
+    g = graph_of(doc)
+    counts = g.counts()
+    shown = g.pruned() if prune else g
+    fit = doc.get("fitness", {})
+    return {
+        "source": {"path": str(genome.path), "kind": genome.kind,
+                   "run_dir": str(genome.run_dir) if genome.run_dir else None},
+        "model": doc["model"], "algo": doc["algo"], "network": g.kind,
+        "generation": doc.get("generation"), "genome_key": doc.get("genome_key"), "seed": doc.get("seed"),
+        "config_file": doc.get("config", {}).get("file"),
+        "episode_s": doc.get("episode_s"), "theta0_deg": doc.get("theta0_deg"),
+        "param_overrides": doc.get("param_overrides", {}),
+        "fitness": {"preset": fit.get("preset"), "total": fit.get("total"), "terms": fit.get("terms", {}),
+                    "info": fit.get("info", {})},
+        "inputs": list(doc["inputs"]["names"]), "outputs": list(doc["outputs"]["names"]),
+        "counts": counts,
+        "activations": _tally(n.activation for n in g.nodes if n.kind != "input"),
+        "pruned": prune,
+        "nodes": [asdict(n) for n in shown.nodes],
+        "connections": [asdict(c) for c in shown.connections],
+    }
+
+
+def _tally(items: Any) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for x in items:
+        out[x] = out.get(x, 0) + 1
+    return dict(sorted(out.items()))
+
+
+def format_table(info: dict[str, Any]) -> str:
+    """``describe`` output as the text ``inspect`` prints."""
+    c = info["counts"]
+    fit = info["fitness"]
+    lines = [
+        f"source      {info['source']['path']} ({info['source']['kind']})",
+        f"model       {info['model']}   algorithm {info['algo']}   network {info['network']}",
+        f"found       generation {info['generation']}, genome {info['genome_key']}, seed {info['seed']}",
+        f"config      {info['config_file']}",
+        f"episode     {info['episode_s']} s from {info['theta0_deg']} deg"
+        + (f", params {info['param_overrides']}" if info["param_overrides"] else ""),
+        f"fitness     {fit['total']!r} ({fit['preset']})",
+    ]
+    lines += [f"  term      {k} = {v:.6g}" for k, v in fit["terms"].items()]
+    lines += [f"  info      {k} = {v:.6g}" if isinstance(v, (int, float)) else f"  info      {k} = {v}"
+              for k, v in fit["info"].items()]
+    lines += [
+        f"nodes       {c['nodes']}: {c['inputs']} inputs, {c['hidden']} hidden ({c['unused_hidden']} unused), "
+        f"{c['outputs']} outputs; {c['unused_inputs']} inputs reach no output",
+        f"connections {c['connections']}: {c['enabled']} enabled, {c['disabled']} disabled, "
+        f"{c['unused_connections']} enabled but unused",
+        "activations " + ", ".join(f"{k} x{v}" for k, v in info["activations"].items()),
+        "",
+        f"{'key':>5}  {'kind':<6}  {'name':<12}  {'activation':<10}  {'agg':<6}  {'bias':>9}  {'response':>8}  used",
+    ]
+    for n in info["nodes"]:
+        lines.append(f"{n['key']:>5}  {n['kind']:<6}  {n['name']:<12}  {n['activation']:<10}  {n['aggregation']:<6}"
+                     f"  {n['bias']:>9.4f}  {n['response']:>8.4f}  {'yes' if n['used'] else 'no'}")
+    names = {n["key"]: n["name"] for n in info["nodes"]}
+    lines += ["", f"{'from':<16}  {'to':<16}  {'weight':>9}  enabled  used"]
+    for cn in info["connections"]:
+        src = f"{names.get(cn['src'], '?')} ({cn['src']})"
+        dst = f"{names.get(cn['dst'], '?')} ({cn['dst']})"
+        lines.append(f"{src:<16}  {dst:<16}  {cn['weight']:>9.4f}  {'yes' if cn['enabled'] else 'no ':<7}  "
+                     f"{'yes' if cn['used'] else 'no'}")
+    if info["pruned"]:
+        lines.append(f"(pruned: {c['unused_hidden']} unused hidden nodes, disabled and unused connections not shown)")
+    return "\n".join(lines) + "\n"

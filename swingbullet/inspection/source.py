@@ -1,0 +1,183 @@
+"""Where a genome comes from: ``best.json``, a run directory, or (trusted) a pickle.
+
+Every loader returns a :class:`Genome`: the best.json document (the format of
+:mod:`swingbullet.evolution.genome_io`), where it came from, and the run
+directory when there is one (for ``stats.csv``). Pickles run code when they are
+loaded, so they are read only with ``trust_pickle=True``; otherwise the user is
+told so and pointed to best.json.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import UserError
+from ..evolution import checkpoint as ckpt
+from ..evolution.genome_io import FORMAT as BEST_FORMAT
+from ..evolution.genome_io import read_best
+
+_PICKLE_SUFFIXES = (".pkl", ".pickle")
+_NEAT_KEYS = ("kind", "input_keys", "output_keys", "nodes", "connections")
+_MLP_KEYS = ("kind", "sizes", "hidden_activation", "output_activation", "layers")
+
+
+@dataclass(frozen=True)
+class Genome:
+    """One genome and its context.
+
+    Attributes:
+        doc: best.json document (model, inputs/outputs, network, fitness, config).
+        path: the file the genome was read from.
+        kind: "best.json" | "run directory" | "checkpoint" | "pickle".
+        run_dir: the run directory (holding stats.csv), or None.
+    """
+    doc: dict[str, Any]
+    path: Path
+    kind: str
+    run_dir: Path | None
+
+    @property
+    def label(self) -> str:
+        """Short name for tables and legends: the run directory's name, else the file's."""
+        d = self.doc
+        where = self.run_dir.name if self.run_dir is not None else self.path.stem
+        return f"{where} ({d['algo']} {d['model']})"
+
+    @property
+    def stats_csv(self) -> Path | None:
+        if self.run_dir is None:
+            return None
+        p = self.run_dir / "stats.csv"
+        return p if p.is_file() else None
+
+
+def _pickle_refused(path: Path) -> UserError:
+    beside = path.parent / "best.json"
+    hint = f"use {beside} instead" if beside.is_file() else "use the run's best.json instead"
+    return UserError(f"{path} is a pickle, and loading a pickle runs code from it: pass --trust-pickle if you "
+                     f"trust where it came from, or {hint}")
+
+
+def _is_pickle(path: Path) -> bool:
+    if path.suffix.lower() in _PICKLE_SUFFIXES:
+        return True
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(1) == b"\x80"  # pickle protocol 2+ opcode PROTO
+    except OSError:
+        return False
+
+
+def check_document(doc: dict[str, Any], path: Path) -> None:
+    """Refuse a best.json whose network or io description is incomplete or inconsistent."""
+    try:
+        net = doc["network"]
+        n_in, n_out = len(doc["inputs"]["names"]), len(doc["outputs"]["names"])
+        _ = doc["model"], doc["algo"], doc["inputs"]["centre"], doc["inputs"]["scale"]
+        if net["kind"] == "mlp":
+            missing = [k for k in _MLP_KEYS if k not in net]
+            sizes = list(net["sizes"])
+            ok = not missing and sizes[0] == n_in and sizes[-1] == n_out and len(net["layers"]) == len(sizes) - 1
+        else:
+            missing = [k for k in _NEAT_KEYS if k not in net]
+            keys = {n["key"] for n in net["nodes"]} | set(net["input_keys"])
+            ok = (not missing and len(net["input_keys"]) == n_in and len(net["output_keys"]) == n_out
+                  and all(c["in"] in keys and c["out"] in keys for c in net["connections"])
+                  and set(net["output_keys"]) <= keys)
+    except (KeyError, TypeError, IndexError) as exc:
+        raise UserError(f"{path} is corrupt: best.json field {exc} is missing or malformed") from None
+    if not ok:
+        raise UserError(f"{path} is corrupt: its network does not match its {n_in} inputs and {n_out} outputs "
+                        f"(or a connection names a node that does not exist)")
+
+
+def _from_best_json(path: Path, kind: str, run_dir: Path | None) -> Genome:
+    try:
+        text = path.read_text()
+        head = json.loads(text)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise UserError(f"{path} is not readable JSON ({type(exc).__name__}: {exc}); a run's best.json or "
+                        f"run directory is expected") from None
+    if isinstance(head, dict) and head.get("format_version") and head.get("network_type"):
+        raise UserError(f"{path} is an exported network (swingbullet export); inspect, replay and compare "
+                        f"need the run's best.json")
+    if not isinstance(head, dict) or head.get("format") != BEST_FORMAT:
+        raise UserError(f"{path} is not a swingbullet best.json (format {BEST_FORMAT!r} expected)")
+    doc = read_best(path)
+    check_document(doc, path)
+    return Genome(doc, path, kind, run_dir)
+
+
+def _from_pickle(path: Path) -> Genome:
+    try:
+        with open(path, "rb") as fh:
+            data = pickle.load(fh)
+    except Exception as exc:  # truncated, garbage, or classes that no longer exist
+        raise UserError(f"{path} is a corrupt pickle ({type(exc).__name__}: {exc})") from None
+    if isinstance(data, dict) and data.get("format") == ckpt.FORMAT:
+        best = data.get("best")
+        if not best:
+            raise UserError(f"checkpoint {path} holds no best genome yet")
+        doc = {"format": BEST_FORMAT, **best["doc"]}
+        check_document(doc, path)
+        run_dir = path.parent.parent if path.parent.name == "checkpoints" else None
+        return Genome(doc, path, "checkpoint", run_dir)
+    # best.pkl: the genome itself (NEAT) or {weights, mlp} (GA); the rest comes from best.json beside it
+    beside = path.parent / "best.json"
+    if not beside.is_file():
+        raise UserError(f"{path} holds a bare genome; its model, inputs and outputs are in the run's best.json, "
+                        f"which is not beside it")
+    g = _from_best_json(beside, "pickle", path.parent)
+    doc = dict(g.doc)
+    if isinstance(data, dict) and "weights" in data and "mlp" in data:
+        from ..evolution.genome_io import mlp_network_dict
+        from ..evolution.network import MLPSpec
+        m = data["mlp"]
+        doc["network"] = mlp_network_dict(MLPSpec(tuple(m["sizes"]), m["hidden_activation"],
+                                                  m["output_activation"]), data["weights"])
+    elif hasattr(data, "nodes") and hasattr(data, "connections"):
+        doc["network"] = _neat_network_from_genome(data, doc)
+    else:
+        raise UserError(f"{path} is a pickle of {type(data).__name__}, not a swingbullet genome or checkpoint")
+    check_document(doc, path)
+    return Genome(doc, path, "pickle", path.parent)
+
+
+def _neat_network_from_genome(genome: Any, doc: dict[str, Any]) -> dict[str, Any]:
+    net = doc["network"]
+    return {"kind": net["kind"], "input_keys": list(net["input_keys"]), "output_keys": list(net["output_keys"]),
+            "nodes": [{"key": k, "activation": n.activation, "aggregation": n.aggregation, "bias": n.bias,
+                       "response": n.response} for k, n in sorted(genome.nodes.items())],
+            "connections": [{"in": k[0], "out": k[1], "weight": c.weight, "enabled": bool(c.enabled)}
+                            for k, c in sorted(genome.connections.items())]}
+
+
+def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
+    """Load a genome from a best.json, a run directory, a checkpoint or best.pkl (pickles need trust).
+
+    Raises UserError (one line) for a missing, corrupt or foreign file.
+    """
+    path = Path(path)
+    if path.is_dir():
+        best = path / "best.json"
+        if best.is_file():
+            return _from_best_json(best, "run directory", path)
+        cps = ckpt.list_checkpoints(path)
+        if cps and trust_pickle:
+            return _from_pickle(cps[-1])
+        extra = " (it has checkpoints: add --trust-pickle to read the newest)" if cps else ""
+        raise UserError(f"{path} is a directory without best.json: give a run directory of "
+                        f"`swingbullet evolve`{extra}")
+    if not path.exists():
+        raise UserError(f"{path} not found: give a best.json, a run directory or (with --trust-pickle) a "
+                        f"checkpoint")
+    if _is_pickle(path):
+        if not trust_pickle:
+            raise _pickle_refused(path)
+        return _from_pickle(path)
+    run_dir = path.parent if (path.parent / "stats.csv").is_file() else None
+    return _from_best_json(path, "best.json", run_dir)
