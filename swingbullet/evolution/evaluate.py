@@ -285,8 +285,8 @@ class DaskEvaluator(Evaluator):
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
-        spec_f = self._client.scatter(self.spec, broadcast=True)
-        futs = {self._client.submit(evaluate_task, spec_f, k, p, pure=False): k for k, p in tasks}
+        # the spec is small: sent with each task (scattering it once per call confuses Dask's key reuse)
+        futs = {self._client.submit(evaluate_task, self.spec, k, p, pure=False): k for k, p in tasks}
         out: dict[int, EvalResult] = {}
         for fut in as_completed(list(futs)):
             k = futs[fut]

@@ -1,0 +1,109 @@
+"""Evolution throughput: evaluations per second per model, serial vs K workers, and Dask overhead.
+
+    python tools/bench_evolution.py [--models pendulum standing seated] [--genomes 8] [--episode 10]
+                                    [--workers 2] [--dask]
+    python tools/bench_evolution.py --seed-experiment [--seeds 9] [--generations 30]
+
+Evaluates the same random GA genomes (the seed's MLP) serially, on a process
+pool and (with --dask) on a local Dask cluster, and prints evaluations/s and
+the speedup. Dask overhead per generation = Dask wall time - pool wall time
+for one generation. ``--seed-experiment`` runs the seed's GA experiment
+(pendulum, eq. 71, population 200, 20 s episodes, 30 generations) over
+several seeds and compares the pumps to 90 deg with the exact-map minimum.
+Not imported by the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from swingbullet.analytic import pumps_to_reach
+from swingbullet.evolution.evaluate import DaskEvaluator, Evaluator, PoolEvaluator
+from swingbullet.evolution.ga import GAConfig, GeneticAlgorithm
+from swingbullet.evolution.run_config import default_config_path, load_run_config
+from swingbullet.evolution.runner import RunOptions, evolve, spec_for
+from swingbullet.params import load_params
+from swingbullet.world import SwingWorld
+
+
+def _tasks(model: str, n: int, episode: float):
+    rc = load_run_config(default_config_path("ga", model)).with_overrides(episode_s=episode)
+    world = SwingWorld(load_params(model))
+    spec = rc.ga.mlp(len(world.observation_names), len(world.action_names))
+    world.close()
+    ga = GeneticAlgorithm(GAConfig(population_size=n, hidden_layers=rc.ga.hidden_layers), spec, seed=0)
+    return spec_for(rc, spec.as_dict()), list(ga.population.items())
+
+
+def _rate(ev, tasks) -> float:
+    ev.evaluate(tasks[:2])  # warm up: worlds built
+    t0 = time.perf_counter()
+    ev.evaluate(tasks)
+    return len(tasks) / (time.perf_counter() - t0)
+
+
+def throughput(models, n, episode, workers, dask) -> None:
+    print(f"{'model':10s} {'serial ev/s':>12s} {f'{workers} workers ev/s':>16s} {'speedup':>8s}"
+          + ("  dask ev/s  dask overhead/gen s" if dask else ""))
+    for model in models:
+        spec, tasks = _tasks(model, n, episode)
+        with Evaluator(spec) as ev:
+            serial = _rate(ev, tasks)
+        with PoolEvaluator(spec, workers) as ev:
+            pool = _rate(ev, tasks)
+        line = f"{model:10s} {serial:12.2f} {pool:16.2f} {pool / serial:8.2f}"
+        if dask:
+            with DaskEvaluator(spec, f"local:{workers}") as ev:
+                d = _rate(ev, tasks)
+            line += f"  {d:9.2f}  {n / d - n / pool:19.3f}"
+        print(line, flush=True)
+
+
+def seed_experiment(seeds: int, generations: int, workers: int) -> None:
+    rc = load_run_config(default_config_path("ga", "pendulum"))
+    p = load_params("pendulum")
+    minimum = pumps_to_reach(math.radians(rc.theta0_deg or p.sim.theta0_deg), math.radians(90.0),
+                             p.pendulum.l_squat, p.pendulum.l_stand)
+    finals, pumps = [], []
+    for seed in range(1, seeds + 1):
+        out = Path(tempfile.mkdtemp()) / f"seed{seed}"
+        s = evolve(rc, RunOptions(out=out, seed=seed, workers=workers), generations=generations)
+        finals.append(s["best_fitness"])
+        info = s["best_info"]
+        if info.get("theta_max_deg", 0) >= 90.0:
+            pumps.append(int(info["pumps"]))
+        print(f"seed {seed}: best fitness {s['best_fitness']:.1f}, {info.get('theta_max_deg', 0):.1f} deg, "
+              f"{int(info.get('pumps', 0))} pumps ({out})", flush=True)
+    sd = statistics.stdev(finals) if len(finals) > 1 else 0.0
+    print(f"generation {generations}: best fitness {statistics.mean(finals):.1f} +- {sd / math.sqrt(len(finals)):.1f}"
+          f" (mean +- sd/sqrt(n), n = {len(finals)}; seed report: 1265 +- 47)")
+    print(f"pumps to 90 deg: {pumps} (runs that reached it); exact-map minimum: {minimum.length_changes} "
+          f"length changes ({minimum.half_cycles} half cycles); seed report: 17")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--models", nargs="+", default=["pendulum", "standing", "seated"])
+    ap.add_argument("--genomes", type=int, default=8)
+    ap.add_argument("--episode", type=float, default=10.0, help="s")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dask", action="store_true")
+    ap.add_argument("--seed-experiment", action="store_true")
+    ap.add_argument("--seeds", type=int, default=9)
+    ap.add_argument("--generations", type=int, default=30)
+    a = ap.parse_args(argv)
+    if a.seed_experiment:
+        seed_experiment(a.seeds, a.generations, a.workers)
+    else:
+        throughput(a.models, a.genomes, a.episode, a.workers, a.dask)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
