@@ -23,6 +23,9 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("urdf", "swingbullet.commands.urdf"),
     ("evolve", "swingbullet.commands.evolve"),
     ("inspect", "swingbullet.commands.inspect"),
+    ("replay", "swingbullet.commands.replay"),
+    ("compare", "swingbullet.commands.compare"),
+    ("export", "swingbullet.commands.export"),
 )
 
 

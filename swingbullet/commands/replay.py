@@ -1,0 +1,100 @@
+"""``swingbullet replay PATH --out DIR``: run an evolved genome in its world and analyse how it pumps.
+
+Writes what ``simulate`` writes (trajectory.csv, summary.json, angle.png,
+energy.png, animation.gif with --gif) plus pump_phase.png and pump_events.csv
+(swing angle and phase at each stand-up and squat, or lean and leg swing),
+action_map.png (each joint against swing angle and rate) and amplitude.png
+(amplitude per half cycle against the bang-bang rider from the same start).
+summary.json holds these numbers and the episode's effort terms. World
+parameters default to those the genome was evolved with; the flags override.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+from ..errors import UserError
+from ..outputs import write_episode
+from ..progress import progress_bar
+from .inspect import add_trust_argument
+from .simulate import add_world_arguments, check_urdf, params_from_args
+
+log = logging.getLogger(__name__)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("replay", help="run an evolved genome and analyse its pumping (phase, action map)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("path", metavar="PATH", help="best.json, a run directory, or (with --trust-pickle) a checkpoint")
+    add_world_arguments(p, model_required=False)
+    add_trust_argument(p)
+    p.set_defaults(func=run)
+
+
+def genome_params(args: argparse.Namespace, genome):
+    """World parameters: the genome's evolution episode, then the command line's overrides."""
+    from ..inspection.replay import genome_overrides
+    model = genome.doc["model"]
+    if args.model is not None and args.model != model:
+        raise UserError(f"{genome.path} holds a genome evolved for the {model} model, not {args.model}: "
+                        f"drop --model or give a genome of the {args.model} model")
+    base = genome_overrides(genome)
+    if args.duration is not None:
+        base.pop("sim.duration")
+    if args.theta0 is not None:
+        base.pop("sim.theta0_deg")
+    ns = argparse.Namespace(**vars(args))
+    ns.param = [f"{k}={v}" for k, v in base.items()] + list(args.param)
+    return params_from_args(ns, model)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..inspection import replay as rp_mod
+    from ..inspection.source import load_genome
+    from ..world import SwingWorld
+
+    genome = load_genome(args.path, trust_pickle=args.trust_pickle)
+    params = genome_params(args, genome)
+    check_urdf(args.urdf)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} is a file: give a directory")
+    world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
+    try:
+        rp_mod.check_fits(genome, world)
+        gif = None
+        if args.gif:
+            from ..render import GifRecorder
+            gif = GifRecorder(world)
+        steps = int(round(params.sim.duration / world.control_dt))
+        with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
+            def hook(n: int) -> None:
+                bar.update(n)
+                if gif is not None:
+                    gif(n)
+                if args.gui:
+                    import time
+                    time.sleep(world.control_dt)
+            replay = rp_mod.run(genome, world, params, hook)
+        analysis = rp_mod.analyse(replay)
+        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
+        rp_mod.write_analysis(replay, out, analysis)
+        if gif is not None:
+            gif.save(out / "animation.gif")
+    finally:
+        world.close()
+    amp = analysis["amplitude"]
+    log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
+             genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],
+             amp["reference_max_deg"], len(replay.events), out)
+    for kind, st in analysis["pump_phase"].items():
+        log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],
+                 st["angle_past_bottom_mean_deg"], st["angle_past_bottom_std_deg"], st["phase_mean_deg"],
+                 st["phase_std_deg"])
+    if not replay.rec.ok:
+        log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
+                  replay.rec.status, out)
+        return 1
+    return 0
