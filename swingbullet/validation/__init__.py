@@ -1,0 +1,98 @@
+"""``swingbullet validate``: the PyBullet world held against closed forms and the scipy models.
+
+``CHECKS`` maps a check name to a :class:`~swingbullet.validation.base.Check`;
+:func:`run_checks` runs a selection and returns every row. Checks, each with
+``quick`` (shorter simulated time, for the test suite):
+
+- ``period_10/30/60/90``: free pendulum period vs the exact elliptic-integral period;
+- ``energy_*``: passive energy drift (or balance against the muscles' work) of
+  every model over 60 s, friction off;
+- ``bangbang_map``: bang-bang pumping vs the exact standing map, per half cycle;
+- ``bangbang_history``: vs the scipy variable-length model fed the recorded l(t);
+- ``standing_rigid``: standing humanoid's growth vs the rigid-rider formula;
+- ``seated_history`` / ``seated_increment``: seated rider vs eq. 58 fed the
+  recorded body rotation, and a fast lean vs the corrected increment;
+- ``chain_modes``: two-link chain normal-mode frequencies vs the linear theory;
+- ``friction_viscous`` / ``friction_coulomb``: pivot friction decay vs the laws;
+- ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
+  variable pendulum cannot.
+"""
+
+from __future__ import annotations
+
+import logging
+from functools import partial
+from typing import Callable, Iterable
+
+from ..errors import UserError
+from . import humanoid_checks as hc
+from . import pendulum_checks as pc
+from .base import Check, CheckResult, Curve, Plot, Row
+
+log = logging.getLogger(__name__)
+
+PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks (DESIGN.md 3 lists T/T0)
+
+_CHECKS: list[Check] = [
+    *(Check(f"period_{a}", f"pendulum period at {a} deg vs the exact period (rel 1e-3)",
+            partial(pc.check_period, a)) for a in PERIOD_ANGLES_DEG),
+    *(Check(name, f"passive energy over 60 s, {model} {over or 'default'} (1 % of the swing energy)",
+            partial(hc.check_energy, name)) for name, (model, over) in hc.ENERGY_VARIANTS.items()),
+    Check("bangbang_map", "bang-bang pendulum vs the exact half-cycle map (2 % per half cycle)",
+          pc.check_bangbang_map),
+    Check("bangbang_history", "bang-bang pendulum vs scipy with the same l(t) (1 deg over 20 s)",
+          pc.check_bangbang_history),
+    Check("standing_rigid", "standing humanoid growth per half cycle vs the rigid-rider formula (5 %)",
+          hc.check_standing_rigid),
+    Check("seated_history", "seated rider vs eq. 58 with the same body rotation (1 deg over 20 s)",
+          hc.check_seated_history),
+    Check("seated_increment", "fast lean vs the corrected seated increment (5 %)", hc.check_seated_increment),
+    Check("chain_modes", "two-link chain normal-mode frequencies vs the linear analysis (2 %)",
+          hc.check_chain_modes),
+    Check("friction_viscous", "viscous pivot friction decay vs exp(-2 pi zeta/sqrt(1-zeta^2)) (5 %)",
+          pc.check_friction_viscous),
+    Check("friction_coulomb", "Coulomb pivot friction drop vs 4 tau_f/(M g d) per cycle (5 %)",
+          pc.check_friction_coulomb),
+    Check("seated_from_rest", "seated rider from rest gains amplitude", hc.check_seated_from_rest),
+    Check("pendulum_rest", "variable pendulum at exactly 0 stays at 0", pc.check_pendulum_rest),
+]
+
+CHECKS: dict[str, Check] = {c.name: c for c in _CHECKS}
+
+
+def select(names: Iterable[str] | None) -> list[Check]:
+    """The checks named (registry order when None); UserError for an unknown name."""
+    if names is None:
+        return list(_CHECKS)
+    chosen = []
+    for name in names:
+        if name not in CHECKS:
+            raise UserError(f"unknown check {name!r}: choose from {', '.join(CHECKS)} (see --list)")
+        chosen.append(CHECKS[name])
+    return chosen
+
+
+def run_check(check: Check, quick: bool) -> CheckResult:
+    """Run one check; a scenario that crashes gives one failing row instead of stopping the run."""
+    try:
+        return check.run(quick)
+    except (RuntimeError, ValueError, FloatingPointError) as exc:
+        log.error("check %s could not run: %s", check.name, exc)
+        return CheckResult([Row(check.name, float("nan"), float("nan"), float("nan"), None, False, "-", "error",
+                                f"could not run: {exc}")])
+
+
+def run_checks(checks: list[Check], quick: bool,
+               done: Callable[[Check, CheckResult], None] | None = None) -> list[tuple[Check, CheckResult]]:
+    """Run ``checks`` in order; ``done(check, result)`` is called after each (progress, plots)."""
+    out = []
+    for check in checks:
+        log.debug("running check %s", check.name)
+        result = run_check(check, quick)
+        out.append((check, result))
+        if done is not None:
+            done(check, result)
+    return out
+
+
+__all__ = ["CHECKS", "Check", "CheckResult", "Curve", "Plot", "Row", "run_check", "run_checks", "select"]

@@ -1,0 +1,347 @@
+"""Checks on the humanoid riders: energy, standing growth, seated eq. 58, chain modes, pumping from rest.
+
+Body rotation of a non-rigid rider. Eq. 58 and the fast-rotation increment are
+written for a rigid body turning by beta about its own centre of mass relative
+to the rope. For the PyBullet swing (rod or chain, seat and rider) the exact
+statement is L = M d^2 theta' + L_c, dL/dt = -M g d sin(theta), with theta the
+angle of the pivot-to-COM line (``SwingWorld.swing_angle``), d its length and L_c
+the angular momentum about the system COM. Eq. 58 follows with I1 = M d^2,
+I2 = I_c and I_c (theta' + beta') = L_c, so the body rotation compared here is
+beta(t) = integral of (L_c / I_c - theta') dt, the mean rotation of the body
+relative to the COM line; for a rigid body it is its angle relative to the rope.
+What eq. 58 then leaves out is only the change of d and I_c with posture.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.optimize
+
+from .. import analytic
+from ..controllers import make_controller
+from ..models import BodyHistoryParams, run_body_history
+from ..recording import half_cycle_peaks
+from .base import (CheckResult, Curve, FunctionController, Plot, deg, make_world, record, row, swing_energy,
+                   system_com_state)
+
+ENERGY_TOL = 0.01  # share of the swing energy: drift / energy balance over 60 s, friction off (issue)
+ENERGY_THETA0_DEG = 10.0  # deg, release angle of the energy checks
+ENERGY_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
+    "energy_pendulum": ("pendulum", {}),
+    "energy_standing_rod": ("standing", {"swing.kind": "rod"}),
+    "energy_standing_chain": ("standing", {"swing.kind": "chain", "swing.links": "2"}),
+    "energy_seated_rod": ("seated", {"swing.kind": "rod"}),
+    "energy_seated_chain": ("seated", {"swing.kind": "chain", "swing.links": "2"}),
+    "energy_seated_arms": ("seated", {"swing.kind": "chain", "seated.arms": "true"}),
+}
+
+CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
+RIGID_TOL = 0.05  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula: the posture change
+# takes ~0.05 s (not instantaneous) and turns the segments (the rider is not rigid); see check docstring
+RIGID_THETA0_DEG = 10.0  # deg
+RIGID_MAX_DEG = 60.0  # deg: compare cycles below this, where the 3000 N m caps never saturate
+# Standing rider as close to the rigid-rider assumptions as the model allows: near-massless rod and seat
+# (the formula has a massless rope), fast stiff leg muscles (near-instantaneous squat / stand).
+RIGID_SCENARIO = {"swing.kind": "rod", "swing.rope_mass": "0.01", "swing.seat_mass": "0.01",
+                  "standing.max_speed_deg": "2000", "standing.knee_torque": "3000", "standing.hip_torque": "3000",
+                  "standing.ankle_torque": "3000", "standing.kp": "20000", "standing.kd": "60",
+                  "sim.control_hz": CONTROL_HZ}
+SETTLE_S = 1.0  # s a held posture is given to settle before its geometry is read
+
+SEATED_HISTORY_TOL_DEG = 1.0  # deg: max |theta_PyBullet - theta_eq58| over 20 s (issue)
+SEATED_THETA0_DEG = 5.0  # deg
+SEATED_HIP_MEAN_DEG = -20.0  # deg: trunk rotation centre (leaned back a little)
+SEATED_HIP_AMP_DEG = 20.0  # deg: hip sine amplitude, at the swing's natural frequency
+INCREMENT_TOL = 0.05  # relative, fast rotation vs the corrected increment (issue)
+INCREMENT_HIP_DEG = -40.0  # deg: the fast lean back
+INCREMENT_WINDOW_S = 0.1  # s: rotation done, gravity has barely acted (omega^2 t^2 / 2 ~ 2 %)
+FAST_HIP = {"swing.kind": "rod", "seated.max_speed_deg": "3000", "seated.hip_torque": "5000",
+            "seated.kp": "20000", "seated.kd": "60", "sim.control_hz": CONTROL_HZ}
+
+MODES_TOL = 0.02  # relative, chain normal-mode frequencies vs the linearised double pendulum (issue)
+MODES_THETA0_DEG = 2.0  # deg: small amplitude (linear)
+# The held rider must be stiff next to the chain: at the default kp (3000 N m/rad) the trunk on its hip is a
+# ~3 Hz spring that couples with the ~2 Hz fast mode and pulls it 12 % low.
+STIFF_RIDER = {"seated.kp": "200000", "seated.kd": "100"}
+FROM_REST_MIN_DEG = 2.0  # deg: the seated rider from rest must reach at least this amplitude
+
+
+# --------------------------------------------------------------------------- energy
+
+def check_energy(name: str, quick: bool) -> CheckResult:
+    """Body held, friction off: E(t) - E(0) - muscle work (and the raw drift) over 60 s vs the swing energy.
+
+    For the pendulum (length pressed on its stop) the raw drift is the check. For the
+    humanoids the PD muscles that hold the posture do work as the swing's forces
+    flex the joints, so the energy balance is the check and the raw drift is
+    reported as information.
+    """
+    model, over = ENERGY_VARIANTS[name]
+    duration = 10.0 if quick else 60.0
+    world = make_world(model, **over)
+    with world:
+        e_swing = swing_energy(world, math.radians(ENERGY_THETA0_DEG))
+        rec = record(world, make_controller("none", world), duration)
+    raw = float(np.max(np.abs(rec.energy - rec.energy[0])) / e_swing)
+    bal = float(np.max(np.abs(rec.energy_balance_error())) / e_swing)
+    work = float(rec.work.sum())
+    notes = f"{duration:.0f} s from {ENERGY_THETA0_DEG:g} deg, swing energy {e_swing:.2f} J, share of it"
+    rows = []
+    if model == "pendulum":
+        rows.append(row(name, raw, 0.0, ENERGY_TOL, "-", kind="share", error=raw, notes="raw drift; " + notes))
+    else:
+        rows.append(row(name, bal, 0.0, ENERGY_TOL, "-", kind="share", error=bal,
+                        notes="E - E0 - muscle work; " + notes))
+        rows.append(row(name + ".raw", raw, 0.0, None, "-", kind="share", error=raw,
+                        notes=f"raw drift (info: muscles did {work:+.3f} J net); " + notes))
+    plot = Plot(f"{name}: energy change", "time (s)", "J", [
+        Curve("E - E0", rec.t, rec.energy - rec.energy[0]),
+        Curve("E - E0 - muscle work", rec.t, rec.energy_balance_error()),
+        Curve("conserved", rec.t, 0 * rec.t, reference=True)])
+    return CheckResult(rows, [plot])
+
+
+# --------------------------------------------------------------------------- standing rigid rider
+
+def _posture_geometry(world, posture: str) -> tuple[float, float]:
+    """(pivot-to-rider-COM distance m, rider radius of gyration about its COM m) holding ``posture`` at rest."""
+    world.reset(0.0)
+    a = world.action_for(world.posture(posture))
+    for _ in range(int(round(SETTLE_S / world.control_dt))):
+        world.step(a)
+    m, inertia, _ = world.inertia_about_com()
+    return world.com_radius(), math.sqrt(inertia / m)
+
+
+def check_standing_rigid(quick: bool) -> CheckResult:
+    """Standing bang-bang: (1 - cos theta) ratio per half cycle vs the rigid-rider formula.
+
+    Assumptions of the formula and how the scenario meets them: massless rope (rod
+    and seat 0.01 kg); squat at the turning point and stand at the bottom, fast
+    (2000 deg/s joint targets, stiff 3000 N m legs: the 80 deg knee change takes
+    ~0.05 s of a 2.3 s period); the rider turns with the rope as one rigid body.
+    The last is only approximate: squatting turns the shank, thigh and torso by
+    different amounts, which at a turning point shifts the swing like a seated
+    pump, forward on one side and backward on the other. The ratio is therefore
+    taken over full cycles (two half cycles, geometric mean), where that cancels.
+    The rider's radius of gyration differs between the postures (k_t, k_s), so the
+    reference is the formula's general form (l_s/l_t)(l_s^2 + k_s^2)/(l_t^2 + k_t^2),
+    which is ``analytic.rigid_rider_ratio`` for k_s = k_t.
+    """
+    world = make_world("standing", **RIGID_SCENARIO, **{"sim.theta0_deg": str(RIGID_THETA0_DEG)})
+    with world:
+        l_t, k_t = _posture_geometry(world, "stand")
+        l_s, k_s = _posture_geometry(world, "squat")
+        world.reset(math.radians(RIGID_THETA0_DEG))
+        rec = record(world, make_controller("bangbang", world), 10.0 if quick else 20.0)
+    ref = (l_s / l_t) * (l_s ** 2 + k_s ** 2) / (l_t ** 2 + k_t ** 2)
+    ref_mean_k = analytic.rigid_rider_ratio(l_s, l_t, 0.5 * (k_s + k_t))
+    peaks = np.abs(half_cycle_peaks(rec.theta))[1:]  # the first is the release, before any pump
+    peaks = peaks[: int(np.argmax(deg(peaks) > RIGID_MAX_DEG)) or len(peaks)] if np.any(
+        deg(peaks) > RIGID_MAX_DEG) else peaks
+    one_minus_cos = 1.0 - np.cos(peaks)
+    n_pairs = (len(peaks) - 1) // 2
+    if n_pairs < 1:
+        raise RuntimeError(f"standing_rigid: only {len(peaks)} usable half cycles")
+    full = one_minus_cos[2:2 * n_pairs + 1:2] / one_minus_cos[0:2 * n_pairs - 1:2]
+    measured = float(np.exp(np.mean(np.log(full)) / 2.0))
+    r = row("standing_rigid", measured, ref, RIGID_TOL, "-",
+            notes=f"(1-cos) ratio per half cycle, mean over {n_pairs} full cycles; l_t = {l_t:.4f}, "
+                  f"l_s = {l_s:.4f} m, k_t = {k_t:.4f}, k_s = {k_s:.4f} m; rigid_rider_ratio(mean k) = "
+                  f"{ref_mean_k:.4f}, point mass {(l_s / l_t) ** 3:.4f}")
+    k = np.arange(len(peaks))
+    plot = Plot("standing_rigid: amplitude per half cycle", "half cycle", "amplitude (deg)", [
+        Curve("PyBullet", k, deg(peaks)),
+        Curve("rigid-rider map from the first", k,
+              deg(np.arccos(np.clip(1 - one_minus_cos[0] * ref ** k, -1, 1))), reference=True)], markers=True)
+    return CheckResult([r], [plot])
+
+
+# --------------------------------------------------------------------------- seated eq. 58
+
+def _record_com(world, controller, duration: float) -> dict[str, np.ndarray]:
+    """Step ``world`` under ``controller``; per control step t, theta, theta_dot, d, L_c, I_c, hip angle."""
+    n = int(round(duration / world.control_dt))
+    out = {k: np.zeros(n + 1) for k in ("t", "theta", "theta_dot", "d", "lc", "ic", "hip")}
+    controller.reset()
+    hip = world.joint_names.index("hip")
+    obs = world.observation()
+    for k in range(n + 1):
+        d, th, thd, lc, ic = system_com_state(world)
+        for key, v in zip(("t", "theta", "theta_dot", "d", "lc", "ic", "hip"),
+                          (k * world.control_dt, th, thd, d, lc, ic, obs[2 + hip])):
+            out[key][k] = v
+        if k < n:
+            world.step(controller.act(obs))
+            obs = world.observation()
+    rate = out["lc"] / out["ic"] - out["theta_dot"]
+    out["beta"] = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(out["t"]))])
+    return out
+
+
+def _natural_omega(world) -> float:
+    """sqrt(M g d / I_pivot) of the swing at rest in its start posture, rad/s."""
+    world.reset(0.0)
+    d, _, _, _, ic = system_com_state(world)
+    from ..constants import G
+    return math.sqrt(world.total_mass * G * d / (ic + world.total_mass * d * d))
+
+
+def check_seated_history(quick: bool) -> CheckResult:
+    """Seated rider on a rod, trunk turned by a hip sine: PyBullet theta(t) vs eq. 58 with the same beta(t)."""
+    duration = 8.0 if quick else 20.0
+    world = make_world("seated", **{"swing.kind": "rod", "sim.control_hz": CONTROL_HZ})
+    with world:
+        omega = _natural_omega(world)
+        knee = world.posture("upright")["knee"]
+
+        def action(t: float) -> np.ndarray:
+            hip = math.radians(SEATED_HIP_MEAN_DEG + SEATED_HIP_AMP_DEG * math.sin(omega * t))
+            return world.action_for({"hip": hip, "knee": knee})
+        world.reset(math.radians(SEATED_THETA0_DEG))
+        rec = _record_com(world, FunctionController(world, action), duration)
+        mass = world.total_mass
+    length, i_body = float(rec["d"].mean()), float(rec["ic"].mean())
+    traj = run_body_history(BodyHistoryParams(length=length, total_mass=mass, i_body=i_body,
+                                              theta0_deg=float(deg(rec["theta"][0])),
+                                              theta_dot0=float(rec["theta_dot"][0]), duration=float(rec["t"][-1]),
+                                              sample_hz=float(CONTROL_HZ)), rec["t"], rec["beta"])
+    n = min(len(traj.t), len(rec["t"]))
+    diff = deg(np.abs(traj.theta[:n] - rec["theta"][:n]))
+    r = row("seated_history", float(deg(np.max(np.abs(rec["theta"])))), float(deg(np.max(np.abs(traj.theta)))),
+            SEATED_HISTORY_TOL_DEG, "deg", kind="abs", error=float(diff.max()),
+            notes=f"max |theta| compared; error = max trajectory difference over {rec['t'][n - 1]:.0f} s; "
+                  f"d = {length:.4f} m ({np.ptp(rec['d']) * 100:.1f} cm range), I_c = {i_body:.3f} kg m^2 "
+                  f"({np.ptp(rec['ic']) / i_body * 100:.1f} % range), beta range {np.ptp(deg(rec['beta'])):.1f} deg")
+    plot = Plot("seated_history: swing angle", "time (s)", "theta (deg)", [
+        Curve("PyBullet", rec["t"][:n], deg(rec["theta"][:n])),
+        Curve("eq. 58, same beta(t)", traj.t[:n], deg(traj.theta[:n]), reference=True),
+        Curve("beta (body rotation)", rec["t"][:n], deg(rec["beta"][:n]))])
+    return CheckResult([r], [plot])
+
+
+def check_seated_increment(quick: bool) -> CheckResult:
+    """A fast lean back from rest at theta = 0: swing-angle change vs -d_beta I_c / (I_c + M d^2)."""
+    world = make_world("seated", **FAST_HIP)
+    with world:
+        knee = world.posture("upright")["knee"]
+        lean = world.action_for({"hip": math.radians(INCREMENT_HIP_DEG), "knee": knee})
+        world.reset(0.0)
+        rec = _record_com(world, FunctionController(world, lambda t: lean), INCREMENT_WINDOW_S)
+        mass = world.total_mass
+    d_theta = float(rec["theta"][-1] - rec["theta"][0])
+    d_beta = float(rec["beta"][-1])
+    ref = analytic.seated_increment(d_beta, float(rec["ic"].mean()), mass, float(rec["d"].mean()))
+    r = row("seated_increment", deg(d_theta), deg(ref), INCREMENT_TOL, "deg",
+            notes=f"in {INCREMENT_WINDOW_S:g} s: hip {deg(rec['hip'][-1] - rec['hip'][0]):+.1f} deg, "
+                  f"d_beta = {deg(d_beta):+.2f} deg, I_c = {rec['ic'].mean():.3f} kg m^2, d = {rec['d'].mean():.4f} m")
+    plot = Plot("seated_increment: swing angle during a fast lean", "time (s)", "deg", [
+        Curve("PyBullet theta", rec["t"], deg(rec["theta"] - rec["theta"][0])),
+        Curve("-beta I_c/(I_c + M d^2)", rec["t"],
+              deg(-rec["beta"] * rec["ic"] / (rec["ic"] + mass * rec["d"] ** 2)), reference=True),
+        Curve("beta", rec["t"], deg(rec["beta"]))])
+    return CheckResult([r], [plot])
+
+
+def check_seated_from_rest(quick: bool) -> CheckResult:
+    """The seated heuristic from rest at theta = 0 (seed 2.10): the amplitude grows."""
+    world = make_world("seated", **{"sim.theta0_deg": "0"})
+    with world:
+        world.reset(0.0)
+        rec = record(world, make_controller("heuristic", world), 10.0 if quick else 20.0)
+    peaks = np.abs(half_cycle_peaks(rec.theta))
+    final = float(deg(peaks[-2] if len(peaks) > 2 else peaks[-1]))  # the last one may be cut short
+    growing = len(peaks) > 3 and peaks[-2] > peaks[1]
+    err = max(0.0, FROM_REST_MIN_DEG - final) + (0.0 if growing else 1.0)
+    r = row("seated_from_rest", final, FROM_REST_MIN_DEG, 0.0, "deg", kind="below", error=err,
+            notes=f"last full half-cycle amplitude must reach >= reference and grow; {len(peaks)} half cycles "
+                  f"in {rec.t[-1]:.0f} s")
+    plot = Plot("seated_from_rest: swing angle", "time (s)", "theta (deg)", [
+        Curve("PyBullet", rec.t, deg(rec.theta)),
+        Curve("threshold", rec.t, np.full(len(rec.t), FROM_REST_MIN_DEG), reference=True)])
+    return CheckResult([r], [plot])
+
+
+# --------------------------------------------------------------------------- chain modes
+
+def _fit_two_modes(t: np.ndarray, ys: list[np.ndarray], guess: tuple[float, float]) -> np.ndarray:
+    """Angular frequencies (2,) rad/s of the best fit of sum_j (a cos + b sin)(omega_j t) + c to every y."""
+    def resid(w):
+        cols = [np.ones_like(t)]
+        for wj in w:
+            cols += [np.cos(wj * t), np.sin(wj * t)]
+        a = np.column_stack(cols)
+        out = []
+        for y in ys:
+            coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+            out.append((a @ coef - y) / np.std(y))
+        return np.concatenate(out)
+    sol = scipy.optimize.least_squares(resid, np.asarray(guess), x_scale=np.asarray(guess))
+    return np.sort(sol.x)
+
+
+def _spectral_peaks(t: np.ndarray, ys: list[np.ndarray]) -> tuple[float, float]:
+    """The two strongest spectral peaks (rad/s) of the signals, zero-padded FFT."""
+    n = 16 * len(t)
+    dt = t[1] - t[0]
+    spec = sum(np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y)), n)) / np.max(np.abs(y - y.mean()))
+               for y in ys)
+    f = np.fft.rfftfreq(n, dt)
+    i = np.flatnonzero((spec[1:-1] > spec[:-2]) & (spec[1:-1] >= spec[2:])) + 1
+    top = i[np.argsort(spec[i])[::-1][:2]]
+    return tuple(sorted(2 * math.pi * f[top]))
+
+
+def check_chain_modes(quick: bool) -> CheckResult:
+    """Seated rider (held upright) on a two-link chain released at 2 deg: both mode frequencies vs the linear theory.
+
+    Link 1 is the upper chain link; link 2 is everything below the hinge (lower link,
+    seat, rider) treated as one rigid body, its mass, centre and inertia read from
+    PyBullet at rest. The rider's PD-held joints make it slightly non-rigid.
+    """
+    world = make_world("seated", **{"swing.kind": "chain", "swing.links": "2", "sim.control_hz": CONTROL_HZ,
+                                    "sim.theta0_deg": str(MODES_THETA0_DEG), **STIFF_RIDER})
+    with world:
+        world.reset(0.0)
+        pos = world.link_states()[0]
+        m = world._mass  # noqa: SLF001 - no public per-link mass accessor (see base.system_com_state)
+        inertia_y = world._inertia[:, 1]  # noqa: SLF001 - every link starts unrotated at theta = 0
+        sw = world.params.swing
+        l1 = sw.length / sw.links
+        up = world.link_index("rope_1")
+        below = np.array([k != up for k in range(len(m))])
+        m1, c1, i1 = float(m[up]), float(world.pivot_height - pos[up, 2]), float(inertia_y[up])
+        m2 = float(m[below].sum())
+        com2 = (m[below] @ pos[below]) / m2
+        hinge = np.array([0.0, 0.0, world.pivot_height - l1])
+        dr = pos[below] - com2
+        i2 = float(np.sum(inertia_y[below]) + np.sum(m[below] * (dr[:, 0] ** 2 + dr[:, 2] ** 2)))
+        c2 = float(math.hypot(*(com2 - hinge)[[0, 2]]))
+        modes = analytic.double_pendulum_modes(m1, m2, l1, max(c2, sw.length - l1), i1, i2, c1, c2)
+        world.reset(math.radians(MODES_THETA0_DEG))
+        hold = world.start_action
+        n = int(round((20.0 if quick else 60.0) / world.control_dt))
+        t = np.arange(n) * world.control_dt
+        th1, th2 = np.zeros(n), np.zeros(n)
+        for k in range(n):
+            q = world.all_joint_angles()
+            th1[k], th2[k] = q["pivot"], q["pivot"] + q["chain_2"]
+            world.step(hold)
+    ys = [th1 - th1.mean(), th2 - th2.mean()]
+    guess = _spectral_peaks(t, ys)
+    omega = _fit_two_modes(t, ys, guess)
+    rows = [row(f"chain_modes.{label}", omega[j] / (2 * math.pi), modes.frequency_hz[j], MODES_TOL, "Hz",
+                notes=f"{label} mode, fit over {t[-1]:.0f} s (FFT guess {guess[j] / (2 * math.pi):.4f} Hz); "
+                      f"m1 = {m1:.2f}, m2 = {m2:.2f} kg, c2 = {c2:.4f} m, I2 = {i2:.3f} kg m^2")
+            for j, label in enumerate(("slow", "fast"))]
+    n_fft = 16 * len(t)
+    f = np.fft.rfftfreq(n_fft, t[1] - t[0])
+    spec = np.abs(np.fft.rfft(ys[1] * np.hanning(len(t)), n_fft))
+    band = f < 2.0 * modes.frequency_hz[1]
+    plot = Plot("chain_modes: spectrum of the lower link angle", "frequency (Hz)", "|FFT| (-)", [
+        Curve("PyBullet", f[band], spec[band] / spec.max()),
+        Curve("slow mode (theory)", np.full(2, modes.frequency_hz[0]), np.array([0.0, 1.0]), reference=True),
+        Curve("fast mode (theory)", np.full(2, modes.frequency_hz[1]), np.array([0.0, 1.0]), reference=True)])
+    return CheckResult(rows, [plot])

@@ -1,0 +1,57 @@
+"""``swingbullet validate``: every check passes in quick mode, and the command's contract."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from swingbullet.cli import main
+from swingbullet.validation import CHECKS, run_check
+
+
+@pytest.mark.parametrize("name", list(CHECKS))
+def test_check_passes_quick(name):
+    result = run_check(CHECKS[name], quick=True)
+    assert result.rows, f"{name} returned no rows"
+    for r in result.rows:
+        assert r.passed, f"{r.name}: measured {r.measured:.6g}, reference {r.reference:.6g}, error {r.error:.3g} " \
+                         f"({r.error_kind}) > tolerance {r.tolerance} [{r.unit}] -- {r.notes}"
+
+
+def test_cli_only_json_and_plots(tmp_path, capsys):
+    out = tmp_path / "rows.json"
+    plots = tmp_path / "plots"
+    rc = main(["validate", "--quick", "--only", "period_10,pendulum_rest", "--json", str(out),
+               "--plots", str(plots)])
+    assert rc == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].split()[:3] == ["check", "measured", "reference"]
+    assert [line.split()[0] for line in table[1:]] == ["period_10", "pendulum_rest"]
+    data = json.loads(out.read_text())
+    assert data["passed"] is True
+    assert [r["name"] for r in data["rows"]] == ["period_10", "pendulum_rest"]
+    assert {"measured", "reference", "error", "tolerance", "passed", "unit", "notes"} <= set(data["rows"][0])
+    assert sorted(p.name for p in plots.glob("*.png")) == ["pendulum_rest.png", "period_10.png"]
+
+
+def test_cli_unknown_check_exits_2(capsys):
+    assert main(["validate", "--only", "period_10,no_such_check"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no_such_check" in err and len(err.splitlines()) == 1
+
+
+def test_cli_failing_row_exits_1(monkeypatch, capsys):
+    from swingbullet import validation
+    from swingbullet.validation.base import Check, CheckResult, row
+    bad = Check("always_fails", "a row out of tolerance", lambda quick: CheckResult([row("always_fails", 2.0, 1.0,
+                                                                                            0.1, "-")]))
+    monkeypatch.setitem(validation.CHECKS, "always_fails", bad)
+    assert main(["validate", "--only", "always_fails"]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+def test_cli_list(capsys):
+    assert main(["validate", "--list"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert names == list(CHECKS)
