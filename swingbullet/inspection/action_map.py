@@ -84,7 +84,7 @@ def plot_action_map(rec: Recording, path: str | Path, policy: tuple[np.ndarray, 
             ax = axes[2, j]
             im = ax.pcolormesh(np.degrees(gth), np.degrees(grate), acts[:, :, j], cmap="RdBu_r", vmin=-1, vmax=1,
                                shading="auto")
-            fig.colorbar(im, ax=ax, label=f"{rec.joint_names[j]} action (-1 low, +1 high)")
+            fig.colorbar(im, ax=ax, label=f"{rec.joint_names[j]} action (-1 lower limit, +1 upper)")
             ax.plot(th, thd, color="black", lw=0.4, alpha=0.5)
             ax.set_xlabel("swing angle, deg")
             ax.set_ylabel("swing rate, deg/s")

@@ -31,6 +31,7 @@ deviation.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -142,7 +143,7 @@ def gaussian_fit(values: np.ndarray) -> dict[str, Any] | None:
     v = np.asarray(values, dtype=float)
     if v.size < _MIN_FIT_EVENTS:
         return None
-    from scipy.optimize import curve_fit
+    from scipy.optimize import OptimizeWarning, curve_fit
     spread = float(v.std())
     edges = np.histogram_bin_edges(v, bins=max(5, min(30, v.size // 2)))
     if spread == 0.0:
@@ -151,16 +152,26 @@ def gaussian_fit(values: np.ndarray) -> dict[str, Any] | None:
     centres = 0.5 * (edges[1:] + edges[:-1])
     width = float(edges[1] - edges[0])
     p0 = (float(counts.max()), float(v.mean()), max(spread, width / 2))
+    hist = {"counts": counts.tolist(), "edges": edges.tolist()}
     try:
-        popt, pcov = curve_fit(_gaussian, centres, counts.astype(float), p0=p0, maxfev=5000)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OptimizeWarning)
+            popt, pcov = curve_fit(_gaussian, centres, counts.astype(float), p0=p0, maxfev=5000)
         err = np.sqrt(np.diag(pcov))
+        ok = bool(np.all(np.isfinite(popt)) and np.all(np.isfinite(err)) and abs(popt[2]) > 0)
     except (RuntimeError, ValueError):
-        return {"A": None, "mu": None, "sigma": None, "counts": counts.tolist(), "edges": edges.tolist()}
-    if not np.all(np.isfinite(popt)):
-        return {"A": None, "mu": None, "sigma": None, "counts": counts.tolist(), "edges": edges.tolist()}
-    return {"A": float(popt[0]), "mu": float(popt[1]), "sigma": float(abs(popt[2])),
-            "A_err": float(err[0]), "mu_err": float(err[1]), "sigma_err": float(err[2]),
-            "counts": counts.tolist(), "edges": edges.tolist()}
+        ok = False
+    if ok:
+        return {"method": "histogram least squares", "A": float(popt[0]), "mu": float(popt[1]),
+                "sigma": float(abs(popt[2])), "A_err": float(err[0]), "mu_err": float(err[1]),
+                "sigma_err": float(err[2]), **hist}
+    # The histogram is not bell-shaped enough to fit (few events, or one-sided): the maximum-likelihood
+    # Gaussian (sample moments) instead, with its standard errors.
+    n = v.size
+    sigma = max(spread, width / 2)
+    return {"method": "moments (histogram fit did not converge)", "A": n * width / (math.sqrt(2 * math.pi) * sigma),
+            "mu": float(v.mean()), "sigma": sigma, "A_err": None, "mu_err": sigma / math.sqrt(n),
+            "sigma_err": sigma / math.sqrt(2 * n), **hist}
 
 
 def _circular(deg: np.ndarray) -> tuple[float, float]:
