@@ -180,7 +180,7 @@ def _circular(deg: np.ndarray) -> tuple[float, float]:
     c, s = float(np.cos(a).mean()), float(np.sin(a).mean())
     r = min(math.hypot(c, s), 1.0)
     mean = math.degrees(math.atan2(s, c)) / 2.0 % 180.0
-    std = math.degrees(math.sqrt(-2.0 * math.log(r))) / 2.0 if r > 0 else math.inf
+    std = math.degrees(math.sqrt(max(-2.0 * math.log(r), 0.0))) / 2.0 if r > 0 else math.inf
     return mean, std
 
 
