@@ -41,19 +41,23 @@ CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
 RIGID_TOL = 0.05  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula: the posture change
 # takes ~0.05 s (not instantaneous) and turns the segments (the rider is not rigid); see check docstring
 RIGID_THETA0_DEG = 10.0  # deg
-RIGID_MAX_DEG = 60.0  # deg: compare cycles below this, where the 3000 N m caps never saturate
+RIGID_MAX_DEG = 70.0  # deg: compare cycles below this, where the 3000 N m caps never saturate
 # Standing rider as close to the rigid-rider assumptions as the model allows: near-massless rod and seat
 # (the formula has a massless rope), fast stiff leg muscles (near-instantaneous squat / stand).
 RIGID_SCENARIO = {"swing.kind": "rod", "swing.rope_mass": "0.01", "swing.seat_mass": "0.01",
                   "standing.max_speed_deg": "2000", "standing.knee_torque": "3000", "standing.hip_torque": "3000",
                   "standing.ankle_torque": "3000", "standing.kp": "20000", "standing.kd": "60",
-                  "sim.control_hz": CONTROL_HZ}
+                  "standing.squat_knee_deg": "40", "sim.control_hz": CONTROL_HZ}
+# A shallow 40 deg squat (default 80): the segments turn less (closer to a rigid rider) and the swing grows
+# slowly, so ~8 full cycles fit below RIGID_MAX_DEG instead of 2.
 SETTLE_S = 1.0  # s a held posture is given to settle before its geometry is read
 
 SEATED_HISTORY_TOL_DEG = 1.0  # deg: max |theta_PyBullet - theta_eq58| over 20 s (issue)
 SEATED_THETA0_DEG = 5.0  # deg
-SEATED_HIP_MEAN_DEG = -20.0  # deg: trunk rotation centre (leaned back a little)
-SEATED_HIP_AMP_DEG = 20.0  # deg: hip sine amplitude, at the swing's natural frequency
+# Hip sine about -10 deg, +-10 deg at the swing's natural frequency: eq. 58 holds d and I_c fixed, and this
+# keeps them within 2 cm and 14 % (+-20 deg gives 7 cm and 29 % and a 0.95 deg trajectory error over 20 s).
+SEATED_HIP_MEAN_DEG = -10.0  # deg: trunk rotation centre (leaned back a little)
+SEATED_HIP_AMP_DEG = 10.0  # deg: hip sine amplitude
 INCREMENT_TOL = 0.05  # relative, fast rotation vs the corrected increment (issue)
 INCREMENT_HIP_DEG = -40.0  # deg: the fast lean back
 INCREMENT_WINDOW_S = 0.1  # s: rotation done, gravity has barely acted (omega^2 t^2 / 2 ~ 2 %)
@@ -151,12 +155,15 @@ def check_standing_rigid(quick: bool) -> CheckResult:
             notes=f"(1-cos) ratio per half cycle, mean over {n_pairs} full cycles; l_t = {l_t:.4f}, "
                   f"l_s = {l_s:.4f} m, k_t = {k_t:.4f}, k_s = {k_s:.4f} m; rigid_rider_ratio(mean k) = "
                   f"{ref_mean_k:.4f}, point mass {(l_s / l_t) ** 3:.4f}")
+    gain = row("standing_rigid.gain", measured - 1.0, ref - 1.0, None, "-",
+               notes="info: the gain part (ratio - 1) of the same numbers; PyBullet's standing pump gains "
+                     "less than the rigid, instantaneous rider of the formula")
     k = np.arange(len(peaks))
     plot = Plot("standing_rigid: amplitude per half cycle", "half cycle", "amplitude (deg)", [
         Curve("PyBullet", k, deg(peaks)),
         Curve("rigid-rider map from the first", k,
               deg(np.arccos(np.clip(1 - one_minus_cos[0] * ref ** k, -1, 1))), reference=True)], markers=True)
-    return CheckResult([r], [plot])
+    return CheckResult([r, gain], [plot])
 
 
 # --------------------------------------------------------------------------- seated eq. 58
