@@ -142,7 +142,7 @@ def check_standing_rigid(quick: bool) -> CheckResult:
         rec = record(world, make_controller("bangbang", world), 10.0 if quick else 20.0)
     ref = (l_s / l_t) * (l_s ** 2 + k_s ** 2) / (l_t ** 2 + k_t ** 2)
     ref_mean_k = analytic.rigid_rider_ratio(l_s, l_t, 0.5 * (k_s + k_t))
-    peaks = np.abs(half_cycle_peaks(rec.theta))[1:]  # the first is the release, before any pump
+    peaks = np.abs(half_cycle_peaks(rec.theta))[1:-1]  # first: the release, before any pump; last: cut short
     peaks = peaks[: int(np.argmax(deg(peaks) > RIGID_MAX_DEG)) or len(peaks)] if np.any(
         deg(peaks) > RIGID_MAX_DEG) else peaks
     one_minus_cos = 1.0 - np.cos(peaks)
