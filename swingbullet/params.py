@@ -189,8 +189,8 @@ def _check_model(model: str) -> None:
         raise UserError(f"unknown model {model!r}: choose one of {', '.join(MODELS)}")
 
 
-def _coerce(value: Any, ftype: type, name: str) -> Any:
-    """Convert a TOML value or a command-line string to the field's type."""
+def coerce_value(value: Any, ftype: type, name: str) -> Any:
+    """Convert a TOML value or a command-line string to ``ftype``; UserError naming ``name`` if it cannot."""
     if ftype is bool:
         if isinstance(value, bool):
             return value
@@ -201,9 +201,10 @@ def _coerce(value: Any, ftype: type, name: str) -> Any:
         raise UserError(f"parameter {name} must be true or false, got {value!r}")
     if ftype is int:
         try:
-            if isinstance(value, float) and not value.is_integer():
+            f = float(value)
+            if not f.is_integer():
                 raise ValueError
-            return int(value)
+            return int(f)
         except (TypeError, ValueError):
             raise UserError(f"parameter {name} must be a whole number, got {value!r}") from None
     if ftype is float:
@@ -273,7 +274,7 @@ def load_params(model: str, config: str | Path | None = None,
                 raise UserError(f"unknown parameter {dotted!r} for model {model}: "
                                 f"see `swingbullet params --model {model}`")
             f = fields[key]
-            v = _coerce(val, _field_type(f), dotted)
+            v = coerce_value(val, _field_type(f), dotted)
             md = f.metadata
             if md["positive"] and not v > 0:
                 raise UserError(f"parameter {dotted} must be positive, got {v}")

@@ -19,7 +19,7 @@ from ..errors import UserError
 from ..outputs import write_episode
 from ..progress import progress_bar
 from .inspect import add_trust_argument
-from .simulate import add_world_arguments, check_urdf, params_from_args
+from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
 
@@ -70,14 +70,7 @@ def run(args: argparse.Namespace) -> int:
             gif = GifRecorder(world)
         steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
-            def hook(n: int) -> None:
-                bar.update(n)
-                if gif is not None:
-                    gif(n)
-                if args.gui:
-                    import time
-                    time.sleep(world.control_dt)
-            replay = rp_mod.run(genome, world, params, hook)
+            replay = rp_mod.run(genome, world, params, step_hook(bar, world, gif, args.gui))
         analysis = rp_mod.analyse(replay)
         summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
         rp_mod.write_analysis(replay, out, analysis)

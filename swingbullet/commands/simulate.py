@@ -77,6 +77,18 @@ def check_urdf(path: str | None) -> None:
         raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
 
 
+def step_hook(bar, world, gif, gui: bool):
+    """Per-control-step callback: advance the progress bar, grab GIF frames, pace a GUI run."""
+    def hook(n: int) -> None:
+        bar.update(n)
+        if gif is not None:
+            gif(n)
+        if gui:
+            import time
+            time.sleep(world.control_dt)
+    return hook
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="run a model with a controller and write trajectory, summary, plots",
                        description="Run one swing model with one controller in PyBullet (headless DIRECT "
@@ -108,14 +120,7 @@ def run(args: argparse.Namespace) -> int:
             gif = GifRecorder(world)
         steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
-            def hook(n: int) -> None:
-                bar.update(n)
-                if gif is not None:
-                    gif(n)
-                if args.gui:
-                    import time
-                    time.sleep(world.control_dt)
-            rec = run_episode(world, controller, params.sim.duration, progress=hook)
+            rec = run_episode(world, controller, params.sim.duration, progress=step_hook(bar, world, gif, args.gui))
         summ = write_episode(rec, out, {"controller": args.controller})
         if gif is not None:
             gif.save(out / "animation.gif")

@@ -21,6 +21,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from ..errors import UserError
+from ..params import coerce_value
 
 RTOL = 1e-9  # relative tolerance of every model integration
 ATOL = 1e-11  # absolute tolerance (rad, rad/s)
@@ -124,7 +125,7 @@ def build_params(cls: type, overrides: dict[str, Any] | None = None) -> Any:
     for key, raw in (overrides or {}).items():
         if key not in fields:
             raise UserError(f"unknown parameter {key!r}: choose from {', '.join(fields)}")
-        kwargs[key] = _coerce(raw, _ftype(fields[key]), key)
+        kwargs[key] = coerce_value(raw, _ftype(fields[key]), key)
     obj = cls(**kwargs)
     check_params(obj)
     return obj
@@ -144,35 +145,6 @@ def check_params(obj: Any) -> None:
     post = getattr(obj, "check", None)
     if callable(post):
         post()
-
-
-def _coerce(value: Any, ftype: type, name: str) -> Any:
-    if ftype is bool:
-        if isinstance(value, bool):
-            return value
-        s = str(value).lower()
-        if s in ("true", "1", "yes", "on"):
-            return True
-        if s in ("false", "0", "no", "off"):
-            return False
-        raise UserError(f"parameter {name} must be true or false, got {value!r}")
-    if ftype is int:
-        try:
-            f = float(value)
-            if not f.is_integer():
-                raise ValueError
-            return int(f)
-        except (TypeError, ValueError):
-            raise UserError(f"parameter {name} must be a whole number, got {value!r}") from None
-    if ftype is float:
-        try:
-            out = float(value)
-        except (TypeError, ValueError):
-            raise UserError(f"parameter {name} must be a number, got {value!r}") from None
-        if not math.isfinite(out):
-            raise UserError(f"parameter {name} must be finite, got {value!r}")
-        return out
-    return str(value)
 
 
 # --------------------------------------------------------------------------- drives
