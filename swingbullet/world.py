@@ -510,6 +510,16 @@ class SwingWorld:
         pe = G * float(self._mass @ pos[:, 2])
         return ke + pe
 
+    @property
+    def link_masses(self) -> np.ndarray:
+        """(n,) mass of every link in ``link_states`` order, kg."""
+        return self._mass.copy()
+
+    @property
+    def link_inertias(self) -> np.ndarray:
+        """(n, 3) principal moments of inertia of every link about its COM, in its inertial frame, kg m^2."""
+        return self._inertia.copy()
+
     def rider_com(self) -> np.ndarray:
         """Rider (or bob) centre of mass, world (x, y, z), m."""
         pos = self.link_states()[0]

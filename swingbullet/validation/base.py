@@ -164,12 +164,11 @@ def system_com_state(world: SwingWorld) -> tuple[float, float, float, float, flo
     momentum about the system COM and the moment of inertia about it, both in the
     swing's sense (counter-clockwise seen from -y, i.e. about -y).
 
-    Reads the per-link masses and inertias of the world (``_mass``, ``_inertia``):
-    the physics layer has no public accessor for them yet.
+    Uses the world's per-link masses and inertias (``link_masses``, ``link_inertias``).
     """
     pos, vel, omega, orn = world.link_states()
-    m = world._mass  # noqa: SLF001 - see docstring
-    inertia_local = world._inertia  # noqa: SLF001
+    m = world.link_masses
+    inertia_local = world.link_inertias
     mt = float(m.sum())
     rc = (m @ pos) / mt
     vc = (m @ vel) / mt

@@ -313,8 +313,8 @@ def check_chain_modes(quick: bool) -> CheckResult:
     with world:
         world.reset(0.0)
         pos = world.link_states()[0]
-        m = world._mass  # noqa: SLF001 - no public per-link mass accessor (see base.system_com_state)
-        inertia_y = world._inertia[:, 1]  # noqa: SLF001 - every link starts unrotated at theta = 0
+        m = world.link_masses
+        inertia_y = world.link_inertias[:, 1]  # every link starts unrotated at theta = 0
         sw = world.params.swing
         l1 = sw.length / sw.links
         up = world.link_index("rope_1")
