@@ -189,3 +189,30 @@ def test_shipped_configs_match_their_models():
             check_io(load_neat_config(rc.neat_text, str(path)), len(world.observation_names),
                      len(world.action_names), rc.model, str(path), world.observation_names, world.action_names)
             world.close()
+
+
+def test_best_json_network_is_bit_identical(neat_run):
+    """The rebuilt network sums each node's inputs in the genome's order: bit-identical outputs.
+
+    A chaotic rider (the standing humanoid) diverges on the last bit, so equal to 1e-15 is not enough.
+    """
+    from swingbullet.evolution.genome_io import neat_network_dict
+    from swingbullet.evolution.neat_run import load_neat_config, make_network, split_neat_text
+    import configparser
+    doc = read_best(neat_run / "best.json")
+    genome = pickle.loads((neat_run / "best.pkl").read_bytes())
+    # Scramble the genome's connection order as mutation does, so order matters for the sums.
+    genome.connections = dict(reversed(list(genome.connections.items())))
+    parser = configparser.ConfigParser(interpolation=None)
+    parser.read_string(doc["config"]["text"])
+    config = load_neat_config(split_neat_text(parser))
+    doc["network"] = json.loads(json.dumps(neat_network_dict(genome, config, doc["network"]["kind"])))
+    original = make_network(genome, config, doc["network"]["kind"])
+    rebuilt = controller_from_best(doc)
+    rng = np.random.default_rng(3)
+    n_in = len(doc["inputs"]["names"])
+    centre, scale = np.array(doc["inputs"]["centre"]), np.array(doc["inputs"]["scale"])
+    for _ in range(200):
+        obs = rng.normal(0.0, 2.0, n_in)
+        expected = np.clip(np.array(original.activate(((obs - centre) * scale).tolist())), -1, 1)
+        assert np.array_equal(rebuilt.act(obs), expected)

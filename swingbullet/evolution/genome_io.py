@@ -10,7 +10,8 @@ best.json fields:
   ``outputs``: ``names`` (actions, clipped to [-1, 1]);
 - ``network``: NEAT: ``kind`` (feedforward | recurrent), ``input_keys``,
   ``output_keys``, ``nodes`` (key, activation, aggregation, bias, response),
-  ``connections`` (in, out, weight, enabled); GA: ``kind`` "mlp", ``sizes``,
+  ``connections`` (in, out, weight, enabled), both in the genome's own order: neat-python
+  sums a node's inputs in that order, and a chaotic rider diverges on the last bit; GA: ``kind`` "mlp", ``sizes``,
   activations and ``layers`` (weights [n_in][n_out], biases);
 - ``config``: ``file`` and ``text`` (the full INI the run used: what a
   neat-python user needs to rebuild the genome).
@@ -41,9 +42,9 @@ def neat_network_dict(genome: Any, config: Any, kind: str) -> dict[str, Any]:
         "kind": kind,
         "input_keys": list(gc.input_keys), "output_keys": list(gc.output_keys),
         "nodes": [{"key": k, "activation": n.activation, "aggregation": n.aggregation,
-                   "bias": n.bias, "response": n.response} for k, n in sorted(genome.nodes.items())],
+                   "bias": n.bias, "response": n.response} for k, n in genome.nodes.items()],
         "connections": [{"in": k[0], "out": k[1], "weight": c.weight, "enabled": bool(c.enabled)}
-                        for k, c in sorted(genome.connections.items())],
+                        for k, c in genome.connections.items()],
     }
 
 
