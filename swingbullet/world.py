@@ -210,6 +210,10 @@ class SwingWorld:
         self._limp_mask = np.array([self.model != "pendulum" for _ in self.joints])
         self._pivot = self._joint_index["pivot"]
         self._viscous = visc
+        limp = [self._limp and bool(m) for m in self._limp_mask]
+        self._loop_constants = (self._kp.tolist(), self._kd.tolist(), self._cap.tolist(),
+                                self._ref_step.tolist(),
+                                [not (bool(t) or lp) for t, lp in zip(self._torque_mask, limp)], limp)
         # Dry friction: a velocity motor with target 0 and the friction torque as its cap.
         fric_joints = [(self._pivot, coul)] if coul > 0 else []
         if body_fric > 0:
@@ -378,10 +382,9 @@ class SwingWorld:
         fric = self._fric_pos
         visc, pivot_k, pivot = self._viscous, self._pivot_pos, self._pivot
         # Plain Python floats: for 1-5 joints this loop is several times faster than numpy.
-        kp, kd, cap = self._kp.tolist(), self._kd.tolist(), self._cap.tolist()
-        rstep, target = self._ref_step.tolist(), self._target.tolist()
-        direct = [0.0 if self._limp and self._limp_mask[k] else float(self._direct[k]) for k in range(nj)]
-        pd_joint = [not (self._torque_mask[k] or (self._limp and self._limp_mask[k])) for k in range(nj)]
+        kp, kd, cap, rstep, pd_joint, limp = self._loop_constants
+        target = self._target.tolist()
+        direct = [0.0 if limp[k] else float(self._direct[k]) for k in range(nj)]
         ref = self._ref.tolist()
         inv_dt = 1.0 / dt
         states = c.getJointStates(body, read)
