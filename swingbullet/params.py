@@ -40,6 +40,13 @@ class SimParams:
                            choices=("target", "torque"))
     ragdoll: bool = _p(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
     limits: bool = _p(True, "-", "seed constrainJointAngles: enforce anatomical joint limits")
+    muscles: str = _p("bullet", "-", "bullet: joint servos solved inside PyBullet, Python once per control step "
+                      "(swingbullet.muscles); python: the explicit PD law in Python at every physics step",
+                      choices=("bullet", "python"))
+    work_rule: str = _p("physics", "-", "sim.muscles = bullet: physics = one stepSimulation per physics step, muscle "
+                        "work summed per physics step (exact trapezoid); control = one stepSimulation per control "
+                        "step (numSubSteps), work from the step's end states and last torque (faster, "
+                        "energy balance several times worse)", choices=("physics", "control"))
 
     @property
     def substeps(self) -> int:
@@ -49,9 +56,8 @@ class SimParams:
 
 @dataclass(frozen=True)
 class HumanoidSimParams(SimParams):
-    """Time stepping for the humanoids: 960 Hz physics, since at 240 Hz a limb driven by its
-    full torque runs up to 12 deg into a joint stop inside the hand loop (1.2 deg at 960 Hz)."""
-    physics_hz: float = _p(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
+    """Time stepping for the humanoids (240 Hz with the implicit muscles; sim.muscles = python needs
+    960 Hz, since at 240 Hz its explicit PD runs a limb up to 12 deg into a joint stop)."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +87,8 @@ class PendulumParams:
     length_overdrive: float = _p(0.25, "m", "PD target beyond each length stop, so the muscle holds the bob "
                                  "against the stop instead of bouncing on its own spring", nonneg=True)
     length_force: float = _p(5000.0, "N", "force cap of the length muscle", positive=True)
+    length_tau: float = _p(0.02, "s", "time constant of the length servo (sim.muscles = bullet): the muscle "
+                           "closes its distance to the target at distance / tau", positive=True)
     flywheel: bool = _p(False, "-", "add the seed's rotating disk with a torque motor")
     flywheel_mass: float = _p(10.0, "kg", "flywheel disk mass", positive=True)
     flywheel_radius: float = _p(0.2, "m", "flywheel disk radius", positive=True)
@@ -97,6 +105,8 @@ class StandingParams:
     grip_height: float = _p(1.9, "m", "height of the hands on the rope above the seat", positive=True)
     kp: float = _p(3000.0, "N m/rad", "PD stiffness of ankle, knee and hip (target mode)", nonneg=True)
     kd: float = _p(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
+    muscle_tau: float = _p(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
+                           "the sim.muscles = python gains)", positive=True)
     max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
                               "tracks the moving target", positive=True)
     ankle_torque: float = _p(300.0, "N m", "ankle torque cap (both feet)", positive=True)
@@ -129,6 +139,8 @@ class SeatedParams:
     arms: bool = _p(False, "-", "arms gripping the chain (closes a loop through the hands)")
     kp: float = _p(3000.0, "N m/rad", "PD stiffness of every body motor (target mode)", nonneg=True)
     kd: float = _p(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
+    muscle_tau: float = _p(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
+                           "the sim.muscles = python gains)", positive=True)
     max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
                               "tracks the moving target", positive=True)
     hip_torque: float = _p(300.0, "N m", "hip torque cap", positive=True)
@@ -297,6 +309,11 @@ def _check_consistency(params: Params) -> None:
         raise UserError(f"control period is not a whole number of physics steps: physics_hz/control_hz = "
                         f"{sim.physics_hz:g}/{sim.control_hz:g} = {ratio:.4g}; choose sim.control_hz dividing "
                         f"sim.physics_hz (e.g. 60 with 240)")
+    if sim.muscles == "bullet":
+        from .muscles import check_rate  # the implicit muscles' own stability rule
+        tau, what = ((params.pendulum.length_tau, "pendulum.length_tau") if params.model == "pendulum" else
+                     (params.sections[params.model].muscle_tau, f"{params.model}.muscle_tau"))
+        check_rate(sim.physics_hz, tau, what)
     for sname, sec in params.sections.items():
         d = dataclasses.asdict(sec)
         for key in d:

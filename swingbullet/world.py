@@ -25,6 +25,8 @@ from ._bullet import BulletClient, connect, pb, quiet_native_output
 
 from .constants import G
 from .errors import SimulationBlowup, UserError
+from .kinematics import PlanarKinematics
+from .muscles import ImplicitMuscles
 from .params import Params
 from .posture import solve_seated_arms, solve_standing
 from .urdf_builder import ModelGeometry, build
@@ -36,6 +38,7 @@ _GRIP_BREAK = 0.05  # m, a hand further than this from its grip point means the 
 _LIMIT_FORCE = 1e7  # N or N m: joint stops that hold whatever a muscle does
 _MAX_JOINT_SPEED = 1e4  # rad/s or m/s: PyBullet's default cap (100) silently clamps a flywheel
 _STATE_LIMIT = 1e4  # rad/s or m/s: a joint rate beyond this is a blow-up
+_TARGET_MARGIN = math.radians(1.0)  # rad: implicit muscles' targets stay this far inside each joint stop
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,10 @@ class SwingWorld:
         self._grip_constraint = None
         if self.geometry.grip is not None:
             self._add_grip()
+        self._muscles: ImplicitMuscles | None = None
+        self._kin: PlanarKinematics | None = None
+        if sim.muscles == "bullet":
+            self._setup_implicit()
         self.reset(math.radians(sim.theta0_deg))
         self._saved = None
 
@@ -190,6 +197,7 @@ class SwingWorld:
         od = p.pendulum.length_overdrive if self.model == "pendulum" else 0.0
         over = np.array([od if j.unit == "m" else 0.0 for j in self.joints])
         self._tlo, self._thi = self._lo - over, self._hi + over
+        self._alo, self._ahi = self._lo, self._hi  # the range action_for maps onto [-1, 1]
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
         if self.model == "pendulum":
             kp, kd = p.pendulum.length_kp, p.pendulum.length_kd
@@ -228,6 +236,57 @@ class SwingWorld:
         self.observation_names = ("theta", "theta_dot") + tuple(f"{n}_q" for n in self.joint_names) + \
             tuple(f"{n}_qd" for n in self.joint_names)
         self.action_names = self.joint_names
+
+    def _setup_implicit(self) -> None:
+        """``sim.muscles = bullet``: PyBullet's motors as the muscles (swingbullet.muscles), planar
+        kinematics for the swing angle and the hand gap (swingbullet.kinematics)."""
+        c = self._client
+        p = self.params
+        movable = [j for j in range(c.getNumJoints(self.body)) if c.getJointInfo(self.body, j)[2] != pb.JOINT_FIXED]
+        self._read = list(dict.fromkeys(self._read + movable))
+        if self.model == "pendulum":
+            tau = p.pendulum.length_tau
+            margin = np.zeros(len(self.joints))  # the length servo slows onto its stops on its own
+        else:
+            tau = (p.standing if self.model == "standing" else p.seated).muscle_tau
+            margin = np.array([_TARGET_MARGIN if j.unit == "rad" else 0.0 for j in self.joints])
+        self._tlo, self._thi = self._lo + margin, self._hi - margin
+        self._alo, self._ahi = self._tlo, self._thi
+        kp, kd, cap, rstep, pd_joint, limp = self._loop_constants
+        pos = {j: k for k, j in enumerate(self._read)}
+        fric = [(pos[j], f) for j, f in self._fric]
+        self._muscles = ImplicitMuscles(c, self.body, self._jidx, self._read, self._cap,
+                                        np.full(len(self.joints), tau), self._ref_step / self.dt,
+                                        self.substeps, self.dt, np.array(pd_joint), np.array(limp), fric,
+                                        self._pivot_pos, self._viscous,
+                                        exact_work=p.sim.work_rule == "physics")
+        self._muscles.configure()
+        if self.model != "pendulum":
+            extra = []
+            if self._grip_constraint is not None:
+                hi, hp, ri, rp = self._grip_points
+                extra = [(hi, hp), (ri, rp)]
+            try:
+                self._kin = PlanarKinematics(c, self.body, self._read, self._mass, extra)
+            except ValueError as exc:  # not planar-revolute: keep getLinkStates
+                log.info("planar kinematics not used (%s): swing angle from link states", exc)
+
+    def _step_implicit(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        self._apply_action(action)
+        out = self._muscles.step(self._target, self._direct)
+        self._step_count += self.substeps
+        states = self._muscles.states
+        if not all(abs(s[1]) < _STATE_LIMIT for s in states):  # also False for NaN
+            raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+        if self._grip_constraint is not None:
+            gap = self.hand_gap()
+            if not gap < _GRIP_BREAK:
+                raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
+        return out
+
+    def _kin_points(self) -> tuple[np.ndarray, np.ndarray]:
+        states = self._muscles.states
+        return self._kin.points(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
 
     def _configured_range(self, name: str) -> tuple[float, float]:
         if self.model == "pendulum":  # the flywheel: torque-driven, no range
@@ -298,7 +357,7 @@ class SwingWorld:
         a = np.zeros(len(self.joints))
         for k, j in enumerate(self.joints):
             if j.name in q and not j.torque_only:
-                a[k] = 2.0 * (q[j.name] - j.lower) / (j.upper - j.lower) - 1.0
+                a[k] = 2.0 * (q[j.name] - self._alo[k]) / (self._ahi[k] - self._alo[k]) - 1.0
         return np.clip(a, -1.0, 1.0)
 
     # --------------------------------------------------------------- state
@@ -313,11 +372,17 @@ class SwingWorld:
                 c.resetJointState(self.body, self._joint_index[name], val, 0.0)
         c.resetJointState(self.body, self._pivot, theta0, theta_dot0)
         self._start_action = self.action_for(start)
+        self._start_muscles()
+        return self.observation()
+
+    def _start_muscles(self) -> None:
         self._apply_action(self._start_action)
         self._ref = self._target.copy()
-        self._send_friction()
+        if self._muscles is not None:
+            self._muscles.reset(self._target)
+        else:
+            self._send_friction()
         self._step_count = 0
-        return self.observation()
 
     def save(self) -> None:
         """Remember the current state (cheap to return to with :meth:`restore`)."""
@@ -326,10 +391,7 @@ class SwingWorld:
     def restore(self) -> None:
         """Return to the saved state and re-send motor targets (PyBullet forgets them)."""
         self._client.restoreState(self._saved)
-        self._apply_action(self._start_action)
-        self._ref = self._target.copy()
-        self._send_friction()
-        self._step_count = 0
+        self._start_muscles()
 
     def close(self) -> None:
         try:
@@ -374,6 +436,8 @@ class SwingWorld:
         per physics step, which matches the energy change (DESIGN.md section 4).
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
+        if self._muscles is not None:
+            return self._step_implicit(action)
         c = self._client
         self._apply_action(action)
         nj = len(self._jidx)
@@ -475,8 +539,13 @@ class SwingWorld:
         """
         c = self._client
         if self.model == "pendulum":
-            s = c.getJointState(self.body, self._pivot)
+            s = self._muscles.states[self._pivot_pos] if self._muscles is not None else \
+                c.getJointState(self.body, self._pivot)
             return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
+        if self._kin is not None:
+            pos, vel = self._kin_points()
+            px, pz, vx, vz = pos[0, 0], pos[0, 1] - self.pivot_height, vel[0, 0], vel[0, 1]
+            return math.atan2(px, -pz), (-pz * vx + px * vz) / (px * px + pz * pz)
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
         m = self._mass
         px = sum(mk * s[0][0] for mk, s in zip(m, ls)) / self.total_mass
@@ -490,12 +559,17 @@ class SwingWorld:
     def observation(self) -> np.ndarray:
         """(theta, theta_dot, q..., qd...) as in ``observation_names``."""
         th, thd = self.swing_angle()
-        states = self._client.getJointStates(self.body, self._jidx)
+        if self._muscles is not None:
+            states = self._muscles.states[:len(self._jidx)]
+        else:
+            states = self._client.getJointStates(self.body, self._jidx)
         return np.array([th, thd] + [s[0] for s in states] + [s[1] for s in states])
 
     def link_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """COM positions (n,3) m, COM velocities (n,3) m/s, angular velocities (n,3) rad/s, orientations (n,4)."""
-        ls = self._client.getLinkStates(self.body, self._links, computeLinkVelocity=1)
+        # With numSubSteps PyBullet's cached link states are from an earlier physics step: recompute.
+        ls = self._client.getLinkStates(self.body, self._links, computeLinkVelocity=1,
+                                        computeForwardKinematics=int(self._muscles is not None))
         pos = np.array([s[0] for s in ls])
         orn = np.array([s[1] for s in ls])
         vel = np.array([s[6] for s in ls])
@@ -542,6 +616,9 @@ class SwingWorld:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
         if self._grip_constraint is None:
             return 0.0
+        if self._kin is not None:
+            pts = self._kin_points()[0]
+            return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
         hi, hp, ri, rp = self._grip_points
         c = self._client
         hs = c.getLinkState(self.body, hi, computeForwardKinematics=1)

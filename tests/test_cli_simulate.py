@@ -114,9 +114,9 @@ def test_shipped_urdf_loads_via_flag(tmp_out):
 
 
 def test_blowup_keeps_what_was_recorded(tmp_out, capsys):
-    """Explicit PD far too stiff for 60 Hz physics: the hand loop comes apart."""
+    """Explicit PD (sim.muscles = python) far too stiff for 60 Hz physics: the hand loop comes apart."""
     rc = main(["simulate", "--model", "standing", "--param", "sim.physics_hz=60", "--param", "sim.control_hz=60",
-               "--duration", "5", "--out", str(tmp_out)])
+               "--param", "sim.muscles=python", "--duration", "5", "--out", str(tmp_out)])
     assert rc == 1
     summary = json.loads((tmp_out / "summary.json").read_text())
     assert summary["complete"] is False and summary["status"].startswith("blowup")
@@ -149,3 +149,21 @@ def test_shipped_urdfs_match_builder():
              "seated_chain2.urdf": ("seated", {}), "seated_arms_chain2.urdf": ("seated", {"seated.arms": "true"})}
     for name, (model, over) in cases.items():
         assert (root / name).read_text() == build(load_params(model, overrides=over)).urdf, name
+
+
+def test_implicit_muscles_refuse_a_coarse_physics_rate(tmp_out, capsys):
+    """A physics step the implicit servo cannot hold (> tau / 2) is refused up front: one line, exit 2."""
+    rc = main(["simulate", "--model", "standing", "--param", "sim.physics_hz=30", "--param", "sim.control_hz=30",
+               "--duration", "1", "--out", str(tmp_out)])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "too coarse for the implicit muscles" in err[0] and "physics_hz" in err[0]
+    assert not tmp_out.exists()
+
+
+def test_unknown_muscle_model_is_refused(tmp_out, capsys):
+    rc = main(["simulate", "--model", "pendulum", "--param", "sim.muscles=hill", "--duration", "1",
+               "--out", str(tmp_out)])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "sim.muscles" in err[0] and "bullet, python" in err[0]
