@@ -67,85 +67,113 @@ def check_rate(physics_hz: float, tau: float, what: str) -> None:
 
 
 class ImplicitMuscles:
-    """The muscles of one world: targets -> PyBullet motors; one ``stepSimulation`` per control step.
+    """The muscles of one world: targets -> PyBullet motors, Python once per control step.
 
     Arrays are in the world's actuated-joint order. ``read`` lists the joints whose
     state is read after each step (actuated first, then the pivot and friction
     joints, as ``SwingWorld``); ``fric`` gives (position in ``read``, cap N m) of
-    the dry-friction velocity motors.
+    the dry-friction velocity motors. ``exact_work`` (``sim.work_rule = physics``):
+    one ``stepSimulation`` per physics step with the work summed per physics step
+    (the same motion, measured bit-identical); otherwise one per control step
+    (``numSubSteps``) with the control-step work rule above.
     """
 
     def __init__(self, client: BulletClient, body: int, jidx: list[int], read: list[int], cap: np.ndarray,
-                 tau: np.ndarray, speed: np.ndarray, substeps: int, dt: float, pd_mask: np.ndarray,
-                 limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int, viscous: float,
-                 exact_work: bool = False) -> None:
+                 tau: np.ndarray, speed: np.ndarray, accel: np.ndarray, substeps: int, dt: float,
+                 pd_mask: np.ndarray, limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int,
+                 viscous: float, exact_work: bool = True) -> None:
         self._c = client
         self._body = body
         self._jidx = list(jidx)
         self._read = list(read)
-        self._n = len(jidx)
-        self._cap = np.asarray(cap, dtype=float)
+        n = self._n = len(jidx)
         self._sub = int(substeps)
         self._dt = float(dt)
         self._T = self._dt * self._sub
-        self._gain = (self._dt / np.asarray(tau, dtype=float)).tolist()  # Bullet positionGain = dt / tau
-        self._step_ref = np.asarray(speed, dtype=float) * self._T  # largest q_ref change per control step
-        self._pd = np.asarray(pd_mask, dtype=bool)
-        self._limp = np.asarray(limp, dtype=bool)
-        self._servo = [self._jidx[k] for k in range(self._n) if self._pd[k]]
-        self._servo_k = [k for k in range(self._n) if self._pd[k]]
-        self._torque = [self._jidx[k] for k in range(self._n) if not self._pd[k] and not self._limp[k]]
-        self._torque_k = [k for k in range(self._n) if not self._pd[k] and not self._limp[k]]
-        self._limp_j = [self._jidx[k] for k in range(self._n) if self._limp[k]]
-        self._fric = fric
+        # Bullet positionGain: 1 - exp(-dt/tau) makes the discrete servo decay exactly as exp(-t/tau) at every
+        # physics step (dt/tau, the Euler gain, makes it ~dt/(2 tau) faster: 5 % at 240 Hz, tau = 0.04 s)
+        self._gain = [float(-math.expm1(-self._dt / float(t))) for t in tau]
+        self._vmax = [float(v) for v in speed]  # rad/s (m/s): muscle speed
+        self._amax = [float(a) for a in accel]  # rad/s^2 (m/s^2): how fast the muscle speeds up / slows down
+        pd = [bool(x) for x in pd_mask]
+        lp = [bool(x) for x in limp]
+        self._kind = [0 if pd[k] else (2 if lp[k] else 1) for k in range(n)]  # 0 servo, 1 torque, 2 limp
+        self._servo_k = [k for k in range(n) if self._kind[k] == 0]
+        self._servo = [self._jidx[k] for k in self._servo_k]
+        self._torque_k = [k for k in range(n) if self._kind[k] == 1]
+        self._torque = [self._jidx[k] for k in self._torque_k]
+        self._limp_j = [self._jidx[k] for k in range(n) if self._kind[k] == 2]
+        self._fric = list(fric)
         self._pivot_pos = pivot_pos
         self._viscous = float(viscous)
-        # exact_work: one stepSimulation per physics step and the work summed per physics step (the same
-        # motion, measured bit-identical; for measuring the error of the control-step work rule)
         self.exact_work = bool(exact_work)
         self._div = 1 if self.exact_work else self._sub  # Bullet caps the motor impulse at force x its time step
-        self._servo_cap = [float(self._cap[k]) / self._div for k in self._servo_k]
-        self.ref = np.zeros(self._n)
+        self._servo_cap = [float(cap[k]) / self._div for k in self._servo_k]
+        self._servo_gain = [self._gain[k] for k in self._servo_k]
+        self._ones = [1.0] * len(self._servo_k)
+        self.ref = [0.0] * n
+        self.ref_rate = [0.0] * n
         self.states = None  # joint states of ``read`` after the last step
 
     def configure(self) -> None:
-        """Physics engine: one ``stepSimulation`` = one control step of ``substeps`` physics steps."""
+        """Physics engine time step(s) and the ragdoll's motors off."""
         if self.exact_work:
             self._c.setPhysicsEngineParameter(fixedTimeStep=self._dt, numSubSteps=0)
         else:
             self._c.setPhysicsEngineParameter(fixedTimeStep=self._T, numSubSteps=self._sub)
-        if self._limp_j:  # ragdoll: motors off
+        if self._limp_j:
             self._c.setJointMotorControlArray(self._body, self._limp_j, pb.VELOCITY_CONTROL,
                                               targetVelocities=[0.0] * len(self._limp_j),
                                               forces=[0.0] * len(self._limp_j))
 
     def send_friction(self) -> None:
-        for j, tau_f in ((self._read[k], f) for k, f in self._fric_caps()):
-            self._c.setJointMotorControl2(self._body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0,
+        for k, tau_f in self._fric:
+            self._c.setJointMotorControl2(self._body, self._read[k], pb.VELOCITY_CONTROL, targetVelocity=0.0,
                                           force=tau_f / self._div)
 
-    def _fric_caps(self) -> list[tuple[int, float]]:
-        return [(k, f) for k, f in self._fric]
-
     def reset(self, target: np.ndarray) -> None:
-        """Start a new episode holding ``target`` (the reference jumps there)."""
-        self.ref = np.array(target, dtype=float)
-        self._send(self.ref, np.zeros(self._n), np.zeros(self._n))
+        """Start a new episode holding ``target`` (the reference jumps there, at rest)."""
+        self.ref = [float(x) for x in target]
+        self.ref_rate = [0.0] * self._n
+        self._send(self.ref, self.ref_rate, [0.0] * self._n)
         self.send_friction()
         self.states = self._c.getJointStates(self._body, self._read)
 
-    def _send(self, pos: np.ndarray, vel: np.ndarray, direct: np.ndarray) -> None:
+    def _send(self, pos: list[float], vel: list[float], direct: list[float]) -> None:
         c, b = self._c, self._body
         if self._servo:
             k = self._servo_k
             c.setJointMotorControlArray(b, self._servo, pb.POSITION_CONTROL,
-                                        targetPositions=[float(pos[i]) for i in k],
-                                        targetVelocities=[float(vel[i]) for i in k],
-                                        forces=self._servo_cap, positionGains=[self._gain[i] for i in k],
-                                        velocityGains=[1.0] * len(k))
+                                        targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
+                                        forces=self._servo_cap, positionGains=self._servo_gain,
+                                        velocityGains=self._ones)
         if self._torque:
-            c.setJointMotorControlArray(b, self._torque, pb.TORQUE_CONTROL,
-                                        forces=[float(direct[i]) for i in self._torque_k])
+            c.setJointMotorControlArray(b, self._torque, pb.TORQUE_CONTROL, forces=[direct[i] for i in self._torque_k])
+
+    def _advance_reference(self, target: list[float]) -> list[float]:
+        """The reference's move over this control step toward ``target``: a trapezoidal speed profile.
+
+        Speed at most ``speed``, changing by at most ``accel`` x control step, and never faster than
+        the speed from which it can still stop at the target braking at ``accel`` (discrete: from
+        speed v it travels v^2 / (2 accel) + v T / 2 while braking), so the reference slows down before
+        the target and stops there. Plain floats: several times faster than numpy for 1-5 joints.
+        """
+        T = self._T
+        out = [0.0] * self._n
+        for k in range(self._n):
+            e = target[k] - self.ref[k]
+            v0 = self.ref_rate[k]
+            a, vmax = self._amax[k], self._vmax[k]
+            vs = min(vmax, a * (math.sqrt(0.25 * T * T + 2.0 * abs(e) / a) - 0.5 * T))
+            vs = vs if e >= 0 else -vs
+            dv = a * T
+            v1 = v0 + dv if vs > v0 + dv else (v0 - dv if vs < v0 - dv else vs)
+            dr = 0.5 * (v0 + v1) * T
+            if abs(dr) >= abs(e):  # reaches or passes the target in this step: end there, at rest
+                dr, v1 = e, 0.0
+            out[k] = dr
+            self.ref_rate[k] = v1
+        return out
 
     def step(self, target: np.ndarray, direct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N).
@@ -153,61 +181,66 @@ class ImplicitMuscles:
         Returns (mean torque per joint, work per joint J, integral of torque^2 dt,
         friction work J), as ``SwingWorld.step``.
         """
-        c, b, n, sub, dt, T = self._c, self._body, self._n, self._sub, self._dt, self._T
-        dr = np.clip(target - self.ref, -self._step_ref, self._step_ref)
+        c, b, n, T = self._c, self._body, self._n, self._T
+        dr = self._advance_reference(target.tolist())
+        ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
-        self._send(self.ref + 0.5 * dr, dr / T, direct)
-        self.ref = self.ref + dr
+        direct_l = direct.tolist()
+        self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
+        self.ref = [ref[k] + dr[k] for k in range(n)]
+        if self.exact_work:
+            return self._step_exact(direct_l)
+        return self._step_control(direct_l)
+
+    def _step_control(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        c, b, n, sub, dt, T = self._c, self._body, self._n, self._sub, self._dt, self._T
         before = self.states
+        tv = 0.0
         if self._viscous > 0:  # explicit at the control step: -c v of the step's start
             tv = -self._viscous * before[self._pivot_pos][1]
             c.setJointMotorControl2(b, self._read[self._pivot_pos], pb.TORQUE_CONTROL, force=tv)
-        if self.exact_work:
-            return self._step_exact(direct, before, tv if self._viscous > 0 else 0.0)
         c.stepSimulation()
         after = self.states = c.getJointStates(b, self._read)
-        tau = np.zeros(n)
-        work = np.zeros(n)
-        for k in range(n):
-            s0, s1 = before[k], after[k]
-            t = s1[3] * sub if self._pd[k] else (0.0 if self._limp[k] else float(direct[k]))
-            tau[k] = t
-            work[k] = t * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
-        fwork = 0.0
-        for k, _ in self._fric:
-            s0, s1 = before[k], after[k]
-            fwork += s1[3] * sub * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
-        if self._viscous > 0:
-            s0, s1 = before[self._pivot_pos], after[self._pivot_pos]
-            fwork += tv * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
-        return tau, work, tau * tau * T, fwork
 
-    def _step_exact(self, direct: np.ndarray, before, tv: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        def w(k: int, t: float) -> float:
+            s0, s1 = before[k], after[k]
+            return t * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
+        kind = self._kind
+        tau = [after[k][3] * sub if kind[k] == 0 else (direct[k] if kind[k] == 1 else 0.0) for k in range(n)]
+        work = [w(k, tau[k]) for k in range(n)]
+        fwork = sum(w(k, after[k][3] * sub) for k, _ in self._fric) + (w(self._pivot_pos, tv) if tv else 0.0)
+        tau_a = np.array(tau)
+        return tau_a, np.array(work), tau_a * tau_a * T, fwork
+
+    def _step_exact(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid)."""
         c, b, n, dt = self._c, self._body, self._n, self._dt
-        tau_sum, work, tau_sq = np.zeros(n), np.zeros(n), np.zeros(n)
+        read, kind = self._read, self._kind
+        tau_sum, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
         fwork = 0.0
-        forces = [float(direct[i]) for i in self._torque_k]
-        pivot = self._read[self._pivot_pos]
+        torque, forces = self._torque, [direct[i] for i in self._torque_k]
+        visc, pk = self._viscous, self._pivot_pos
+        fric = [k for k, _ in self._fric]
+        before = self.states
+        half_dt = 0.5 * dt
         for i in range(self._sub):
-            if i > 0:  # TORQUE_CONTROL lasts one stepSimulation
-                if self._torque:
-                    c.setJointMotorControlArray(b, self._torque, pb.TORQUE_CONTROL, forces=forces)
-                if self._viscous > 0:
-                    tv = -self._viscous * before[self._pivot_pos][1]
-                    c.setJointMotorControl2(b, pivot, pb.TORQUE_CONTROL, force=tv)
+            if i > 0 and torque:  # TORQUE_CONTROL lasts one stepSimulation
+                c.setJointMotorControlArray(b, torque, pb.TORQUE_CONTROL, forces=forces)
+            if visc > 0:
+                tv = -visc * before[pk][1]
+                c.setJointMotorControl2(b, read[pk], pb.TORQUE_CONTROL, force=tv)
             c.stepSimulation()
-            after = c.getJointStates(b, self._read)
+            after = c.getJointStates(b, read)
             for k in range(n):
-                t = after[k][3] if self._pd[k] else (0.0 if self._limp[k] else float(direct[k]))
+                kd = kind[k]
+                t = after[k][3] if kd == 0 else (direct[k] if kd == 1 else 0.0)
                 tau_sum[k] += t
                 tau_sq[k] += t * t * dt
-                work[k] += t * 0.5 * (before[k][1] + after[k][1]) * dt
-            for k, _ in self._fric:
-                fwork += after[k][3] * 0.5 * (before[k][1] + after[k][1]) * dt
-            if self._viscous > 0:
-                p = self._pivot_pos
-                fwork += tv * 0.5 * (before[p][1] + after[p][1]) * dt
+                work[k] += t * (before[k][1] + after[k][1]) * half_dt
+            for k in fric:
+                fwork += after[k][3] * (before[k][1] + after[k][1]) * half_dt
+            if visc > 0:
+                fwork += tv * (before[pk][1] + after[pk][1]) * half_dt
             before = after
         self.states = before
-        return tau_sum / self._sub, work, tau_sq, fwork
+        return np.array(tau_sum) / self._sub, np.array(work), np.array(tau_sq), fwork

@@ -18,6 +18,7 @@ from typing import Any
 from .errors import UserError
 
 MODELS = ("pendulum", "standing", "seated")
+TORQUE_MODE_MIN_HZ = 960.0  # Hz: below this a humanoid limb under full torque runs > 3 deg past its stop
 
 
 def _p(default: Any, unit: str, doc: str, *, positive: bool = False,
@@ -87,6 +88,9 @@ class PendulumParams:
     length_overdrive: float = _p(0.25, "m", "PD target beyond each length stop, so the muscle holds the bob "
                                  "against the stop instead of bouncing on its own spring", nonneg=True)
     length_force: float = _p(5000.0, "N", "force cap of the length muscle", positive=True)
+    length_speed: float = _p(1e3, "m/s", "fastest the length muscle moves (sim.muscles = bullet)", positive=True)
+    length_accel: float = _p(30.0, "m/s^2", "fastest the length muscle speeds up or slows down (sim.muscles = "
+                             "bullet): it slows before its target instead of hitting it", positive=True)
     length_tau: float = _p(0.02, "s", "time constant of the length servo (sim.muscles = bullet): the muscle "
                            "closes its distance to the target at distance / tau", positive=True)
     flywheel: bool = _p(False, "-", "add the seed's rotating disk with a torque motor")
@@ -107,6 +111,8 @@ class StandingParams:
     kd: float = _p(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
     muscle_tau: float = _p(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
                            "the sim.muscles = python gains)", positive=True)
+    max_accel_deg: float = _p(1e5, "deg/s^2", "fastest a joint target speeds up or slows down (sim.muscles = "
+                              "bullet): movements slow before their end instead of overshooting", positive=True)
     max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
                               "tracks the moving target", positive=True)
     ankle_torque: float = _p(300.0, "N m", "ankle torque cap (both feet)", positive=True)
@@ -141,6 +147,8 @@ class SeatedParams:
     kd: float = _p(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
     muscle_tau: float = _p(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
                            "the sim.muscles = python gains)", positive=True)
+    max_accel_deg: float = _p(1e5, "deg/s^2", "fastest a joint target speeds up or slows down (sim.muscles = "
+                              "bullet): movements slow before their end instead of overshooting", positive=True)
     max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
                               "tracks the moving target", positive=True)
     hip_torque: float = _p(300.0, "N m", "hip torque cap", positive=True)
@@ -309,6 +317,10 @@ def _check_consistency(params: Params) -> None:
         raise UserError(f"control period is not a whole number of physics steps: physics_hz/control_hz = "
                         f"{sim.physics_hz:g}/{sim.control_hz:g} = {ratio:.4g}; choose sim.control_hz dividing "
                         f"sim.physics_hz (e.g. 60 with 240)")
+    if params.model != "pendulum" and sim.control_mode == "torque" and sim.physics_hz < TORQUE_MODE_MIN_HZ:
+        raise UserError(f"sim.control_mode = torque needs sim.physics_hz >= {TORQUE_MODE_MIN_HZ:g} for the "
+                        f"humanoids' joint stops to hold (PyBullet's stops act only once a joint is past them: "
+                        f"at 240 Hz a limb under full torque runs 16 deg in); got {sim.physics_hz:g}")
     if sim.muscles == "bullet":
         from .muscles import check_rate  # the implicit muscles' own stability rule
         tau, what = ((params.pendulum.length_tau, "pendulum.length_tau") if params.model == "pendulum" else

@@ -106,6 +106,7 @@ class SwingWorld:
             self._add_grip()
         self._muscles: ImplicitMuscles | None = None
         self._kin: PlanarKinematics | None = None
+        self._kin_src = None
         if sim.muscles == "bullet":
             self._setup_implicit()
         self.reset(math.radians(sim.theta0_deg))
@@ -206,7 +207,8 @@ class SwingWorld:
             s = p.standing if self.model == "standing" else p.seated
             kp, kd = s.kp, s.kd
             visc, coul, body_fric = p.swing.pivot_viscous, p.swing.pivot_coulomb, s.joint_friction
-        speed = math.inf if self.model == "pendulum" else math.radians(s.max_speed_deg)
+        speed = (p.pendulum.length_speed if p.sim.muscles == "bullet" else math.inf) if self.model == "pendulum" \
+            else math.radians(s.max_speed_deg)
         self._ref_step = np.full(len(self.joints), speed * self.dt)  # rad per physics step
         self._kp = np.full(len(self.joints), kp)
         self._kd = np.full(len(self.joints), kd)
@@ -247,8 +249,11 @@ class SwingWorld:
         if self.model == "pendulum":
             tau = p.pendulum.length_tau
             margin = np.zeros(len(self.joints))  # the length servo slows onto its stops on its own
+            accel = np.full(len(self.joints), p.pendulum.length_accel)
         else:
-            tau = (p.standing if self.model == "standing" else p.seated).muscle_tau
+            r = p.standing if self.model == "standing" else p.seated
+            tau = r.muscle_tau
+            accel = np.full(len(self.joints), math.radians(r.max_accel_deg))
             margin = np.array([_TARGET_MARGIN if j.unit == "rad" else 0.0 for j in self.joints])
         self._tlo, self._thi = self._lo + margin, self._hi - margin
         self._alo, self._ahi = self._tlo, self._thi
@@ -256,7 +261,7 @@ class SwingWorld:
         pos = {j: k for k, j in enumerate(self._read)}
         fric = [(pos[j], f) for j, f in self._fric]
         self._muscles = ImplicitMuscles(c, self.body, self._jidx, self._read, self._cap,
-                                        np.full(len(self.joints), tau), self._ref_step / self.dt,
+                                        np.full(len(self.joints), tau), self._ref_step / self.dt, accel,
                                         self.substeps, self.dt, np.array(pd_joint), np.array(limp), fric,
                                         self._pivot_pos, self._viscous,
                                         exact_work=p.sim.work_rule == "physics")
@@ -285,8 +290,12 @@ class SwingWorld:
         return out
 
     def _kin_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fitted points (COM, hand, grip) from the muscles' last joint states; computed once per state."""
         states = self._muscles.states
-        return self._kin.points(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        if self._kin_src is not states:
+            self._kin_src = states
+            self._kin_out = self._kin.points(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        return self._kin_out
 
     def _configured_range(self, name: str) -> tuple[float, float]:
         if self.model == "pendulum":  # the flywheel: torque-driven, no range

@@ -18,6 +18,7 @@ from swingbullet.world import SwingWorld
 from conftest import VARIANTS, episode, variant_id
 
 PLANAR_TOL = 1e-9  # m: every model must stay exactly in the x-z plane
+TORQUE_MODE = {"sim.control_mode": "torque", "sim.physics_hz": "960"}  # torque mode needs 960 Hz (params)
 LIMIT_TOL = math.radians(3.0)  # rad a joint may run past its stop at impact under the largest torque
 LIMIT_HOLD_TOL = math.radians(0.25)  # rad past its stop once a joint is pressed against it
 LENGTH_LIMIT_TOL = 0.03  # m the pendulum's length may run past its stop at impact (240 Hz)
@@ -27,7 +28,7 @@ ENERGY_TOL = 0.01  # share of the swing energy: energy balance over 60 s with fr
 @pytest.mark.parametrize("variant", VARIANTS, ids=variant_id)
 def test_planar_under_control(variant):
     model, over = variant
-    params = load_params(model, overrides={**over, "sim.control_mode": "torque"})
+    params = load_params(model, overrides={**over, **TORQUE_MODE})
     with SwingWorld(params) as world:
         rng = np.random.default_rng(0)
         worst = 0.0
@@ -41,7 +42,7 @@ def test_planar_under_control(variant):
 @pytest.mark.parametrize("variant", VARIANTS, ids=variant_id)
 def test_joint_limits_hold_under_max_torque(variant):
     model, over = variant
-    params = load_params(model, overrides={**over, "sim.control_mode": "torque"})
+    params = load_params(model, overrides={**over, **TORQUE_MODE})
     with SwingWorld(params) as world:
         limits = {}
         c = world.client

@@ -1,21 +1,25 @@
 #!/usr/bin/env python3
-"""Benchmark: simulated seconds per wall second for every model, in one run.
+"""Benchmark: simulated seconds per wall second for every model and both muscle models, in one run.
 
-For each model it times, on the same world:
-  raw      bare stepSimulation() calls (no control, no read-outs): the ceiling;
-  world    SwingWorld.step with a fixed action (PD muscles, work logging);
-  episode  run_episode with the model's heuristic controller, no energy read-out
-           (what evolution does);
+For each model and each ``sim.muscles`` setting it times, on the same world:
+  raw      bare stepSimulation() calls at the world's physics rate (no control, no read-outs): the ceiling;
+  world    SwingWorld.step with a fixed action (muscles, work logging);
+  episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
-Ratios against raw in the same run matter more than absolute numbers on a shared machine.
+``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
+the defaults (240 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
 
-    python tools/bench.py [--seconds 20]
+    python tools/bench.py [--seconds 20] [--json FILE]
+
+Not imported by the package.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import sys
 import time
 
 from swingbullet.controllers import make_controller
@@ -30,23 +34,36 @@ CASES = [
     ("seated", {}),
     ("seated", {"seated.arms": "true"}),
 ]
+MUSCLES = {"bullet": {}, "python": {"sim.muscles": "python"}}
+PYTHON_HUMANOID_HZ = "960"  # Hz: the rate sim.muscles = python needs for the humanoids (params)
 
 
 def _label(model: str, over: dict) -> str:
     return model + "".join(f" {k.split('.')[-1]}={v}" for k, v in over.items())
 
 
-def bench(model: str, over: dict, seconds: float) -> dict[str, float]:
-    params = load_params(model, overrides=over)
-    world = SwingWorld(params)
-    out = {"physics_hz": params.sim.physics_hz}
-    n_phys = int(seconds * params.sim.physics_hz)
+def _raw(world: SwingWorld, seconds: float) -> float:
+    """Simulated s per wall s of bare stepSimulation calls as the world's muscles make them."""
     c = world.client
     world.reset(math.radians(10))
+    per_call = world.control_dt if world.params.sim.muscles == "bullet" and \
+        world.params.sim.work_rule == "control" else world.dt
+    n = int(round(seconds / per_call))
     t0 = time.perf_counter()
-    for _ in range(n_phys):
+    for _ in range(n):
         c.stepSimulation()
-    out["raw"] = seconds / (time.perf_counter() - t0)
+    return seconds / (time.perf_counter() - t0)
+
+
+def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, float]:
+    """One model, one muscle setting: raw, world, episode, record (simulated s per wall s), evaluations/s."""
+    o = {**over, **MUSCLES[muscles]}
+    if muscles == "python" and model != "pendulum":
+        o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
+    params = load_params(model, overrides=o)
+    world = SwingWorld(params)
+    out: dict[str, float] = {"physics_hz": params.sim.physics_hz}
+    out["raw"] = _raw(world, seconds)
     world.reset(math.radians(10))
     a = world.start_action
     n_ctrl = int(seconds / world.control_dt)
@@ -61,22 +78,39 @@ def bench(model: str, over: dict, seconds: float) -> dict[str, float]:
         run_episode(world, ctrl, seconds, energy=energy)
         out[key] = seconds / (time.perf_counter() - t0)
     world.close()
+    out["episode_over_raw"] = out["episode"] / out["raw"]
+    out["evaluations_per_s_10s"] = out["episode"] / 10.0  # 10 s episodes per wall second, one core
     return out
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
-    args = ap.parse_args()
-    print(f"simulated s per wall s ({args.seconds:g} s each)")
-    print(f"{'model':<24} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
-          f"{'world/raw':>9} {'episode/raw':>11}")
+    ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    args = ap.parse_args(argv)
+    if not args.seconds > 0:
+        sys.stderr.write("--seconds must be > 0\n")
+        return 2
+    print(f"simulated s per wall s ({args.seconds:g} s each; 10 s evaluations/s = episode / 10)")
+    print(f"{'model':<24} {'muscles':<7} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
+          f"{'ep/raw':>6} {'ev/s':>6} {'speed-up':>8}")
+    doc: dict[str, dict] = {}
     for model, over in CASES:
-        r = bench(model, over, args.seconds)
-        print(f"{_label(model, over):<24} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
-              f"{r['episode']:>8.1f} {r['record']:>8.1f} {r['world'] / r['raw']:>9.2f} "
-              f"{r['episode'] / r['raw']:>11.2f}")
+        label = _label(model, over)
+        rows = {m: bench(model, over, m, args.seconds) for m in MUSCLES}
+        gain = rows["bullet"]["episode"] / rows["python"]["episode"]
+        for m, r in rows.items():
+            print(f"{label:<24} {m:<7} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
+                  f"{r['episode']:>8.1f} {r['record']:>8.1f} {r['episode_over_raw']:>6.2f} "
+                  f"{r['evaluations_per_s_10s']:>6.2f} {gain if m == 'bullet' else 1.0:>8.2f}", flush=True)
+        doc[label] = {"raw": rows["bullet"]["raw"], "episode": rows["bullet"]["episode"],
+                      "episode_over_raw": rows["bullet"]["episode_over_raw"],
+                      "muscles": rows, "bullet_over_python_episode": gain}
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"seconds": args.seconds, "models": doc}, fh, indent=2)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -27,8 +27,10 @@ DAMPING_TOL = 0.05  # relative: friction decay against the viscous / Coulomb law
 
 SAMPLE_HZ = "240"  # control (= sampling) rate of the pendulum checks, Hz: 1/4 ms of a 3 s period
 # A fast length muscle, so the bang-bang length switches are near-instantaneous as the exact map assumes:
-# 1e6 N/m on 70 kg is a 19 Hz muscle, kd near critical, physics at 960 Hz keeps the explicit PD stable.
+# 1e6 N/m on 70 kg is a 19 Hz muscle, kd near critical, physics at 960 Hz keeps the explicit PD stable
+# (sim.muscles = python); the implicit servo gets a 5 ms time constant and no acceleration limit.
 FAST_MUSCLE = {"pendulum.length_force": "1e6", "pendulum.length_kp": "1e6", "pendulum.length_kd": "8000",
+               "pendulum.length_accel": "1e5", "pendulum.length_tau": "0.005",
                "sim.physics_hz": "960", "sim.control_hz": SAMPLE_HZ}
 MAP_THETA0_DEG = 2.0  # deg: start small so several half cycles fit below MAP_MAX_DEG
 MAP_MAX_DEG = 90.0  # deg: a rope goes slack above 90 deg (DESIGN.md 3); the map is only compared below

@@ -1,0 +1,93 @@
+"""Implicit muscles (sim.muscles = bullet): same motion however the physics steps are called, exact
+planar kinematics, work that balances the energy, and the python PD kept for comparison."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from swingbullet.controllers import make_controller
+from swingbullet.episode import run_episode
+from swingbullet.errors import UserError
+from swingbullet.params import load_params
+from swingbullet.world import SwingWorld
+
+
+def _run(model: str, seconds: float, **over: str):
+    with SwingWorld(load_params(model, overrides=over)) as world:
+        rec = run_episode(world, make_controller("heuristic", world), seconds)
+    return rec
+
+
+@pytest.mark.parametrize("model", ["pendulum", "standing", "seated"])
+def test_substep_loop_is_the_same_motion(model):
+    """numSubSteps (work_rule = control) and one stepSimulation per physics step move bit-identically."""
+    a = _run(model, 3.0, **{"sim.work_rule": "physics"})
+    b = _run(model, 3.0, **{"sim.work_rule": "control"})
+    assert a.ok and b.ok
+    assert np.array_equal(a.theta, b.theta) and np.array_equal(a.q, b.q)
+
+
+@pytest.mark.parametrize("over", [{}, {"swing.kind": "rod"}, {"seated.arms": "true"}])
+def test_kinematic_swing_angle_matches_link_states(over):
+    """The fitted planar kinematics give PyBullet's own centre-of-mass angle to rounding."""
+    model = "seated" if "seated.arms" in over else "standing"
+    with SwingWorld(load_params(model, overrides=over)) as world:
+        assert world._kin is not None
+        ctrl = make_controller("heuristic", world)
+        obs = world.observation()
+        for k in range(90):
+            world.step(ctrl.act(obs))
+            obs = world.observation()
+        pos, vel, _, _ = world.link_states()
+        m = world.link_masses
+        com, v = (m @ pos) / m.sum(), (m @ vel) / m.sum()
+        px, pz = com[0], com[2] - world.pivot_height
+        theta = math.atan2(px, -pz)
+        theta_dot = (-pz * v[0] + px * v[2]) / (px * px + pz * pz)
+        assert obs[0] == pytest.approx(theta, abs=1e-12)
+        assert obs[1] == pytest.approx(theta_dot, abs=1e-10)
+
+
+STOP_BAND = math.radians(0.5)  # rad: a control step with a joint this close to (or past) a stop is a stop contact
+
+
+@pytest.mark.parametrize("model", ["standing", "seated"])
+def test_energy_balance_of_a_pumping_rider(model):
+    """Work summed per physics step balances the energy change of a pumping rider on a rod: away from
+    stop contacts the residual is under 3 % of the muscles' positive work."""
+    rec = _run(model, 10.0, **{"swing.kind": "rod"})
+    assert rec.ok
+    step = np.diff(rec.energy_balance_error())
+    lo, hi = np.array(rec.meta["joint_lower"]), np.array(rec.meta["joint_upper"])
+    at_stop = (rec.q < lo + STOP_BAND) | (rec.q > hi - STOP_BAND)
+    contact = np.any(at_stop[1:] | at_stop[:-1], axis=1)
+    residual = float(np.abs(step[~contact]).sum())
+    assert residual < 0.03 * rec.positive_work(), (residual, rec.positive_work())
+
+
+def test_python_muscles_still_available():
+    rec = _run("seated", 2.0, **{"sim.muscles": "python", "sim.physics_hz": "960"})
+    assert rec.ok and rec.meta["parameters"]["sim"]["muscles"] == "python"
+
+
+def test_coarse_rate_refused():
+    with pytest.raises(UserError, match="too coarse for the implicit muscles"):
+        load_params("seated", overrides={"sim.physics_hz": "30", "sim.control_hz": "30"})
+    load_params("seated", overrides={"sim.physics_hz": "30", "sim.control_hz": "30", "sim.muscles": "python"})
+
+
+def test_torque_mode_needs_a_fine_rate():
+    with pytest.raises(UserError, match="torque needs sim.physics_hz"):
+        load_params("standing", overrides={"sim.control_mode": "torque"})
+
+
+def test_targets_inside_the_range():
+    """Implicit muscles aim inside the joint range, so a full action does not drive a joint into its stop."""
+    with SwingWorld(load_params("standing")) as world:
+        world.step(np.ones(len(world.joint_names)))
+        lo = np.array([j.lower for j in world.joints])
+        hi = np.array([j.upper for j in world.joints])
+        assert np.all(world.target < hi) and np.all(world.target > lo)
