@@ -22,6 +22,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("model", "swingbullet.commands.model"),
     ("urdf", "swingbullet.commands.urdf"),
     ("evolve", "swingbullet.commands.evolve"),
+    ("train", "swingbullet.commands.train"),
     ("validate", "swingbullet.commands.validate"),
     ("inspect", "swingbullet.commands.inspect"),
     ("replay", "swingbullet.commands.replay"),

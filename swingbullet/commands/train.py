@@ -1,0 +1,103 @@
+"""``swingbullet train``: train a rider with reinforcement learning (Stable-Baselines3).
+
+Algorithms (presets in swingbullet.rl.algos): dqn (the seed's DQN, section 4.4,
+discrete actions: table 8 for the seated rider, stand / squat otherwise), ddpg
+(the seed's, section 4.5), ppo and sac (SB3 defaults), the last three on the
+world's continuous actions. The reward is the fitness preset split over the
+steps, so an episode's return is the preset's fitness of the episode.
+
+Writes learning.csv (every training episode: steps, return and its terms,
+amplitude, wall time), eval.csv (deterministic evaluations), learning.png,
+best.zip and last.zip (SB3 models), run.json and checkpoints/ (--resume).
+Needs the rl extra: pip install -e '.[rl]'.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import UserError
+from ..params import MODELS, parse_override
+from ..progress import progress_bar
+
+log = logging.getLogger(__name__)
+ALGOS = ("dqn", "ddpg", "ppo", "sac")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    return v
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train a rider with reinforcement learning (dqn, ddpg, ppo, sac)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", help=f"algorithm: {', '.join(ALGOS)} (default ppo, or the config's)")
+    p.add_argument("--model", help=f"model: {', '.join(MODELS)} (default seated, or the config's)")
+    p.add_argument("--config", type=Path, help="TOML file: [train], [algo], [params], [fitness] tables "
+                   "(see swingbullet.rl.config)")
+    p.add_argument("--fitness", help="fitness preset used as reward (default: evolution's for the model)")
+    p.add_argument("--actions", choices=("discrete", "continuous"), help="action space (default: dqn discrete, "
+                   "the others continuous)")
+    p.add_argument("--episode", type=float, help="episode length, s")
+    p.add_argument("--theta0", type=float, help="start angle, deg")
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="world parameter override (repeatable), e.g. sim.limits=false")
+    p.add_argument("--steps", type=_positive_int, help="environment steps in total (on --resume: the new total)")
+    p.add_argument("--seed", type=_positive_int, help="random seed (default 1)")
+    p.add_argument("--workers", type=_positive_int, help="environments in as many processes (default 1)")
+    p.add_argument("--out", type=Path, required=True, help="run directory")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..rl import require
+    require()
+    from ..rl.config import TrainConfig, load_config
+    from ..rl.training import train
+    if args.steps is not None and args.steps < 1:
+        raise UserError(f"--steps must be at least 1, got {args.steps}")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    cfg = None
+    if args.resume:
+        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "episode", "theta0", "seed")
+                 if getattr(args, n) is not None] + (["param"] if args.param else [])
+        if fixed:
+            raise UserError(f"--resume continues the run as it was configured; drop "
+                            f"{', '.join('--' + f for f in fixed)} (only --steps and --workers apply)")
+    else:
+        cfg = load_config(args.config)
+        over = {k: v for k, v in (("algo", args.algo), ("model", args.model), ("fitness", args.fitness),
+                                  ("action_type", args.actions), ("episode_s", args.episode),
+                                  ("theta0_deg", args.theta0), ("steps", args.steps), ("seed", args.seed),
+                                  ("workers", args.workers)) if v is not None}
+        params = dict(cfg.params)
+        params.update(parse_override(t) for t in args.param)
+        cfg = replace(cfg, **over, params=params)
+    total = cfg.steps if cfg is not None else None
+    with progress_bar(total or 0, f"train {cfg.algo if cfg else ''}".strip(), unit="step") as bar:
+        if total is None:
+            from ..rl.rundir import read_run
+            doc = read_run(args.out)
+            bar.reset(total=args.steps or doc["config"]["steps"])
+            bar.update(doc.get("steps_done", 0))
+        summary = train(cfg, args.out, resume=args.resume, steps=args.steps if args.resume else None,
+                        workers=args.workers if args.resume else None,
+                        command=["swingbullet"] + sys.argv[1:], progress=bar.update)
+    last, best = summary["last"], summary["best"]
+    reach = [v for k, v in last.items() if k.startswith("t_")]
+    log.info("last policy: return %.6g, amplitude %.1f deg%s; best (step %s): return %.6g, amplitude %.1f deg; "
+             "%d episodes; files in %s", last["return"], last["amplitude_deg"],
+             "" if not reach or math.isnan(reach[0]) else f", target reached at {reach[0]:.1f} s",
+             best.get("steps"), best["return"], best["amplitude_deg"], summary["episodes"], summary["out"])
+    return 0

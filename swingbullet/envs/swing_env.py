@@ -1,0 +1,310 @@
+"""A Gymnasium environment on :class:`~swingbullet.world.SwingWorld`.
+
+Observation (``observation_names``), SI units, clipped to the space's bounds:
+
+================  ==========================================  ==================
+theta             swing angle (rad, + forward)                [-pi, pi]
+theta_dot         its rate, rad/s                             [-20, 20]
+<joint>_q         each actuated joint's position, rad (m)      joint range +- 0.5 rad (0.5 m);
+                                                              +- 4 pi rad with sim.limits=false
+<joint>_qd        its rate, rad/s (m/s)                       [-50, 50]
+================  ==========================================  ==================
+
+Actions: ``action_type="continuous"``: ``Box(-1, 1, (J,))``, the world's own
+actions (a joint target across its range, or a torque fraction in torque
+mode). ``"discrete"``: the seed's action sets. Seated (table 8, ``Discrete(5)``):
+0 leg forwards, 1 leg backwards, 2 torso forwards, 3 torso backwards, 4 do
+nothing: a joint's target moves at the muscle speed (``seated.max_speed_deg``)
+while its action is chosen and holds otherwise. Pendulum and standing
+(``Discrete(2)``): 0 stand, 1 squat (the postures of the built-in controllers).
+
+Reward: the step's share of the fitness preset ``fitness`` (see
+:mod:`swingbullet.envs.reward`); the episode's return is the preset's fitness
+of the episode. ``info`` holds ``fitness`` (the prefix's value, the return so
+far), its ``terms``, ``amplitude_deg`` (uncapped turning-point amplitude), and
+``status``. An episode lasts ``episode_s`` seconds (truncated) or ends early
+when the simulation blows up (terminated, ``status`` says why).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..errors import SimulationBlowup, UserError
+from ..evolution.fitness import NEEDS_COM, FitnessWeights, get_preset
+from ..params import load_params
+from ..recording import Recording
+from ..world import SwingWorld
+from .reward import PrefixScore
+
+THETA_DOT_BOUND = 20.0  # rad/s: bound of the swing rate (about 5x the rate at the bottom after 180 deg)
+JOINT_RATE_BOUND = 50.0  # rad/s or m/s: bound of the joint rates
+JOINT_MARGIN = 0.5  # rad or m: position bound beyond each joint limit (stops can be penetrated slightly)
+FREE_JOINT_BOUND = 4 * math.pi  # rad: position bound of joints without limits
+GENERIC_INTERVAL_S = 0.25  # s: evaluation interval of presets without a streaming form
+
+# Evolution's defaults (neat_configs/neat_<model>.ini): fitness preset, episode length s, start angle deg.
+DEFAULTS: dict[str, tuple[str, float, float]] = {
+    "pendulum": ("eq71", 20.0, 10.0),
+    "standing": ("effort", 60.0, 5.0),
+    "seated": ("effort", 40.0, 0.0),
+}
+SEATED_ACTIONS = ("leg_forwards", "leg_backwards", "torso_forwards", "torso_backwards", "nothing")
+POSTURE_ACTIONS = ("stand", "squat")
+
+
+class SwingEnv(gym.Env):
+    """One rider on one swing; see the module docstring for spaces and reward.
+
+    Args:
+        model: "pendulum" | "standing" | "seated".
+        params: ``{"section.field": value}`` overrides of the model parameters.
+        config: a TOML parameter file (``swingbullet params --toml``).
+        episode_s: episode length, s (default: evolution's for the model).
+        theta0_deg: start angle, deg (default: evolution's for the model).
+        theta0_noise_deg: half-width of a uniform random offset of the start angle drawn
+            from the env's seeded generator at each reset, deg (0: every episode starts alike).
+        fitness: fitness preset used as reward (``eq70``, ``eq71``, ``eq73``, ``eq74``, ``effort``).
+        weights: preset weights (``FitnessWeights`` fields).
+        action_type: "continuous" | "discrete".
+        reward_interval: control steps between evaluations of presets without a streaming
+            form (default: 0.25 s worth); ignored for streaming presets (every step).
+        render_mode: None | "rgb_array" (320x240 TinyRenderer frames, the GIF camera).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
+
+    def __init__(self, model: str = "seated", params: dict[str, Any] | None = None, config: str | None = None,
+                 episode_s: float | None = None, theta0_deg: float | None = None, theta0_noise_deg: float = 0.0,
+                 fitness: str | None = None, weights: dict[str, float] | None = None,
+                 action_type: str = "continuous", reward_interval: int | None = None,
+                 render_mode: str | None = None) -> None:
+        if model not in DEFAULTS:
+            raise UserError(f"unknown model {model!r}: choose one of {', '.join(DEFAULTS)}")
+        d_fit, d_ep, d_th = DEFAULTS[model]
+        self.model = model
+        self.fitness = fitness or d_fit
+        get_preset(self.fitness)
+        self.episode_s = float(episode_s if episode_s is not None else d_ep)
+        if not self.episode_s > 0:
+            raise UserError(f"episode_s must be positive, got {episode_s}")
+        self.theta0_deg = float(theta0_deg if theta0_deg is not None else d_th)
+        self.theta0_noise_deg = float(theta0_noise_deg)
+        if action_type not in ("continuous", "discrete"):
+            raise UserError(f"action_type must be 'continuous' or 'discrete', got {action_type!r}")
+        self.action_type = action_type
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise UserError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        overrides = dict(params or {})
+        overrides.setdefault("sim.duration", self.episode_s)
+        self.params = load_params(model, config=config, overrides=overrides)
+        self.weights = FitnessWeights(**(weights or {}))
+        self.world = SwingWorld(self.params)
+        w = self.world
+        self.world.reset(math.radians(self.theta0_deg))
+        self.world.save()
+        self.max_steps = int(round(self.episode_s / w.control_dt))
+        interval = reward_interval or max(1, int(round(GENERIC_INTERVAL_S / w.control_dt)))
+        self.score = PrefixScore(self.fitness, self.weights, interval)
+        self._needs_com = self.fitness in NEEDS_COM and model != "pendulum"
+        self.observation_names = w.observation_names
+        self.observation_space = self._observation_space()
+        self._setup_actions()
+        self._renderer = None
+        self._alloc()
+
+    # ------------------------------------------------------------------ spaces
+    def _observation_space(self) -> spaces.Box:
+        w = self.world
+        lo, hi = [-math.pi, -THETA_DOT_BOUND], [math.pi, THETA_DOT_BOUND]
+        free = not self.params.sim.limits and self.model != "pendulum"
+        for j in w.joints:
+            if free or j.torque_only:
+                lo.append(-FREE_JOINT_BOUND), hi.append(FREE_JOINT_BOUND)
+            else:
+                lo.append(j.lower - JOINT_MARGIN), hi.append(j.upper + JOINT_MARGIN)
+        lo += [-JOINT_RATE_BOUND] * len(w.joints)
+        hi += [JOINT_RATE_BOUND] * len(w.joints)
+        return spaces.Box(np.array(lo), np.array(hi), dtype=np.float64)
+
+    def _setup_actions(self) -> None:
+        w = self.world
+        nj = len(w.joints)
+        if self.action_type == "continuous":
+            self.action_space = spaces.Box(-1.0, 1.0, (nj,), dtype=np.float32)
+            self.action_names = tuple(w.action_names)
+            return
+        if self.model == "seated":
+            if self.params.seated.arms:
+                raise UserError("the seed's discrete actions (table 8) move the legs and torso only: use "
+                                "action_type='continuous' with seated.arms=true")
+            rate = math.radians(self.params.seated.max_speed_deg) * w.control_dt  # rad per step
+            self._rate = np.array([2.0 * rate / (j.upper - j.lower) for j in w.joints])  # action units per step
+            self._knee = w.joint_names.index("knee")
+            self._hip = w.joint_names.index("hip")
+            self.action_names = SEATED_ACTIONS
+        else:
+            self._postures = [w.action_for(w.posture(n)) for n in POSTURE_ACTIONS]
+            self.action_names = POSTURE_ACTIONS
+        self.action_space = spaces.Discrete(len(self.action_names))
+
+    def world_action(self, action: Any) -> np.ndarray:
+        """The world action (in [-1, 1] per joint) for an env action; updates the discrete rate state."""
+        if self.action_type == "continuous":
+            return np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
+        a = int(action)
+        if not 0 <= a < len(self.action_names):
+            raise ValueError(f"action {a} outside Discrete({len(self.action_names)})")
+        if self.model != "seated":
+            return self._postures[a].copy()
+        # knee: lower limit = leg straight out (forwards); hip: upper limit = trunk forwards
+        step = {0: (self._knee, -1), 1: (self._knee, +1), 2: (self._hip, +1), 3: (self._hip, -1)}.get(a)
+        if step is not None:
+            j, sign = step
+            self._held[j] = float(np.clip(self._held[j] + sign * self._rate[j], -1.0, 1.0))
+        return self._held.copy()
+
+    # ------------------------------------------------------------------ episode buffers
+    def _alloc(self) -> None:
+        n, nj = self.max_steps + 1, len(self.world.joints)
+        grip = self.world.geometry.grip is not None
+        self._buf = {"t": np.zeros(n), "theta": np.zeros(n), "theta_dot": np.zeros(n),
+                     "energy": np.full(n, np.nan), "com_radius": np.full(n, np.nan),
+                     "q": np.zeros((n, nj)), "qd": np.zeros((n, nj)), "target": np.full((n, nj), np.nan),
+                     "tau": np.zeros((n, nj)), "work": np.zeros((n, nj)), "tau_sq": np.zeros((n, nj)),
+                     "friction_work": np.zeros(n), "action": np.zeros((n, nj)),
+                     "hand_gap": np.zeros(n) if grip else np.zeros(0)}
+        w = self.world
+        self._meta = {"model": w.model, "parameters": w.params.as_dict(),
+                      "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
+                                   for k, s in w.geometry.segments.items()},
+                      "rider_mass_kg": w.rider_mass, "control_dt_s": w.control_dt,
+                      "joint_lower": [j.lower for j in w.joints], "joint_upper": [j.upper for j in w.joints],
+                      "joint_max_effort": [j.max_effort for j in w.joints]}
+
+    def _record_state(self, k: int, obs: np.ndarray) -> None:
+        b, nj, w = self._buf, len(self.world.joints), self.world
+        b["t"][k] = w.time - self._t0
+        b["theta"][k], b["theta_dot"][k] = obs[0], obs[1]
+        b["q"][k] = obs[2:2 + nj]
+        b["qd"][k] = obs[2 + nj:2 + 2 * nj]
+        if self._needs_com:
+            b["com_radius"][k] = w.com_radius()
+        if b["hand_gap"].size:
+            b["hand_gap"][k] = w.hand_gap()
+
+    def recording(self) -> Recording:
+        """The episode so far as a :class:`Recording` (rows 0..k; copies), as ``run_episode`` records it."""
+        k = self._k
+        b = {name: arr[:k + 1].copy() if arr.size else arr.copy() for name, arr in self._buf.items()}
+        if k > 0:
+            b["action"][k] = b["action"][k - 1]
+        w = self.world
+        return Recording(b["t"], b["theta"], b["theta_dot"], b["energy"], b["com_radius"], w.joint_names,
+                         tuple(j.unit for j in w.joints), b["q"], b["qd"], b["target"], b["tau"], b["work"],
+                         b["tau_sq"], b["friction_work"], b["action"], b["hand_gap"], dict(self._meta),
+                         self._status)
+
+    def _prefix(self) -> Recording:
+        """Views of rows 0..k (no copies), for the reward."""
+        k = self._k
+        b = self._buf
+        if k > 0:
+            b["action"][k] = b["action"][k - 1]
+        v = {name: arr[:k + 1] if arr.size else arr for name, arr in b.items()}
+        w = self.world
+        return Recording(v["t"], v["theta"], v["theta_dot"], v["energy"], v["com_radius"], w.joint_names,
+                         self._units, v["q"], v["qd"], v["target"], v["tau"], v["work"], v["tau_sq"],
+                         v["friction_work"], v["action"], v["hand_gap"], self._meta, "ok")
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        w = self.world
+        noise = 0.0
+        if self.theta0_noise_deg > 0:
+            noise = float(self.np_random.uniform(-self.theta0_noise_deg, self.theta0_noise_deg))
+        if noise == 0.0:
+            w.restore()
+        else:
+            w.reset(math.radians(self.theta0_deg + noise))
+        self._units = tuple(j.unit for j in w.joints)
+        self._t0 = w.time
+        self._k = 0
+        self._status = "ok"
+        self._return = 0.0
+        self._held = w.start_action.astype(float)
+        for name, arr in self._buf.items():
+            arr.fill(np.nan if name in ("energy", "com_radius", "target") else 0.0)
+        obs = w.observation()
+        self._record_state(0, obs)
+        self.score.reset()
+        res = self.score.update(self._prefix())
+        self._terms = dict(res.terms) if res is not None else {}
+        self._fitness = res.total if res is not None else 0.0
+        self._return = 0.0
+        return self._clip(obs), self._info(self._fitness, {})
+
+    def step(self, action: Any):
+        if self._status != "ok" or self._k >= self.max_steps:
+            raise RuntimeError("step() after the episode ended: call reset()")
+        a = self.world_action(action)
+        k = self._k
+        self._buf["action"][k] = a
+        try:
+            tau, work, tau_sq, fwork = self.world.step(a)
+        except SimulationBlowup as exc:
+            self._status = f"blowup: {exc}"
+            res = self.score.update(self._prefix(), final=True)  # the episode ends at row k
+            return self._finish(res, terminated=True)
+        b = self._buf
+        b["tau"][k + 1], b["work"][k + 1], b["tau_sq"][k + 1], b["friction_work"][k + 1] = tau, work, tau_sq, fwork
+        b["target"][k + 1] = self.world.target
+        obs = self.world.observation()
+        self._k = k + 1
+        self._record_state(k + 1, obs)
+        last = self._k == self.max_steps
+        res = self.score.update(self._prefix(), final=last)
+        obs_c, reward, _, _, info = self._finish(res, terminated=False, obs=obs)
+        return obs_c, reward, False, last, info
+
+    def _finish(self, res, terminated: bool, obs: np.ndarray | None = None):
+        prev_terms = self._terms
+        if res is not None:
+            self._fitness, self._terms = res.total, dict(res.terms)
+        reward = float(self._fitness - self._return)
+        self._return += reward
+        step_terms = {k: v - prev_terms.get(k, 0.0) for k, v in self._terms.items()}
+        if obs is None:
+            obs = self.world.observation()
+        return self._clip(obs), reward, terminated, False, self._info(self._fitness, step_terms)
+
+    def _info(self, fitness: float, step_terms: dict[str, float]) -> dict[str, Any]:
+        return {"fitness": fitness, "terms": dict(self._terms), "reward_terms": step_terms,
+                "amplitude_deg": math.degrees(self.score.amplitude), "t": float(self._buf["t"][self._k]),
+                "status": self._status}
+
+    def _clip(self, obs: np.ndarray) -> np.ndarray:
+        o = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
+        return np.clip(o, self.observation_space.low, self.observation_space.high)
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from ..render import GifRecorder
+        if self._renderer is None:
+            self._renderer = GifRecorder(self.world)
+        self._renderer.grab()
+        return self._renderer.frames.pop()
+
+    def close(self) -> None:
+        world = getattr(self, "world", None)
+        if world is not None:
+            world.close()
+            self.world = None

@@ -1,0 +1,149 @@
+"""Training configuration: TOML file -> :class:`TrainConfig` -> trainer; unknown keys refused.
+
+A config file (``swingbullet train --config FILE``) has up to four tables::
+
+    [train]                       # episode and run settings
+    model = "seated"              # pendulum | standing | seated
+    algo = "dqn"                  # dqn | ddpg | ppo | sac
+    fitness = "eq73"              # reward preset (default: evolution's for the model)
+    episode_s = 60.0              # s
+    theta0_deg = 0.0              # deg
+    theta0_noise_deg = 0.0        # deg, uniform start-angle jitter per episode
+    action_type = "discrete"      # discrete | continuous (default: dqn discrete, others continuous)
+    steps = 100000                # environment steps (all workers together)
+    eval_every = 20000            # steps between deterministic evaluations (best.zip)
+    checkpoint_every = 20000      # steps between checkpoints (--resume)
+    reward_scale = 0.001          # reward multiplier the learner sees (returns are logged unscaled)
+
+    [algo]                        # hyperparameters (swingbullet.rl.algos.DEFAULTS[algo] keys)
+    gamma = 0.97
+
+    [params]                      # world parameters, dotted names as --param
+    "sim.limits" = true
+
+    [fitness]                     # preset weights (FitnessWeights)
+    A = 1.0
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import UserError
+from ..evolution.fitness import FitnessWeights, get_preset
+from ..params import MODELS
+from .algos import ALGOS, DEFAULTS, REWARD_SCALE
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run. Steps count environment transitions over all workers."""
+    algo: str = "ppo"
+    model: str = "seated"
+    fitness: str | None = None  # None: evolution's preset for the model
+    episode_s: float | None = None  # s; None: evolution's episode for the model
+    theta0_deg: float | None = None  # deg; None: evolution's start angle for the model
+    theta0_noise_deg: float = 0.0  # deg
+    action_type: str | None = None  # None: the algorithm's (dqn discrete, the others continuous)
+    steps: int = 100_000
+    seed: int = 1
+    workers: int = 1
+    eval_every: int | None = None  # steps; None: every 10 episodes
+    checkpoint_every: int | None = None  # steps; None: every 10 episodes
+    reward_scale: float = REWARD_SCALE
+    hyper: dict[str, Any] = field(default_factory=dict)  # overrides of DEFAULTS[algo]
+    params: dict[str, Any] = field(default_factory=dict)  # dotted world parameters
+    weights: dict[str, float] = field(default_factory=dict)  # FitnessWeights fields
+
+    def hyperparameters(self) -> dict[str, Any]:
+        h = dict(DEFAULTS[self.algo])
+        h.update(self.hyper)
+        return h
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of :class:`swingbullet.envs.SwingEnv` (model excluded)."""
+        from .algos import ACTION_TYPE
+        return {"params": dict(self.params), "episode_s": self.episode_s, "theta0_deg": self.theta0_deg,
+                "theta0_noise_deg": self.theta0_noise_deg, "fitness": self.fitness,
+                "weights": dict(self.weights), "action_type": self.action_type or ACTION_TYPE[self.algo]}
+
+    def as_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "TrainConfig":
+        return cls(**{f.name: d[f.name] for f in fields(cls) if f.name in d})
+
+
+_TRAIN_KEYS = ("model", "algo", "fitness", "episode_s", "theta0_deg", "theta0_noise_deg", "action_type", "steps",
+               "seed",
+               "eval_every", "checkpoint_every", "reward_scale")
+
+
+def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConfig:
+    """Read a TOML config (or none) onto ``base``; refuses unknown tables and keys."""
+    cfg = base or TrainConfig()
+    if path is None:
+        return cfg
+    if not path.is_file():
+        raise UserError(f"config file {path} not found: give the path of a TOML file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"config file {path} is not valid TOML ({exc}): fix the syntax") from None
+    unknown = set(data) - {"train", "algo", "params", "fitness"}
+    if unknown:
+        raise UserError(f"config file {path}: unknown table [{sorted(unknown)[0]}] (tables: train, algo, params, "
+                        f"fitness)")
+    train = data.get("train", {})
+    for key in train:
+        if key not in _TRAIN_KEYS:
+            raise UserError(f"config file {path}: unknown key {key!r} in [train] (keys: {', '.join(_TRAIN_KEYS)})")
+    cfg = replace(cfg, **train)
+    return replace(cfg, hyper={**cfg.hyper, **data.get("algo", {})}, params={**cfg.params, **data.get("params", {})},
+                   weights={**cfg.weights, **data.get("fitness", {})})
+
+
+def check(cfg: TrainConfig) -> TrainConfig:
+    """Validate every field; UserError naming the bad one and what to do."""
+    if cfg.algo not in ALGOS:
+        raise UserError(f"unknown algorithm {cfg.algo!r}: choose one of {', '.join(ALGOS)}")
+    if cfg.model not in MODELS:
+        raise UserError(f"unknown model {cfg.model!r}: choose one of {', '.join(MODELS)}")
+    if cfg.fitness is not None:
+        get_preset(cfg.fitness)
+    if cfg.action_type not in (None, "discrete", "continuous"):
+        raise UserError(f"action_type must be discrete or continuous, got {cfg.action_type!r}")
+    if cfg.algo == "dqn" and cfg.action_type == "continuous":
+        raise UserError("dqn needs a discrete action space: set action_type = \"discrete\" (the seed's actions), "
+                        "or pick ddpg, ppo or sac for continuous actions")
+    if cfg.algo in ("ddpg", "sac") and cfg.action_type == "discrete":
+        raise UserError(f"{cfg.algo} needs a continuous action space: set action_type = \"continuous\", or pick "
+                        f"dqn or ppo for the discrete actions")
+    for name in ("steps", "seed", "workers", "eval_every", "checkpoint_every"):
+        v = getattr(cfg, name)
+        if v is None and name in ("eval_every", "checkpoint_every"):
+            continue
+        if not isinstance(v, int) or isinstance(v, bool) or v < (0 if name == "seed" else 1):
+            raise UserError(f"{'--' if name in ('steps', 'seed', 'workers') else ''}{name} must be a whole number "
+                            f"{'>= 0' if name == 'seed' else '>= 1'}, got {v!r}")
+    for name in ("episode_s", "theta0_deg", "theta0_noise_deg", "reward_scale"):
+        v = getattr(cfg, name)
+        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
+            raise UserError(f"{name} must be a number, got {v!r}")
+    if cfg.episode_s is not None and cfg.episode_s <= 0:
+        raise UserError(f"episode_s must be positive, got {cfg.episode_s}")
+    if not cfg.reward_scale > 0:
+        raise UserError(f"reward_scale must be positive, got {cfg.reward_scale}")
+    known = DEFAULTS[cfg.algo]
+    for key, val in cfg.hyper.items():
+        if key not in known:
+            raise UserError(f"[algo] {key!r} is not a {cfg.algo} hyperparameter here (known: {', '.join(known)})")
+        if type(val) is not type(known[key]) and not (isinstance(known[key], float) and isinstance(val, int)):
+            raise UserError(f"[algo] {key} must be like {known[key]!r}, got {val!r}")
+    FitnessWeights.from_mapping(cfg.weights)
+    return cfg

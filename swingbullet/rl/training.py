@@ -1,0 +1,343 @@
+"""The training loop behind ``swingbullet train``: SB3 ``learn`` with swingbullet's callbacks.
+
+One :class:`_RunCallback` writes ``learning.csv`` (every training episode, its
+unscaled return = the preset's fitness, its terms, amplitude, wall time), runs a
+deterministic evaluation episode every ``eval_every`` steps (``eval.csv``,
+``best.zip`` when it improves), and writes a checkpoint every
+``checkpoint_every`` steps, both at episode boundaries. ``--workers K`` runs K
+environments in K processes (SB3 ``SubprocVecEnv``); K is part of the run (K
+environments give another run than 1, as in SB3).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+import platform
+import random
+import sys
+import time
+from dataclasses import replace
+from functools import partial
+from pathlib import Path
+from typing import Any, Callable
+
+import gymnasium as gym
+import numpy as np
+
+from ..errors import UserError
+from .config import TrainConfig, check
+from .rundir import RUN_FILES, RUN_FORMAT, is_rl_run, locked, read_run, write_json
+
+log = logging.getLogger(__name__)
+
+TARGET_DEG = {"pendulum": 90.0, "standing": 60.0, "seated": 30.0}  # amplitude a run is timed to reach
+EPISODES_PER_EVENT = 10  # default eval / checkpoint interval, episodes
+KEEP_CHECKPOINTS = 2
+
+
+class ScaledReward(gym.RewardWrapper):
+    """Multiplies the reward by ``scale`` (the learner's view); ``info`` keeps the unscaled fitness."""
+
+    def __init__(self, env: gym.Env, scale: float) -> None:
+        super().__init__(env)
+        self.scale = scale
+
+    def reward(self, reward: float) -> float:
+        return reward * self.scale
+
+
+def make_env(model: str, kwargs: dict[str, Any], scale: float | None = None) -> gym.Env:
+    """One environment (module level, so worker processes can build it)."""
+    from ..envs import SwingEnv
+    env = SwingEnv(model=model, **kwargs)
+    return ScaledReward(env, scale) if scale is not None else env
+
+
+def _vec_env(cfg: TrainConfig):
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    fns = [partial(make_env, cfg.model, cfg.env_kwargs(), cfg.reward_scale) for _ in range(cfg.workers)]
+    return SubprocVecEnv(fns, start_method="spawn") if cfg.workers > 1 else DummyVecEnv(fns)
+
+
+def evaluate_policy(model, env, seed: int) -> dict[str, Any]:
+    """One deterministic episode of ``model`` in ``env`` (an unscaled SwingEnv): return, terms, amplitude."""
+    obs, _ = env.reset(seed=seed)
+    target = TARGET_DEG[env.model]
+    reach = math.nan
+    done, info, ret = False, {}, 0.0
+    while not done:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, r, term, trunc, info = env.step(action)
+        ret += r
+        if math.isnan(reach) and info["amplitude_deg"] >= target:
+            reach = info["t"]
+        done = term or trunc
+    return {"return": ret, "terms": info["terms"], "amplitude_deg": info["amplitude_deg"],
+            f"t_{int(target)}deg_s": reach, "status": info["status"]}
+
+
+class _Csv:
+    """Append-only CSV with a fixed header; ``truncate(n)`` keeps the first n data rows."""
+
+    def __init__(self, path: Path, header: list[str]) -> None:
+        self.path, self.header = path, header
+        if not path.is_file():
+            with open(path, "w", newline="") as fh:
+                csv.writer(fh).writerow(header)
+
+    def rows(self) -> int:
+        with open(self.path) as fh:
+            return max(0, sum(1 for _ in fh) - 1)
+
+    def truncate(self, n: int) -> None:
+        with open(self.path) as fh:
+            lines = fh.readlines()[:n + 1]
+        with open(self.path, "w") as fh:
+            fh.writelines(lines)
+
+    def append(self, row: dict[str, Any]) -> None:
+        with open(self.path, "a", newline="") as fh:
+            csv.writer(fh).writerow([_fmt(row.get(k, "")) for k in self.header])
+
+
+def _fmt(v: Any) -> str:
+    return f"{v:.10g}" if isinstance(v, float) else str(v)
+
+
+def _rng_state() -> dict[str, Any]:
+    import torch as th
+    st = np.random.get_state()
+    return {"numpy": [st[0], st[1].tolist(), int(st[2]), int(st[3]), float(st[4])],
+            "python": [random.getstate()[0], list(random.getstate()[1]), random.getstate()[2]],
+            "torch": th.get_rng_state().tolist()}
+
+
+def _set_rng_state(s: dict[str, Any]) -> None:
+    import torch as th
+    n = s["numpy"]
+    np.random.set_state((n[0], np.array(n[1], dtype=np.uint32), n[2], n[3], n[4]))
+    p = s["python"]
+    random.setstate((p[0], tuple(p[1]), p[2]))
+    th.set_rng_state(th.tensor(s["torch"], dtype=th.uint8))
+
+
+class _RunCallback:
+    """Factory of the SB3 callback (imported lazily so the module loads without SB3)."""
+
+    @staticmethod
+    def make(trainer: "Trainer"):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class Callback(BaseCallback):
+            def _on_step(self) -> bool:
+                trainer.on_step(self.model, self.locals)
+                return True
+
+            def _on_rollout_start(self) -> None:
+                trainer.on_rollout_start(self.model)
+
+        return Callback()
+
+
+class Trainer:
+    """Runs one training (new or resumed) in ``out``."""
+
+    def __init__(self, cfg: TrainConfig, out: Path, command: list[str],
+                 progress: Callable[[int], None] | None = None) -> None:
+        self.cfg, self.out, self.command, self.progress = cfg, out, command, progress
+        self.t_wall0 = time.monotonic()
+        self.wall_offset = 0.0
+        self.episodes = 0
+        self.best = {"return": -math.inf}
+        self.last_eval = 0
+        self.last_ckpt = 0
+
+    # ----------------------------------------------------------------- files
+    def _open_logs(self, term_names: list[str]) -> None:
+        target = int(TARGET_DEG[self.cfg.model])
+        self.learning = _Csv(self.out / "learning.csv", ["steps", "episodes", "return"] + term_names +
+                             ["amplitude_deg", "status", "wall_s"])
+        self.evals = _Csv(self.out / "eval.csv", ["steps", "episodes", "return"] + term_names +
+                          ["amplitude_deg", f"t_{target}deg_s", "status", "wall_s"])
+
+    def wall(self) -> float:
+        return self.wall_offset + time.monotonic() - self.t_wall0
+
+    # ----------------------------------------------------------------- callback
+    def on_step(self, model, loc: dict[str, Any]) -> None:
+        n = model.num_timesteps
+        dones = loc["dones"]
+        if self.progress:
+            self.progress(len(dones))
+        for done, info in zip(dones, loc["infos"]):
+            if done:
+                self.episodes += 1
+                self.learning.append({"steps": n, "episodes": self.episodes, "return": info["fitness"],
+                                      **info["terms"], "amplitude_deg": info["amplitude_deg"],
+                                      "status": info["status"], "wall_s": self.wall()})
+        self._boundary = bool(all(dones))
+        if self._boundary and n - self.last_eval >= self.eval_every:
+            self.evaluate(model, n)
+
+    def on_rollout_start(self, model) -> None:
+        """Checkpoint here: the previous step's transition is stored and its training done.
+
+        At an episode boundary a resumed run continues exactly; if rollouts and
+        episodes never line up, a checkpoint is taken mid-episode once two episodes
+        overdue, and the resumed run starts a fresh episode there.
+        """
+        n = model.num_timesteps
+        due = n - self.last_ckpt >= self.ckpt_every
+        overdue = n - self.last_ckpt >= self.ckpt_every + 2 * self.steps_per_episode
+        if n > 0 and due and (self._boundary or overdue):
+            self.checkpoint(model, n, boundary=self._boundary)
+
+    def evaluate(self, model, n: int) -> dict[str, Any]:
+        res = evaluate_policy(model, self.eval_env, self.cfg.seed)
+        self.last_eval = n
+        self.evals.append({"steps": n, "episodes": self.episodes, **res, **res["terms"], "wall_s": self.wall()})
+        if res["return"] > self.best["return"]:
+            self.best = {"steps": n, "episodes": self.episodes, **{k: v for k, v in res.items() if k != "terms"}}
+            self._save(model, self.out / "best.zip")
+        return res
+
+    def _save(self, model, path: Path) -> None:
+        tmp = path.with_name(path.stem + ".tmp.zip")
+        model.save(tmp)
+        tmp.replace(path)
+
+    def checkpoint(self, model, n: int, boundary: bool = True) -> None:
+        from .algos import OFF_POLICY
+        d = self.out / "checkpoints"
+        d.mkdir(exist_ok=True)
+        name = f"step_{n:010d}"
+        self._save(model, d / f"{name}.zip")
+        if self.cfg.algo in OFF_POLICY:
+            model.save_replay_buffer(d / f"{name}.buffer.tmp.pkl")
+            (d / f"{name}.buffer.tmp.pkl").replace(d / f"{name}.buffer.pkl")
+        state = {"steps": n, "episodes": self.episodes, "best": self.best, "last_eval": self.last_eval,
+                 "learning_rows": self.learning.rows(), "eval_rows": self.evals.rows(), "wall_s": self.wall(),
+                 "boundary": boundary, "rng": _rng_state(),
+                 "action_space_rng": model.action_space.np_random.bit_generator.state}
+        write_json(d / f"{name}.json", state)  # written last: a checkpoint counts once its state exists
+        self.last_ckpt = n
+        states = sorted(d.glob("step_*.json"))
+        for old in states[:-KEEP_CHECKPOINTS]:
+            for f in d.glob(old.stem + ".*"):
+                f.unlink()
+        self._write_run(complete=False)
+
+    # ----------------------------------------------------------------- run
+    def _write_run(self, complete: bool, last: dict[str, Any] | None = None) -> None:
+        import stable_baselines3
+        import torch
+        from .. import __version__
+        env = self.eval_env
+        doc = {"format": RUN_FORMAT, "kind": "rl", "command": self.command, "config": self.cfg.as_dict(),
+               "hyperparameters": self.cfg.hyperparameters(), "model": self.cfg.model, "algo": self.cfg.algo,
+               "fitness": env.fitness, "episode_s": env.episode_s, "theta0_deg": env.theta0_deg,
+               "action_type": env.action_type, "observation_names": list(env.observation_names),
+               "action_names": list(env.action_names), "control_dt_s": env.world.control_dt,
+               "parameters": env.params.as_dict(), "weights": env.weights.__dict__,
+               "steps_done": self.last_ckpt if not complete else self.cfg.steps, "episodes": self.episodes,
+               "best": self.best if math.isfinite(self.best["return"]) else None, "last": last,
+               "complete": complete, "wall_s": self.wall(),
+               "versions": {"swingbullet": __version__, "stable_baselines3": stable_baselines3.__version__,
+                            "torch": torch.__version__, "gymnasium": gym.__version__,
+                            "python": platform.python_version()}}
+        write_json(self.out / "run.json", doc)
+
+    def run(self, resume: bool) -> dict[str, Any]:
+        from .algos import build, load
+        cfg = self.cfg
+        self.eval_env = make_env(cfg.model, cfg.env_kwargs())
+        steps_per_episode = self.eval_env.max_steps * cfg.workers
+        self.steps_per_episode = steps_per_episode
+        self._boundary = False
+        self.eval_every = cfg.eval_every or EPISODES_PER_EVENT * steps_per_episode
+        self.ckpt_every = cfg.checkpoint_every or EPISODES_PER_EVENT * steps_per_episode
+        _, info = self.eval_env.reset(seed=cfg.seed)
+        self._open_logs(list(info["terms"]))
+        venv = _vec_env(cfg)
+        try:
+            if resume:
+                model = self._restore(venv, load)
+            else:
+                model = build(cfg.algo, venv, cfg.hyperparameters(), cfg.seed)
+                self._write_run(complete=False)
+            remaining = cfg.steps - model.num_timesteps
+            if remaining > 0:
+                model.learn(total_timesteps=remaining, callback=_RunCallback.make(self),
+                            reset_num_timesteps=not resume)
+            last = self.evaluate(model, model.num_timesteps)
+            self._save(model, self.out / "last.zip")
+            last = {k: v for k, v in last.items() if k != "terms"}
+            self._write_run(complete=True, last=last)
+            from .plots import plot_learning
+            plot_learning(self.out)
+        finally:
+            venv.close()
+            self.eval_env.close()
+        return {"best": self.best, "last": last, "episodes": self.episodes, "out": str(self.out)}
+
+    def _restore(self, venv, load):
+        from .algos import OFF_POLICY
+        d = self.out / "checkpoints"
+        states = sorted(d.glob("step_*.json")) if d.is_dir() else []
+        if not states:
+            raise UserError(f"{self.out} has no checkpoint to resume from (checkpoints/step_*.json): start a new "
+                            f"run with another --out")
+        state = json.loads(states[-1].read_text())
+        stem = states[-1].stem
+        model = load(self.cfg.algo, d / f"{stem}.zip", env=venv)
+        if self.cfg.algo in OFF_POLICY:
+            model.load_replay_buffer(d / f"{stem}.buffer.pkl")
+        model._last_obs = None  # the new environments start a fresh episode (the checkpoint is at a boundary)
+        _set_rng_state(state["rng"])
+        model.action_space.np_random.bit_generator.state = state["action_space_rng"]
+        self.episodes, self.best = state["episodes"], state["best"]
+        self.last_eval = state["last_eval"]
+        self.last_ckpt = state["steps"]
+        self.wall_offset = state["wall_s"]
+        self.learning.truncate(state["learning_rows"])
+        self.evals.truncate(state["eval_rows"])
+        log.info("resuming %s from step %d (%d episodes)", self.out, state["steps"], self.episodes)
+        return model
+
+
+def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None = None,
+            workers: int | None = None) -> TrainConfig:
+    """The run's configuration: a new one checked against ``out``, or the resumed run's own."""
+    if resume:
+        if not out.is_dir() or not is_rl_run(out):
+            read_run(out)  # raises with the reason
+        saved = TrainConfig.from_dict(read_run(out)["config"])
+        cfg = replace(saved, steps=steps if steps is not None else saved.steps,
+                      workers=workers if workers is not None else saved.workers)
+        if cfg.workers != saved.workers:
+            raise UserError(f"--workers {cfg.workers}: the run in {out} trains {saved.workers} environments; "
+                            f"resume it with --workers {saved.workers}")
+        return check(cfg)
+    assert cfg is not None
+    cfg = check(cfg)
+    if out.exists() and any(out.iterdir()):
+        clash = [f for f in RUN_FILES + ("stats.csv", "best.json") if (out / f).exists()]
+        if clash:
+            raise UserError(f"{out} already holds a run ({clash[0]}): use --resume to continue it, or another --out")
+    return cfg
+
+
+def train(cfg: TrainConfig | None, out: Path, resume: bool = False, steps: int | None = None,
+          workers: int | None = None, command: list[str] | None = None,
+          progress: Callable[[int], None] | None = None) -> dict[str, Any]:
+    """Train (or resume) in ``out``; returns a summary (best and last evaluation)."""
+    cfg = prepare(cfg, out, resume, steps, workers)
+    with locked(out):
+        trainer = Trainer(cfg, out, command or ["swingbullet"] + sys.argv[1:], progress)
+        return trainer.run(resume)
+
+
+__all__ = ["train", "prepare", "Trainer", "evaluate_policy", "make_env", "ScaledReward", "TARGET_DEG"]

@@ -1,0 +1,149 @@
+"""The Gymnasium environments: env checker, return = preset fitness, determinism, recording fidelity."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import gymnasium
+from gymnasium.utils.env_checker import check_env
+
+import swingbullet.envs  # noqa: F401  (registers the ids)
+from swingbullet.envs import ENV_IDS
+from swingbullet.episode import run_episode
+from swingbullet.errors import UserError
+from swingbullet.evolution import fitness as F
+
+
+def _make(model, **kw):
+    return gymnasium.make(ENV_IDS[model], **kw).unwrapped
+
+
+@pytest.mark.parametrize("model", sorted(ENV_IDS))
+@pytest.mark.parametrize("action_type", ["continuous", "discrete"])
+def test_check_env_clean(model, action_type):
+    env = gymnasium.make(ENV_IDS[model], episode_s=1.0, action_type=action_type, render_mode="rgb_array")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert [str(w.message) for w in caught] == []
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+
+
+def _random_episode(env, seed):
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    ret, done, infos = 0.0, False, []
+    while not done:
+        _, r, term, trunc, info = env.step(env.action_space.sample() if env.action_type == "continuous"
+                                           else int(rng.integers(env.action_space.n)))
+        ret += r
+        infos.append(info)
+        done = term or trunc
+    return ret, infos
+
+
+@pytest.mark.parametrize("model,action_type", [("standing", "continuous"), ("seated", "discrete"),
+                                               ("pendulum", "discrete")])
+@pytest.mark.parametrize("preset", sorted(F.PRESETS))
+def test_return_equals_preset_fitness(model, action_type, preset):
+    env = _make(model, episode_s=4.0, theta0_deg=8.0, fitness=preset, action_type=action_type)
+    env.action_space.seed(3)
+    ret, infos = _random_episode(env, 3)
+    ref = F.evaluate(preset, env.recording(), env.weights)
+    assert ret == pytest.approx(ref.total, rel=1e-9, abs=1e-12)
+    assert infos[-1]["terms"] == pytest.approx(ref.terms, rel=1e-9, abs=1e-12)
+    assert sum(infos[-1]["terms"].values()) == pytest.approx(ret, rel=1e-9, abs=1e-12)
+    assert math.degrees(F.amplitude(env.recording(), env.weights)) == pytest.approx(infos[-1]["amplitude_deg"])
+    env.close()
+
+
+@pytest.mark.parametrize("preset", ["eq71", "eq74", "effort"])
+def test_return_so_far_is_prefix_fitness(preset):
+    """After every step the return so far is the preset's fitness of the episode cut there."""
+    env = _make("standing", episode_s=3.0, fitness=preset, reward_interval=7)
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    ret = 0.0
+    for k in range(1, env.max_steps + 1):
+        _, r, _, _, info = env.step(env.action_space.sample())
+        ret += r
+        if k % 17 == 0 or k == env.max_steps:
+            ref = F.evaluate(preset, env.recording(), env.weights).total
+            if preset != "effort" or k % 7 == 0 or k == env.max_steps:
+                assert ret == pytest.approx(ref, rel=1e-9, abs=1e-12), k
+            else:  # between evaluations the generic preset's reward waits
+                assert ret == pytest.approx(info["fitness"], rel=1e-12)
+    env.close()
+
+
+def test_recording_matches_run_episode():
+    """The env records exactly what run_episode records for the same actions."""
+    rng = np.random.default_rng(1)
+    env = _make("seated", episode_s=2.0, action_type="discrete")
+    env.reset(seed=0)
+    seq = [int(x) for x in rng.integers(5, size=env.max_steps)]
+    for a in seq:
+        env.step(a)
+    rec = env.recording()
+    acts = rec.action[:-1].copy()
+
+    class Replay:
+        def reset(self):
+            self.k = 0
+
+        def act(self, obs):
+            self.k += 1
+            return acts[self.k - 1]
+
+    ref_env = _make("seated", episode_s=2.0)
+    ref_env.world.restore()
+    ref = run_episode(ref_env.world, Replay(), 2.0, energy=False)
+    for name in ("t", "theta", "theta_dot", "q", "qd", "tau", "work", "tau_sq", "action"):
+        np.testing.assert_array_equal(getattr(rec, name), getattr(ref, name), err_msg=name)
+    np.testing.assert_array_equal(rec.target[1:], ref.target[1:])
+    env.close()
+    ref_env.close()
+
+
+def test_reset_seed_reproducible():
+    env = _make("pendulum", episode_s=1.0, theta0_noise_deg=2.0, action_type="discrete")
+    o1, _ = env.reset(seed=5)
+    o2, _ = env.reset(seed=5)
+    o3, _ = env.reset(seed=6)
+    np.testing.assert_array_equal(o1, o2)
+    assert o1[0] != o3[0]
+    a, _ = _random_episode(env, 5)
+    b, _ = _random_episode(env, 5)
+    assert a == b
+    env.close()
+
+
+def test_discrete_seated_actions_move_the_named_joint():
+    env = _make("seated", episode_s=1.0, action_type="discrete")
+    env.reset(seed=0)
+    knee, hip = env.world.joint_names.index("knee"), env.world.joint_names.index("hip")
+    q0 = env.recording().q[0].copy()
+    for _ in range(15):
+        env.step(0)  # leg forwards: knee extends
+    for _ in range(15):
+        env.step(3)  # torso backwards: hip leans back
+    q = env.recording().q[-1]
+    assert q[knee] < q0[knee] - math.radians(30)
+    assert q[hip] < q0[hip] - math.radians(30)
+    env.close()
+
+
+def test_bad_options_refused():
+    with pytest.raises(UserError, match="unknown fitness preset"):
+        _make("seated", fitness="nope")
+    with pytest.raises(UserError, match="continuous"):
+        _make("seated", action_type="discrete", params={"seated.arms": True})
+    with pytest.raises(UserError, match="unknown parameter"):
+        _make("standing", params={"standing.nope": 1})

@@ -1,0 +1,123 @@
+"""swingbullet train: outputs, resume, bad input, the missing-extra message."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+
+import pytest
+
+from swingbullet.cli import main
+
+QUICK = ["--model", "seated", "--episode", "2", "--steps", "2000"]
+
+
+def _rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+@pytest.fixture(scope="module")
+def dqn_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rl") / "dqn"
+    assert main(["train", "--algo", "dqn", *QUICK, "--out", str(out)]) == 0
+    return out
+
+
+def test_dqn_run_writes_its_outputs(dqn_run):
+    for name in ("run.json", "learning.csv", "eval.csv", "learning.png", "best.zip", "last.zip"):
+        assert (dqn_run / name).is_file(), name
+    doc = json.loads((dqn_run / "run.json").read_text())
+    assert doc["complete"] and doc["algo"] == "dqn" and doc["action_type"] == "discrete"
+    assert doc["action_names"] == ["leg_forwards", "leg_backwards", "torso_forwards", "torso_backwards", "nothing"]
+    assert doc["hyperparameters"]["gamma"] == 0.97 and doc["hyperparameters"]["hidden"] == [100]
+    rows = _rows(dqn_run / "learning.csv")
+    assert len(rows) == 16 and rows[-1]["steps"] == "1920"  # 120-step episodes
+    for r in rows:  # the return is the sum of the preset's terms
+        total = sum(float(r[k]) for k in ("amplitude", "model_effort", "metabolic"))
+        assert float(r["return"]) == pytest.approx(total, rel=1e-8, abs=1e-9)
+    assert list(dqn_run.glob("checkpoints/step_*.zip"))
+
+
+def test_dqn_resume_continues_exactly(dqn_run, tmp_path):
+    """Resumed from its checkpoint at step 1200, the run gives the rows of an uninterrupted run."""
+    assert main(["train", "--out", str(dqn_run), "--resume", "--steps", "3000"]) == 0
+    ref = tmp_path / "ref"
+    assert main(["train", "--algo", "dqn", *QUICK[:-1], "3000", "--out", str(ref)]) == 0
+    a, b = _rows(dqn_run / "learning.csv"), _rows(ref / "learning.csv")
+    assert len(a) == len(b) == 25
+    drop = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731
+    assert drop(a) == drop(b)
+    assert json.loads((dqn_run / "run.json").read_text())["steps_done"] == 3000
+
+
+def test_ppo_run_writes_its_outputs(tmp_path):
+    out = tmp_path / "ppo"
+    assert main(["train", "--algo", "ppo", *QUICK, "--workers", "2", "--out", str(out)]) == 0
+    doc = json.loads((out / "run.json").read_text())
+    assert doc["action_type"] == "continuous" and doc["config"]["workers"] == 2
+    assert len(_rows(out / "learning.csv")) >= 16
+    assert (out / "last.zip").is_file() and (out / "learning.png").is_file()
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--algo", "a2c"], "unknown algorithm 'a2c'"),
+    (["--algo", "dqn", "--actions", "continuous"], "dqn needs a discrete action space"),
+    (["--algo", "sac", "--actions", "discrete"], "sac needs a continuous action space"),
+    (["--algo", "ppo", "--steps", "0"], "--steps must be at least 1"),
+    (["--algo", "ppo", "--fitness", "nope"], "unknown fitness preset"),
+    (["--algo", "ppo", "--param", "sim.nope=1"], "unknown parameter"),
+])
+def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, message):
+    out = tmp_path / "run"
+    assert main(["train", *argv, "--episode", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not (out / "run.json").exists()
+
+
+def test_resume_on_a_non_rl_directory(tmp_path, capsys):
+    (tmp_path / "stats.csv").write_text("generation\n0\n")
+    assert main(["train", "--out", str(tmp_path), "--resume"]) == 2
+    assert "is an evolution run" in capsys.readouterr().err
+    assert (tmp_path / "stats.csv").read_text() == "generation\n0\n"
+
+
+def test_existing_run_is_not_overwritten(dqn_run, capsys):
+    before = (dqn_run / "learning.csv").read_text()
+    assert main(["train", "--algo", "dqn", *QUICK, "--out", str(dqn_run)]) == 2
+    assert "already holds a run" in capsys.readouterr().err
+    assert (dqn_run / "learning.csv").read_text() == before
+
+
+def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path):
+    import shutil
+    import zipfile
+    from swingbullet.errors import UserError
+    from swingbullet.rl.rundir import load_policy
+    model, doc = load_policy(dqn_run, "best")
+    assert doc["model"] == "seated"
+    other = tmp_path / "other"
+    shutil.copytree(dqn_run, other)
+    doc["config"]["model"] = "pendulum"  # a seated policy in a pendulum run
+    (other / "run.json").write_text(json.dumps(doc))
+    with pytest.raises(UserError, match="does not fit the pendulum model"):
+        load_policy(other, "best")
+    old = tmp_path / "old"
+    shutil.copytree(dqn_run, old)
+    with zipfile.ZipFile(dqn_run / "best.zip") as src, zipfile.ZipFile(old / "best.zip", "w") as dst:
+        for item in src.namelist():
+            data = src.read(item)
+            if item == "system_info.txt":
+                data = data.replace(b"Stable-Baselines3: 2.", b"Stable-Baselines3: 1.")
+            dst.writestr(item, data)
+    with pytest.raises(UserError, match="install stable-baselines3=="):
+        load_policy(old, "best")
+
+
+def test_without_the_rl_extra(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import fails as if not installed
+    assert main(["train", "--algo", "dqn", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("install the rl extra: pip install -e '.[rl]'") and len(err.splitlines()) == 1
