@@ -14,6 +14,7 @@ import sys
 
 from . import __version__
 from .errors import UserError
+from .helptext import clean_parser
 
 # (command, module) in the order ``--help`` lists them.
 COMMANDS: tuple[tuple[str, str], ...] = (
@@ -46,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name, modname in COMMANDS:
         importlib.import_module(modname).add_parser(sub)
+    clean_parser(parser)  # the commands' docstrings are reStructuredText; --help is plain text
     return parser
 
 

@@ -34,8 +34,12 @@ def _default(obj: Any) -> Any:
     return str(obj)
 
 
-def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary."""
+def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None,
+                  events: list[Any] | None = None) -> dict[str, Any]:
+    """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary.
+
+    ``events``: pump events to mark on angle.png (inspection.phase.pump_events).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / ".trajectory.csv.tmp"
@@ -46,7 +50,9 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     if extra:
         summ.update(extra)
     write_json_atomic(out / "summary.json", summ)
-    plot_angle(rec, out / "angle.png")
+    if extra and "controller" in extra:
+        rec.meta.setdefault("controller", extra["controller"])
+    plot_angle(rec, out / "angle.png", events)
     plot_energy(rec, out / "energy.png")
     log.info("wrote %s", out)
     return summ

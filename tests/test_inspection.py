@@ -21,7 +21,7 @@ from swingbullet.episode import run_episode
 from swingbullet.evolution.genome_io import network_from_best
 from swingbullet.inspection.export import activate, export_network
 from swingbullet.inspection.genome_view import graph_of
-from swingbullet.inspection.phase import analyse, channels_for, pump_events
+from swingbullet.inspection.phase import MIN_FIT_EVENTS, analyse, channels_for, pump_events
 from swingbullet.inspection.source import load_genome
 from swingbullet.params import load_params
 from swingbullet.world import SwingWorld
@@ -159,8 +159,11 @@ def test_phase_recovers_the_switching_angle(switch_deg):
             assert switch_deg <= math.degrees(e.angle_past_bottom) <= switch_deg + late + 1e-9
     assert stand["angle_past_bottom_mean_deg"] == pytest.approx(switch_deg, abs=late)
     assert stand["angle_past_bottom_std_deg"] < late
-    assert stand["fit_deg"]["mu"] == pytest.approx(switch_deg, abs=late)
-    assert stand["fit_deg"]["sigma"] < late
+    if stand["count"] >= MIN_FIT_EVENTS:
+        assert stand["fit_deg"]["mu"] == pytest.approx(switch_deg, abs=late)
+        assert stand["fit_deg"]["sigma"] < late
+    else:  # too few events for a Gaussian (tests/test_plots.py checks the fit itself)
+        assert stand["fit_deg"] is None
     # squats follow the turning points (90 deg); one omega for the whole episode blurs the phase by a few deg
     assert stats["squat"]["phase_mean_deg"] == pytest.approx(90.0, abs=6.0)
     if switch_deg == 0.0:

@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="run an evolved genome and analyse its pumping (phase, action map)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("path", metavar="PATH", help="best.json, a run directory, or (with --trust-pickle) a checkpoint")
-    add_world_arguments(p, model_required=False)
+    add_world_arguments(p, model_required=False, from_genome=True)
     add_trust_argument(p)
     p.set_defaults(func=run)
 
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
             replay = rp_mod.run(genome, world, params, step_hook(bar, world, gif, args.gui))
         analysis = rp_mod.analyse(replay)
-        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
+        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
         rp_mod.write_analysis(replay, out, analysis)
         if gif is not None:
             gif.save(out / "animation.gif")

@@ -18,16 +18,39 @@ from ..progress import progress_bar
 log = logging.getLogger(__name__)
 
 
-def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True) -> None:
-    """Arguments shared by every command that builds a world (simulate, replay)."""
+def _model_default(key: str) -> str:
+    """The default of a dotted parameter across the models that have it, for --help ("30", or per model)."""
+    vals = {}
+    for m in MODELS:
+        try:
+            vals[m] = load_params(m).flat()[key]
+        except (KeyError, AttributeError, UserError):
+            continue
+    if len(set(map(str, vals.values()))) == 1:
+        return str(next(iter(vals.values())))
+    return ", ".join(f"{v} {m}" for m, v in vals.items())
+
+
+def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True, from_genome: bool = False) -> None:
+    """Arguments shared by every command that builds a world (simulate, replay).
+
+    ``from_genome``: the world's parameters default to a genome's evolution episode (replay), and
+    --help says so instead of the model defaults.
+    """
+    def default(key: str, genome_text: str) -> str:
+        return genome_text if from_genome else f"default {_model_default(key)}"
     p.add_argument("--model", choices=MODELS, required=model_required,
                    help="pendulum: the seed's variable-length pendulum; standing: stickman standing on the "
-                        "seat, hands on the rope; seated: seated rider")
+                        "seat, hands on the rope; seated: seated rider"
+                        + ("; default: the genome's model" if from_genome else ""))
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
-                   "(default chain; standing/seated only)")
-    p.add_argument("--links", type=int, metavar="N", help="number of chain links (default 2)")
-    p.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default 30)")
-    p.add_argument("--theta0", type=float, metavar="DEG", help="initial swing angle in degrees (default 10)")
+                   f"({default('swing.kind', 'default: as evolved')}; standing/seated only)")
+    p.add_argument("--links", type=int, metavar="N",
+                   help=f"number of chain links ({default('swing.links', 'default: as evolved')})")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated seconds (" + default("sim.duration", "default: the genome's evolution episode") + ")")
+    p.add_argument("--theta0", type=float, metavar="DEG", help="initial swing angle in degrees "
+                   f"({default('sim.theta0_deg', 'default: the start angle the genome was evolved from')})")
     p.add_argument("--config", metavar="FILE.toml", help="TOML file of parameters, one table per section")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter by dotted name, e.g. swing.length=2.2 (repeatable; "
@@ -121,7 +144,8 @@ def run(args: argparse.Namespace) -> int:
         steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
             rec = run_episode(world, controller, params.sim.duration, progress=step_hook(bar, world, gif, args.gui))
-        summ = write_episode(rec, out, {"controller": args.controller})
+        from ..inspection.phase import channels_for, pump_events
+        summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
         if gif is not None:
             gif.save(out / "animation.gif")
     finally:

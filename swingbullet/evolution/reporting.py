@@ -19,6 +19,16 @@ from .checkpoint import write_atomic
 from .evaluate import EvalResult
 
 TIMING_COLUMNS = ("generation", "wall_s", "evaluations_per_s")
+PERCENTILES = (("min", 0), ("p10", 10), ("p25", 25), ("median", 50), ("p75", 75), ("p90", 90))  # stats.csv
+
+# What each fitness preset is, for the plot's label (evolution.fitness has the definitions).
+PRESET_TEXT = {
+    "eq70": "eq. 70: (theta_max - theta_0) / n, deg per length change",
+    "eq71": "eq. 71: (theta_max - theta_0)^2 / sqrt(n), deg^2 (theta_max capped at 90 deg, n = length changes)",
+    "eq73": "eq. 73: A theta_max^2 - per-step effort of eq. 72",
+    "eq74": "eq. 74: eq. 73 - hand-foot gap penalty",
+    "effort": "effort: A theta_max^2 - model effort - metabolic energy",
+}
 
 
 def generation_row(generation: int, evaluations: int, fitness: dict[int, float],
@@ -30,6 +40,7 @@ def generation_row(generation: int, evaluations: int, fitness: dict[int, float],
     row: dict[str, Any] = {"generation": generation, "evaluations": evaluations,
                            "best_fitness": float(f.max()), "mean_fitness": float(f.mean()),
                            "stdev_fitness": float(f.std()), "best_genome": best,
+                           **{f"{name}_fitness": float(np.percentile(f, q)) for name, q in PERCENTILES},
                            "failures": sum(1 for r in results.values() if not r.ok)}
     ok = [results[k] for k in keys if results[k].ok]  # population order: sums independent of completion order
     br = results[best]
@@ -63,30 +74,50 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def plot_fitness(path: Path, rows: list[dict[str, Any]], title: str) -> None:
-    """fitness.png: best and mean (+- stdev) fitness per generation."""
+def plot_fitness(path: Path, rows: list[dict[str, Any]], title: str, preset: str | None = None) -> None:
+    """fitness.png: best, median and percentile bands (10-90, 25-75) of fitness per generation.
+
+    Percentiles stay inside the population's range, so a band never crosses a bound the fitness
+    cannot (eq. 71 is >= 0). Rows from before the percentile columns existed get the mean only.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    g = [r["generation"] for r in rows]
-    best = np.array([r["best_fitness"] for r in rows])
-    mean = np.array([r["mean_fitness"] for r in rows])
-    sd = np.array([r["stdev_fitness"] for r in rows])
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(g, best, "-o", ms=3, label="best")
-    ax.plot(g, mean, "-", label="mean")
-    ax.fill_between(g, mean - sd, mean + sd, alpha=0.25, label="mean +- stdev")
+    g = np.array([r["generation"] for r in rows])
+    col = lambda k: np.array([float(r.get(k, math.nan)) for r in rows])  # noqa: E731
+    fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
+    if all("p10_fitness" in r for r in rows):
+        ax.fill_between(g, col("p10_fitness"), col("p90_fitness"), color="tab:blue", alpha=0.15,
+                        label="10th-90th percentile")
+        ax.fill_between(g, col("p25_fitness"), col("p75_fitness"), color="tab:blue", alpha=0.3,
+                        label="25th-75th percentile")
+        ax.plot(g, col("median_fitness"), "-", color="tab:blue", label="median")
+    ax.plot(g, col("mean_fitness"), ":", color="0.3", label="mean")
+    ax.plot(g, col("best_fitness"), "-o", ms=3, color="tab:red", label="best")
     ax.set_xlabel("generation")
-    ax.set_ylabel("fitness")
-    ax.set_title(title)
-    ax.legend()
-    fig.tight_layout()
+    ax.set_ylabel("fitness" + (f" ({preset})" if preset else ""))
+    sub = f"\nfitness {PRESET_TEXT.get(preset, preset)}" if preset else ""
+    ax.set_title(f"fitness of the population per generation: {title}{sub}", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     _save(fig, path)
     plt.close(fig)
 
 
+def _species_colours(n: int) -> list[Any]:
+    """``n`` distinct colours: tab10, then tab20's light shades, then golden-angle hues."""
+    import colorsys
+
+    import matplotlib
+    base = [matplotlib.colormaps["tab10"](i) for i in range(10)]
+    base += [matplotlib.colormaps["tab20"](2 * i + 1) for i in range(10)]
+    if n <= len(base):
+        return base[:n]
+    return base + [colorsys.hls_to_rgb((i * 0.618034) % 1.0, 0.35 + 0.3 * (i % 3) / 2, 0.75)
+                   for i in range(n - len(base))]
+
+
 def plot_species(path: Path, rows: list[dict[str, Any]]) -> None:
-    """species.png: stacked species sizes per generation (NEAT)."""
+    """species.png: stacked species sizes per generation (NEAT), one distinct colour per species."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -95,12 +126,16 @@ def plot_species(path: Path, rows: list[dict[str, Any]]) -> None:
     ids = sorted({sid for s in sizes for sid in s})
     g = [r["generation"] for r in rows]
     curves = np.array([[s.get(sid, 0) for s in sizes] for sid in ids]) if ids else np.zeros((1, len(rows)))
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.stackplot(g, curves)
+    fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
+    colours = _species_colours(max(len(ids), 1))
+    ax.stackplot(g, curves, colors=colours, labels=[f"species {sid}" for sid in ids] or ["(none)"],
+                 edgecolor="white", linewidth=0.3)
     ax.set_xlabel("generation")
-    ax.set_ylabel("genomes per species")
-    ax.set_title("speciation")
-    fig.tight_layout()
+    ax.set_ylabel("genomes per species (stacked)")
+    ax.set_title(f"NEAT speciation: population share of each species ({len(ids)} species over the run)",
+                 fontsize=10)
+    ax.set_xlim(min(g), max(g)) if len(g) > 1 else None
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, ncol=1 if len(ids) <= 20 else 2)
     _save(fig, path)
     plt.close(fig)
 

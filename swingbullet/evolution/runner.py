@@ -235,7 +235,7 @@ def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
                 best = _best_record(rc, io, seed, gen, bk, results[bk], payload, algo)
                 write_best(out, best["doc"], best["pickled"])
             write_csv(out / "stats.csv", rows)
-            plot_fitness(out / "fitness.png", rows, title)
+            plot_fitness(out / "fitness.png", rows, title, rc.fitness)
             if rc.algo == "neat":
                 plot_species(out / "species.png", rows)
             algo.reproduce()

@@ -58,39 +58,42 @@ def _joint_display(rec: Recording, j: int) -> tuple[np.ndarray, str]:
 
 def plot_action_map(rec: Recording, path: str | Path, policy: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
                     title: str = "") -> None:
-    """Write the action map of ``rec`` (and of ``policy`` from :func:`policy_grid`) to ``path``."""
+    """Write the action map of ``rec`` (and of ``policy`` from :func:`policy_grid`) to ``path``.
+
+    One row per joint; columns: the episode coloured by the joint's target, by its torque, and
+    (memoryless controllers) the policy grid with the episode drawn over it.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     nj = len(rec.joint_names)
-    rows = 3 if policy is not None else 2
-    fig, axes = plt.subplots(rows, nj, figsize=(4.0 * nj, 3.3 * rows), squeeze=False)
+    cols = 3 if policy is not None else 2
+    fig, axes = plt.subplots(nj, cols, figsize=(5.2 * cols, 3.6 * nj + 0.6), squeeze=False, layout="constrained")
     th, thd = np.degrees(rec.theta[1:]), np.degrees(rec.theta_dot[1:])
     for j in range(nj):
         val, label = _joint_display(rec, j)
-        for row, (c, lab, cmap) in enumerate(((val[1:], label, "viridis"),
-                                              (rec.tau[1:, j], f"{rec.joint_names[j]} torque, "
-                                               f"{'N' if rec.joint_units[j] == 'm' else 'N m'}", "coolwarm"))):
-            ax = axes[row, j]
+        name = rec.joint_names[j]
+        torque = f"{name} torque, {'N' if rec.joint_units[j] == 'm' else 'N m'}"
+        for col, (c, lab, cmap) in enumerate(((val[1:], label, "viridis"), (rec.tau[1:, j], torque, "coolwarm"))):
+            ax = axes[j, col]
             sc = ax.scatter(th, thd, c=c, s=3, cmap=cmap)
             fig.colorbar(sc, ax=ax, label=lab)
             ax.set_xlabel("swing angle, deg")
             ax.set_ylabel("swing rate, deg/s")
             ax.axhline(0, color="grey", lw=0.5)
             ax.axvline(0, color="grey", lw=0.5)
-            ax.set_title(f"episode: {lab}", fontsize=9)
+            ax.set_title(f"episode, coloured by {lab.split(',')[0]}", fontsize=10)
         if policy is not None:
             gth, grate, acts = policy
-            ax = axes[2, j]
+            ax = axes[j, 2]
             im = ax.pcolormesh(np.degrees(gth), np.degrees(grate), acts[:, :, j], cmap="RdBu_r", vmin=-1, vmax=1,
                                shading="auto")
-            fig.colorbar(im, ax=ax, label=f"{rec.joint_names[j]} action (-1 lower limit, +1 upper)")
+            fig.colorbar(im, ax=ax, label=f"{name} action\n(-1 lower limit, +1 upper)")
             ax.plot(th, thd, color="black", lw=0.4, alpha=0.5)
             ax.set_xlabel("swing angle, deg")
             ax.set_ylabel("swing rate, deg/s")
-            ax.set_title("policy (start posture, at rest) and the episode", fontsize=9)
-    fig.suptitle(title or "action map", fontsize=10)
-    fig.tight_layout()
+            ax.set_title(f"policy for {name} (start posture, at rest),\nepisode in black", fontsize=10)
+    fig.suptitle(title or "action map", fontsize=11)
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -22,7 +22,8 @@ angle theta and rate the controller saw when it decided, and:
   folded onto 180 deg: 0 at the bottom, 90 at a turning point (omega from the
   recorded half periods). Means and spreads of the phase are circular.
 
-For every event kind a histogram of ``angle_past_bottom`` gets a Gaussian fit
+For every event kind with at least ``MIN_FIT_EVENTS`` events a histogram of
+``angle_past_bottom`` gets a Gaussian fit
 A exp(-(x - mu)^2 / 2 sigma^2) (scipy ``curve_fit``, with 1-sigma errors from
 its covariance), as in the seed, beside the plain sample mean and standard
 deviation.
@@ -41,7 +42,7 @@ import numpy as np
 from ..recording import Recording
 
 HYSTERESIS = 0.1  # half-width of the Schmitt trigger around 1/2 of the posture line (dimensionless)
-_MIN_FIT_EVENTS = 4  # fewer events than this: no Gaussian fit (sample statistics only)
+MIN_FIT_EVENTS = 10  # fewer events than this: no Gaussian fit (sample statistics only)
 _DEFAULT_OMEGA = 2.0  # rad/s: used for the phase when the swing never crossed the bottom twice
 
 
@@ -141,7 +142,7 @@ def _gaussian(x: np.ndarray, a: float, mu: float, sigma: float) -> np.ndarray:
 def gaussian_fit(values: np.ndarray) -> dict[str, Any] | None:
     """Histogram of ``values`` and the fit of A exp(-(x-mu)^2/2 sigma^2): A, mu, sigma and their errors."""
     v = np.asarray(values, dtype=float)
-    if v.size < _MIN_FIT_EVENTS:
+    if v.size < MIN_FIT_EVENTS:
         return None
     from scipy.optimize import OptimizeWarning, curve_fit
     spread = float(v.std())
@@ -159,6 +160,10 @@ def gaussian_fit(values: np.ndarray) -> dict[str, Any] | None:
             popt, pcov = curve_fit(_gaussian, centres, counts.astype(float), p0=p0, maxfev=5000)
         err = np.sqrt(np.diag(pcov))
         ok = bool(np.all(np.isfinite(popt)) and np.all(np.isfinite(err)) and abs(popt[2]) > 0)
+        # a fit that disagrees with the data it was fitted to (peak far outside the histogram, a
+        # centre far from the sample mean) is worse than none: fall back to the moments below
+        ok = (ok and popt[0] <= 2.0 * counts.max() and abs(popt[1] - v.mean()) <= 2.0 * spread + width
+              and abs(popt[2]) <= 1.5 * spread + width)
     except (RuntimeError, ValueError):
         ok = False
     if ok:
@@ -208,42 +213,51 @@ def events_table(events: list[PumpEvent]) -> list[dict[str, Any]]:
 
 
 def plot_phase(events: list[PumpEvent], stats: dict[str, Any], path: str | Path, title: str = "") -> None:
-    """pump_phase.png: per event kind, the histogram of the angle past the bottom with its Gaussian fit,
-    and the half-cycle phase histogram."""
+    """pump_phase.png: per event kind (one column each), the histogram of the swing angle past the
+    bottom at the decision (with a Gaussian fit when there are ``MIN_FIT_EVENTS`` events or more) and
+    the histogram of the phase in the half cycle."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     kinds = list(stats) or ["(no pumps)"]
-    fig, axes = plt.subplots(2, len(kinds), figsize=(4.2 * len(kinds), 6.5), squeeze=False)
+    fig, axes = plt.subplots(2, len(kinds), figsize=(max(5.0 * len(kinds), 6.0), 7.0), squeeze=False,
+                             layout="constrained")
     for j, kind in enumerate(kinds):
         ax, axp = axes[0, j], axes[1, j]
         st = stats.get(kind)
         if st is None:
             ax.text(0.5, 0.5, "no pump events", ha="center", transform=ax.transAxes)
-            axp.axis("off")
+            ax.set_axis_off()
+            axp.set_axis_off()
             continue
         ang = np.degrees([e.angle_past_bottom for e in events if e.kind == kind])
         fit = st["fit_deg"]
-        edges = fit["edges"] if fit else max(3, len(ang) // 2)
-        ax.hist(ang, bins=edges, color="#7fa7d9", edgecolor="black")
-        label = f"mean {st['angle_past_bottom_mean_deg']:.2f}, sd {st['angle_past_bottom_std_deg']:.2f}"
+        edges = fit["edges"] if fit else max(3, min(15, len(ang)))
+        counts, _, _ = ax.hist(ang, bins=edges, color="#7fa7d9", edgecolor="black",
+                               label=f"events, mean {st['angle_past_bottom_mean_deg']:.2f} "
+                                     f"sd {st['angle_past_bottom_std_deg']:.2f} deg")
+        top = max(float(np.max(counts)), 1.0)
         if fit and fit["mu"] is not None:
             x = np.linspace(min(fit["edges"]), max(fit["edges"]), 200)
             ax.plot(x, _gaussian(x, fit["A"], fit["mu"], fit["sigma"]), "r-",
-                    label=f"fit A={fit['A']:.2g}, mu={fit['mu']:.2f}, sigma={fit['sigma']:.2f}")
-        ax.set_title(f"{kind} (n={st['count']}): {label} deg", fontsize=9)
-        ax.set_xlabel("swing angle past the bottom at the decision, deg")
+                    label=f"Gaussian fit ({fit['method'].split(' (')[0]}): mu {fit['mu']:.2f}, "
+                          f"sigma {fit['sigma']:.2f} deg")
+            note = ""
+        else:
+            note = f"\n(no Gaussian fit: {st['count']} events, a fit needs {MIN_FIT_EVENTS})"
+        ax.set_ylim(0, top * 1.35)  # the bars set the scale, room above them for the legend
+        ax.set_title(f"{kind}: {st['count']} events{note}", fontsize=10)
+        ax.set_xlabel("swing angle past the bottom, deg\n(+ after the bottom, - before it)")
         ax.set_ylabel("events")
-        if fit and fit["mu"] is not None:
-            ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left")
         ph = [e.phase_deg for e in events if e.kind == kind]
         axp.hist(ph, bins=np.linspace(0, 180, 37), color="#f0b27a", edgecolor="black")
         axp.set_xlim(0, 180)
         axp.set_xticks([0, 45, 90, 135, 180])
-        axp.set_xlabel("phase in the half cycle, deg (0 bottom, 90 turning point)")
+        axp.set_xlabel("phase in the half cycle, deg\n(0 bottom, 90 turning point)")
         axp.set_ylabel("events")
-        axp.set_title(f"phase {st['phase_mean_deg']:.1f} +- {st['phase_std_deg']:.1f} deg (circular)", fontsize=9)
-    fig.suptitle(title or "pump phase", fontsize=10)
-    fig.tight_layout()
+        axp.set_title(f"phase {st['phase_mean_deg']:.1f} +- {st['phase_std_deg']:.1f} deg (circular mean, sd)",
+                      fontsize=10)
+    fig.suptitle(title or "pump phase: where in the swing the rider decides", fontsize=11)
     fig.savefig(path, dpi=110)
     plt.close(fig)
