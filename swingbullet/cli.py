@@ -2,12 +2,17 @@
 
 Each command lives in its own module under ``swingbullet.commands`` with two
 functions: ``add_parser(subparsers)`` and ``run(args) -> int``. This module only
-dispatches and turns :class:`UserError` into one line on stderr and exit code 2.
+dispatches and maps every failure to one line on stderr: bad input and expected
+failures (:class:`UserError`, ``OSError``, ``ValueError``, ``OverflowError``,
+``MemoryError``, ``UnicodeDecodeError``, ``pybullet.error``) exit with code 2; an
+unexpected exception exits with code 1 and suggests ``--debug``, which shows its
+traceback instead.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import sys
@@ -42,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
         "Simulate, evolve and analyse a person pumping a playground swing in PyBullet."))
     parser.add_argument("--version", action="version", version=f"swingbullet {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    parser.add_argument("--debug", action="store_true",
+                        help="on an unexpected error, show the Python traceback instead of one line")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name, modname in COMMANDS:
@@ -57,12 +64,50 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(message)s", stream=sys.stderr, force=True)
     try:
         return int(args.func(args))
-    except UserError as exc:
-        print(f"swingbullet: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("swingbullet: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - the one place every failure becomes one line
+        if args.debug and not isinstance(exc, UserError):
+            raise
+        message, code = describe_error(exc)
+        print(f"swingbullet: error: {message}", file=sys.stderr)
+        return code
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def describe_error(exc: BaseException) -> tuple[str, int]:
+    """(one-line message, exit code) for an exception that reached the command line."""
+    if isinstance(exc, UserError):
+        return _one_line(exc), 2
+    if isinstance(exc, UnicodeDecodeError):
+        return (f"a file is not text ({_one_line(exc)}): give a text file (INI, TOML, JSON, URDF) "
+                f"of the kind the option asks for"), 2
+    if isinstance(exc, OSError):
+        what = exc.strerror or _one_line(exc) or type(exc).__name__
+        where = f" {exc.filename}" if exc.filename else ""
+        hint = {errno.ENOSPC: "free some space or write elsewhere",
+                errno.EDQUOT: "free some space or write elsewhere",
+                errno.EACCES: "choose a location you can write", errno.EPERM: "choose a location you can write",
+                errno.EROFS: "the file system is read-only: write elsewhere",
+                errno.ENOENT: "check the path", errno.EISDIR: "give a file name, not a directory",
+                errno.ENOTDIR: "check the path"}.get(exc.errno or 0, "check the path and the disk")
+        return f"cannot use{where}: {what} ({hint})", 2
+    if isinstance(exc, MemoryError):
+        return ("out of memory: shorten the run (--duration / --episode), fewer chain links, or a smaller "
+                "population"), 2
+    if isinstance(exc, OverflowError):
+        return f"a number is too large ({_one_line(exc)}): use smaller values", 2
+    if isinstance(exc, ValueError):
+        return f"bad value ({_one_line(exc)}): check the options and files given", 2
+    pb = sys.modules.get("pybullet")
+    if pb is not None and isinstance(exc, getattr(pb, "error", ())):
+        return f"PyBullet refused the model ({_one_line(exc)}): check the model parameters", 2
+    name = type(exc).__name__
+    return f"unexpected {name}: {_one_line(exc)} (rerun with swingbullet --debug ... for the traceback)", 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,16 +3,39 @@
 from __future__ import annotations
 
 import logging
+import os
 from typing import Callable
 
 import numpy as np
 
 from .controllers import Controller
-from .errors import SimulationBlowup
+from .errors import SimulationBlowup, UserError
 from .recording import Recording
 from .world import SwingWorld
 
 log = logging.getLogger(__name__)
+
+_FLOAT_BYTES = 8
+_MEMORY_FRACTION = 0.5  # an episode may record into at most this share of the machine's memory
+
+
+def recording_bytes(n_steps: int, n_joints: int) -> int:
+    """Bytes the arrays of a recording of ``n_steps`` control steps take (see :func:`run_episode`)."""
+    return (n_steps + 1) * (8 + 7 * n_joints) * _FLOAT_BYTES
+
+
+def check_episode_size(world: SwingWorld, duration: float) -> int:
+    """Number of control steps of an episode; UserError if its recording would not fit in memory."""
+    n = int(round(duration / world.control_dt))
+    need = recording_bytes(n, len(world.joint_names))
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not Linux
+        total = 8 << 30
+    if need > _MEMORY_FRACTION * total:
+        raise UserError(f"a {duration:g} s episode records {n} control steps ({need / 2**30:.1f} GiB), more than "
+                        f"half of this machine's {total / 2**30:.1f} GiB: shorten the episode or lower sim.control_hz")
+    return n
 
 
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
@@ -24,7 +47,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     ends the episode early: the recording keeps every step up to it and its
     ``status`` says what happened.
     """
-    n = int(round(duration / world.control_dt))
+    n = check_episode_size(world, duration)
     nj = len(world.joint_names)
     t = np.zeros(n + 1)
     theta = np.zeros(n + 1)

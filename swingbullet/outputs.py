@@ -1,52 +1,76 @@
-"""Writing a run's files: atomic JSON, the episode outputs shared by simulate and replay."""
+"""Writing a run's files: the episode outputs shared by simulate and replay.
+
+Atomic writes live in :mod:`swingbullet.rundir` (re-exported here for old imports).
+"""
 
 from __future__ import annotations
 
-import json
 import logging
-import os
+import shutil
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 from .plots import plot_angle, plot_energy
 from .recording import Recording, summary
+from .rundir import check_writable, finite_or_null, remove_temporaries, write_json_atomic, write_with
+from .errors import UserError
 
 log = logging.getLogger(__name__)
 
-
-def write_json_atomic(path: str | Path, data: Any) -> None:
-    """Write JSON to ``path`` via a temporary file and rename, so a reader never sees half a file."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_default) + "\n")
-    os.replace(tmp, path)
+EPISODE_FILES = ("trajectory.csv", "summary.json", "angle.png", "energy.png", "animation.gif")
 
 
-def _default(obj: Any) -> Any:
+def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] = EPISODE_FILES) -> None:
+    """Before any work: ``out`` must be writable and hold no results (unless ``overwrite``)."""
+    out = Path(out)
+    check_writable(out)
+    present = [f for f in files if (out / f).exists()]
+    if present and not overwrite:
+        raise UserError(f"--out {out} already holds results ({', '.join(present)}): add --overwrite to "
+                        f"replace them, or choose another directory")
+
+
+@contextmanager
+def results_dir(out: str | Path) -> Iterator[Path]:
+    """Create ``out`` for writing; on failure remove what this left behind (the whole dir if it made it)."""
+    out = Path(out)
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    remove_temporaries(out, recursive=False)
     try:
-        import numpy as np
-        if isinstance(obj, np.generic):
-            return obj.item()
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(obj)
+        yield out
+    except BaseException:
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        else:
+            remove_temporaries(out, recursive=False)
+        raise
 
 
 def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary."""
+    """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary.
+
+    summary.json is strict JSON: a value that is not finite (NaN, infinity) is
+    written as null and its name listed under ``non_finite``.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / ".trajectory.csv.tmp"
-    rec.write_csv(tmp)
-    os.replace(tmp, out / "trajectory.csv")
+    write_with(out / "trajectory.csv", rec.write_csv)
     summ = summary(rec)
     summ["complete"] = rec.ok
     if extra:
         summ.update(extra)
-    write_json_atomic(out / "summary.json", summ)
-    plot_angle(rec, out / "angle.png")
-    plot_energy(rec, out / "energy.png")
+    found: list[str] = []
+    clean = finite_or_null(summ, found=found)
+    if found:
+        clean["non_finite"] = found
+        log.warning("summary.json: %s not finite, written as null", ", ".join(found))
+    write_json_atomic(out / "summary.json", clean)
+    write_with(out / "angle.png", lambda p: plot_angle(rec, p))
+    write_with(out / "energy.png", lambda p: plot_energy(rec, p))
     log.info("wrote %s", out)
     return summ
+
+
+__all__ = ["EPISODE_FILES", "check_results_dir", "results_dir", "write_episode", "write_json_atomic"]

@@ -21,21 +21,33 @@ MODELS = ("pendulum", "standing", "seated")
 
 
 def _p(default: Any, unit: str, doc: str, *, positive: bool = False,
-       nonneg: bool = False, choices: tuple[str, ...] | None = None) -> Any:
-    """A dataclass field carrying its unit, description and validity rule."""
+       nonneg: bool = False, choices: tuple[str, ...] | None = None,
+       minimum: float | None = None, maximum: float | None = None) -> Any:
+    """A dataclass field carrying its unit, description and validity rule (``minimum``/``maximum`` inclusive)."""
     return field(default=default, metadata={
         "unit": unit, "doc": doc, "positive": positive, "nonneg": nonneg,
-        "choices": choices})
+        "choices": choices, "minimum": minimum, "maximum": maximum})
+
+
+MAX_PHYSICS_HZ = 20000.0  # Hz: 20x the humanoids' 960 Hz; beyond it a 30 s episode takes hours
+MAX_DURATION_S = 86400.0  # s: one simulated day
+MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (longer chains fail to load)
+MAX_SOLVER_ITERATIONS = 10000
 
 
 @dataclass(frozen=True)
 class SimParams:
     """Time stepping and start state."""
-    physics_hz: float = _p(240.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
-    control_hz: float = _p(60.0, "Hz", "controller rate; physics_hz / control_hz must be a whole number", positive=True)
-    duration: float = _p(30.0, "s", "episode length", positive=True)
-    theta0_deg: float = _p(10.0, "deg", "initial swing angle (pivot-to-seat line from vertical)")
-    solver_iterations: int = _p(100, "-", "constraint solver iterations per step", positive=True)
+    physics_hz: float = _p(240.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+                           maximum=MAX_PHYSICS_HZ)
+    control_hz: float = _p(60.0, "Hz", "controller rate; physics_hz / control_hz must be a whole number", positive=True,
+                           maximum=MAX_PHYSICS_HZ)
+    duration: float = _p(30.0, "s", "episode length (at least one control step)", positive=True,
+                         maximum=MAX_DURATION_S)
+    theta0_deg: float = _p(10.0, "deg", "initial swing angle (pivot-to-seat line from vertical)",
+                           minimum=-180.0, maximum=180.0)
+    solver_iterations: int = _p(100, "-", "constraint solver iterations per step", positive=True,
+                                maximum=MAX_SOLVER_ITERATIONS)
     control_mode: str = _p("target", "-", "target: actions are joint targets for a PD law; torque: actions are torques",
                            choices=("target", "torque"))
     ragdoll: bool = _p(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
@@ -51,7 +63,8 @@ class SimParams:
 class HumanoidSimParams(SimParams):
     """Time stepping for the humanoids: 960 Hz physics, since at 240 Hz a limb driven by its
     full torque runs up to 12 deg into a joint stop inside the hand loop (1.2 deg at 960 Hz)."""
-    physics_hz: float = _p(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
+    physics_hz: float = _p(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+                           maximum=MAX_PHYSICS_HZ)
 
 
 @dataclass(frozen=True)
@@ -59,7 +72,7 @@ class SwingParams:
     """The swing: one rigid rod or a chain of rigid links, pivot at the top."""
     kind: str = _p("chain", "-", "rod (one rigid link) or chain (links rigid links)", choices=("rod", "chain"))
     links: int = _p(2, "-", "number of chain links (chain only); with hands on the rope the lowest link ends at the grip",
-                    positive=True)
+                    positive=True, maximum=MAX_LINKS)
     length: float = _p(2.2, "m", "pivot to seat length (playground 1.9-2.6 m)", positive=True)
     rope_mass: float = _p(2.0, "kg", "total mass of the rod or chain, spread evenly along it", positive=True)
     seat_mass: float = _p(2.0, "kg", "mass of the seat", positive=True)
@@ -280,6 +293,11 @@ def load_params(model: str, config: str | Path | None = None,
                 raise UserError(f"parameter {dotted} must be positive, got {v}")
             if md["nonneg"] and v < 0:
                 raise UserError(f"parameter {dotted} must not be negative, got {v}")
+            unit = "" if md["unit"] == "-" else f" {md['unit']}"
+            if md.get("minimum") is not None and v < md["minimum"]:
+                raise UserError(f"parameter {dotted} must be at least {md['minimum']:g}{unit}, got {v:g}")
+            if md.get("maximum") is not None and v > md["maximum"]:
+                raise UserError(f"parameter {dotted} must be at most {md['maximum']:g}{unit}, got {v:g}")
             if md["choices"] and v not in md["choices"]:
                 raise UserError(f"parameter {dotted} must be one of {', '.join(md['choices'])}, got {v!r}")
             kwargs[key] = v
@@ -297,6 +315,9 @@ def _check_consistency(params: Params) -> None:
         raise UserError(f"control period is not a whole number of physics steps: physics_hz/control_hz = "
                         f"{sim.physics_hz:g}/{sim.control_hz:g} = {ratio:.4g}; choose sim.control_hz dividing "
                         f"sim.physics_hz (e.g. 60 with 240)")
+    if sim.duration * sim.control_hz < 1.0 - 1e-9:
+        raise UserError(f"sim.duration {sim.duration:g} s is shorter than one control step "
+                        f"(1/{sim.control_hz:g} Hz = {1.0 / sim.control_hz:g} s): give a longer duration")
     for sname, sec in params.sections.items():
         d = dataclasses.asdict(sec)
         for key in d:

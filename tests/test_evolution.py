@@ -139,12 +139,12 @@ def test_corrupt_checkpoint(tmp_path, capsys):
     assert evolve("--config", str(tiny_config(tmp_path, generations=1)), "--workers", "1", "--out", str(out)) == 0
     cp = sorted((out / "checkpoints").glob("gen-*.pkl"))[-1]
     cp.write_bytes(b"not a pickle")
-    _fails(capsys, "--resume", "--generations", "2", "--out", str(out), match="is corrupt")
+    _fails(capsys, "--resume", "--generations", "2", "--out", str(out), match="does not match the hash")
     assert cp.read_bytes() == b"not a pickle" and (out / "best.json").is_file()
 
 
 def test_resume_refuses_reconfiguration(neat_run, capsys):
-    _fails(capsys, "--resume", "--fitness", "eq70", "--out", str(neat_run), match="drop --fitness")
+    _fails(capsys, "--resume", "--fitness", "eq70", "--out", str(neat_run), match="--fitness eq70 (the run's: eq71)")
 
 
 def kill_genome_3(spec: EvalSpec, key: int, payload) -> tuple[int, EvalResult]:

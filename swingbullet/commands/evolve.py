@@ -8,16 +8,17 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import sys
 from pathlib import Path
 
 from ..errors import UserError
 from ..params import MODELS, parse_override
-from ..progress import progress_bar
+from ..progress import Progress
 from ..evolution.fitness import PRESETS
 from ..evolution.neat_run import NETWORKS
 from ..evolution.run_config import ALGOS, default_config_path, load_run_config
-from ..evolution.runner import Callbacks, RunOptions, evolve
+from ..evolution.runner import Callbacks, RunOptions, evolve, read_run
 
 log = logging.getLogger(__name__)
 DEFAULT_SEED = 1
@@ -57,52 +58,82 @@ def _config_seed(rc) -> int | None:
     return int(s) if s else None
 
 
+def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list[str]:
+    """The configuration flags given with --resume whose values differ from the run's (named with both values)."""
+    diff = []
+    pairs = [("algo", args.algo, rc.algo), ("model", args.model, rc.model), ("network", args.network, rc.network),
+             ("fitness", args.fitness, rc.fitness), ("seed", args.seed, seed),
+             ("swing", args.swing, rc.param_overrides.get("swing.kind", "chain" if args.swing else None))]
+    for name, given, have in pairs:
+        if given is not None and given != have:
+            diff.append(f"--{name} {given} (the run's: {have})")
+    if args.episode is not None and not math.isclose(args.episode, rc.episode_s, rel_tol=0, abs_tol=1e-12):
+        diff.append(f"--episode {args.episode:g} (the run's: {rc.episode_s:g})")
+    for text in args.param:
+        key, value = parse_override(text)
+        have = rc.param_overrides.get(key)
+        if have is None or not _same_value(value, have):
+            diff.append(f"--param {key}={value} (the run's: {have if have is not None else 'not set'})")
+    if args.config is not None and load_run_config(args.config).text != rc.text:
+        diff.append(f"--config {args.config} (its text differs from the run's config.ini)")
+    return diff
+
+
+def _same_value(a: str, b: str) -> bool:
+    try:
+        return float(a) == float(b)
+    except ValueError:
+        return str(a).strip().lower() == str(b).strip().lower()
+
+
+def _fresh_config(args: argparse.Namespace):
+    """The RunConfig of a new run from the flags, and the command-line overrides to record in run.json."""
+    if args.config is not None:
+        rc = load_run_config(args.config)
+        for name in ("algo", "model"):
+            given = getattr(args, name)
+            if given is not None and given != getattr(rc, name):
+                raise UserError(f"--{name} {given} does not match {args.config} ({name} = {getattr(rc, name)})")
+    else:
+        rc = load_run_config(default_config_path(args.algo or "neat", args.model or "pendulum",
+                                                 args.network or "feedforward"))
+    overrides = dict(rc.param_overrides)
+    overrides.update(parse_override(t) for t in args.param)
+    if args.swing:
+        overrides["swing.kind"] = args.swing
+    recorded = {"fitness": args.fitness, "episode_s": args.episode, "network": args.network,
+                "param_overrides": overrides}
+    rc = rc.with_overrides(fitness=args.fitness, episode_s=args.episode, network=args.network,
+                           param_overrides=overrides)
+    return rc, {k: v for k, v in recorded.items() if v is not None}
+
+
 def run(args: argparse.Namespace) -> int:
     opts = RunOptions(out=args.out, seed=DEFAULT_SEED, workers=args.workers, cluster=args.cluster,
                       resume=args.resume, command=["swingbullet"] + sys.argv[1:])
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    if args.generations is not None and args.generations < 1:
+        raise UserError(f"--generations must be at least 1, got {args.generations}")
     rc = None
     if args.resume:
-        fixed = [name for name in ("algo", "model", "config", "network", "fitness", "episode", "swing", "seed")
-                 if getattr(args, name) is not None] + (["param"] if args.param else [])
-        if fixed:
-            raise UserError(f"--resume continues the run as it was configured; drop "
-                            f"{', '.join('--' + f for f in fixed)} (only --generations, --workers, --cluster apply)")
+        run_doc, run_rc = read_run(args.out)
+        diff = _resume_conflicts(args, run_rc, run_doc.seed)
+        if diff:
+            raise UserError(f"--resume continues {args.out} as it was started; these differ from it: "
+                            f"{'; '.join(diff)}. Drop them (only --generations, --workers, --cluster may change)")
     else:
-        if args.config is not None:
-            rc = load_run_config(args.config)
-            for name in ("algo", "model"):
-                given = getattr(args, name)
-                if given is not None and given != getattr(rc, name):
-                    raise UserError(f"--{name} {given} does not match {args.config} ({name} = {getattr(rc, name)})")
-        else:
-            rc = load_run_config(default_config_path(args.algo or "neat", args.model or "pendulum",
-                                                     args.network or "feedforward"))
-        overrides = dict(rc.param_overrides)
-        overrides.update(parse_override(t) for t in args.param)
-        if args.swing:
-            overrides["swing.kind"] = args.swing
-        rc = rc.with_overrides(fitness=args.fitness, episode_s=args.episode, network=args.network,
-                               param_overrides=overrides)
+        rc, opts.overrides = _fresh_config(args)
         seed = args.seed if args.seed is not None else _config_seed(rc)
         opts.seed = seed if seed is not None else DEFAULT_SEED
-    with progress_bar(0, "generations", unit="gen") as gbar, progress_bar(0, "evaluations", unit="ev") as ebar:
-        def start(first: int, last: int) -> None:
-            gbar.reset(total=last)
-            gbar.update(first)
-
-        def gen_start(gen: int, n: int) -> None:
-            ebar.reset(total=n)
-            ebar.set_description(f"generation {gen}")
-
-        def gen_end(row: dict) -> None:
-            gbar.update(1)
-            gbar.set_postfix(best=f"{row['best_fitness']:.4g}", mean=f"{row['mean_fitness']:.4g}")
-
-        summary = evolve(rc, opts, Callbacks(start=start, generation_start=gen_start,
-                                             evaluation=ebar.update, generation_end=gen_end),
-                         generations=args.generations)
+    with Progress() as progress:
+        summary = evolve(rc, opts, progress.callbacks(Callbacks), generations=args.generations)
     info = summary["best_info"]
-    log.info("best fitness %.6g (generation %s): amplitude %.1f deg from %.1f deg, %d pumps; files in %s",
-             summary["best_fitness"], summary["best_generation"], info.get("theta_max_deg", float("nan")),
-             info.get("theta_init_deg", float("nan")), int(info.get("pumps", 0)), summary["out"])
+    out = summary["out"]
+    log.info("best fitness %.6g (generation %s): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
+             "to %.0f deg) with %d pumps. Next: swingbullet inspect %s; swingbullet replay %s --out %s",
+             summary["best_fitness"], summary["best_generation"], summary["best_replayed_deg"],
+             info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)), out, out,
+             Path(out) / "replay")
     return 0
+

@@ -9,7 +9,6 @@ Every input is checked before anything is written.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
 from pathlib import Path
@@ -18,7 +17,9 @@ import numpy as np
 
 from ..errors import UserError
 from ..models import MODELS, build_params, describe_params
+from ..outputs import check_results_dir, results_dir
 from ..params import parse_override
+from ..rundir import write_json_atomic, write_with
 
 log = logging.getLogger(__name__)
 
@@ -29,6 +30,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?", help="model name (see --list)")
     p.add_argument("--list", action="store_true", help="list the models and their parameters")
     p.add_argument("--out", metavar="DIR", help="output directory (created)")
+    p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="override a model parameter (repeatable), e.g. --param delta=0.01")
     p.set_defaults(func=run)
@@ -57,8 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.out:
         raise UserError("--out DIR is required: the directory for trajectory.csv and the plots")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} exists and is not a directory")
+    check_results_dir(out, args.overwrite, ("trajectory.csv", "summary.json"))
     overrides = dict(parse_override(text) for text in args.param)
     params = build_params(spec.params, overrides)
     log.debug("running %s", spec.name)
@@ -66,10 +67,10 @@ def run(args: argparse.Namespace) -> int:
         traj = spec.run(params)
     except (ValueError, RuntimeError) as exc:
         raise UserError(f"model {spec.name} failed: {exc}") from None
-    out.mkdir(parents=True, exist_ok=True)
-    traj.write_csv(out / "trajectory.csv")
-    (out / "summary.json").write_text(json.dumps(_summary(traj), indent=2) + "\n")
-    pngs = spec.plot(traj, out)
+    with results_dir(out):
+        write_with(out / "trajectory.csv", traj.write_csv)
+        write_json_atomic(out / "summary.json", _summary(traj))
+        pngs = spec.plot(traj, out)
     log.info("wrote %s, summary.json and %s", out / "trajectory.csv", ", ".join(p.name for p in pngs))
     return 0
 

@@ -16,12 +16,15 @@ import logging
 from pathlib import Path
 
 from ..errors import UserError
-from ..outputs import write_episode
+from .._display import check_display
+from ..outputs import EPISODE_FILES, check_results_dir, results_dir, write_episode
+from ..rundir import write_with
 from ..progress import progress_bar
 from .inspect import add_trust_argument
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
+REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -59,8 +62,9 @@ def run(args: argparse.Namespace) -> int:
     params = genome_params(args, genome)
     check_urdf(args.urdf)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)
+    if args.gui:
+        check_display()
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         rp_mod.check_fits(genome, world)
@@ -72,10 +76,11 @@ def run(args: argparse.Namespace) -> int:
         with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
             replay = rp_mod.run(genome, world, params, step_hook(bar, world, gif, args.gui))
         analysis = rp_mod.analyse(replay)
-        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
-        rp_mod.write_analysis(replay, out, analysis)
-        if gif is not None:
-            gif.save(out / "animation.gif")
+        with results_dir(out):
+            summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
+            rp_mod.write_analysis(replay, out, analysis)
+            if gif is not None:
+                write_with(out / "animation.gif", gif.save)
     finally:
         world.close()
     amp = analysis["amplitude"]

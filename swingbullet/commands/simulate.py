@@ -9,9 +9,11 @@ from pathlib import Path
 
 from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
-from ..episode import run_episode
+from .._display import check_display
+from ..episode import check_episode_size, run_episode
 from ..errors import UserError
-from ..outputs import write_episode
+from ..outputs import check_results_dir, results_dir, write_episode
+from ..rundir import write_with
 from ..params import MODELS, load_params, parse_override
 from ..progress import progress_bar
 
@@ -35,6 +37,7 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True)
     p.add_argument("--urdf", metavar="FILE", help="load this URDF instead of the one built from the "
                    "parameters (it must have the model's link and joint names)")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
+    p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     p.add_argument("--gif", action="store_true", help="also write animation.gif (TinyRenderer, headless)")
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
@@ -108,22 +111,24 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     check_urdf(args.urdf)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite)
+    if args.gui:
+        check_display()
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         controller = make_controller(args.controller, world, gui=args.gui)
         world.reset(math.radians(params.sim.theta0_deg))
+        steps = check_episode_size(world, params.sim.duration)
         gif = None
         if args.gif:
             from ..render import GifRecorder
             gif = GifRecorder(world)
-        steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
             rec = run_episode(world, controller, params.sim.duration, progress=step_hook(bar, world, gif, args.gui))
-        summ = write_episode(rec, out, {"controller": args.controller})
-        if gif is not None:
-            gif.save(out / "animation.gif")
+        with results_dir(out):
+            summ = write_episode(rec, out, {"controller": args.controller})
+            if gif is not None:
+                write_with(out / "animation.gif", gif.save)
     finally:
         world.close()
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",

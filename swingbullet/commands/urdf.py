@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 from ..params import MODELS, load_params, parse_override
+from ..rundir import check_file_writable, write_atomic
 from ..urdf_builder import build
 
 
@@ -18,15 +18,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--config", metavar="FILE.toml")
     p.add_argument("--out", required=True, metavar="FILE.urdf")
+    p.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     overrides = dict(parse_override(t) for t in args.param)
-    geometry = build(load_params(args.model, args.config, overrides))
     out = Path(args.out)
+    check_file_writable(out, "--out", args.overwrite)
+    geometry = build(load_params(args.model, args.config, overrides))
+    created = [p for p in reversed(out.parents) if not p.exists()]
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_text(geometry.urdf)
-    os.replace(tmp, out)
+    try:
+        write_atomic(out, geometry.urdf)
+    except BaseException:
+        for d in reversed(created):
+            d.rmdir()
+        raise
     return 0

@@ -27,6 +27,9 @@ from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
 
 ALGOS = ("neat", "ga")
+MAX_CONFIG_BYTES = 1 << 20  # an evolution config is a few KiB
+MAX_EPISODE_S = 3600.0  # s: one genome's episode
+MAX_GENERATIONS = 1_000_000
 _RUN_KEYS = ("model", "fitness", "episode", "theta0_deg", "generations", "network", "params")
 
 
@@ -70,10 +73,12 @@ def _validate(rc: RunConfig) -> None:
     get_preset(rc.fitness)
     if rc.model not in MODELS:
         raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(MODELS)}")
-    if not rc.episode_s > 0:
-        raise UserError(f"episode length must be positive, got {rc.episode_s}")
-    if rc.generations < 1:
-        raise UserError(f"generations must be at least 1, got {rc.generations}")
+    if not 0 < rc.episode_s <= MAX_EPISODE_S:
+        raise UserError(f"episode length must be positive and at most {MAX_EPISODE_S:g} s, got {rc.episode_s:g}")
+    if not 1 <= rc.generations <= MAX_GENERATIONS:
+        raise UserError(f"generations must be between 1 and {MAX_GENERATIONS}, got {rc.generations}")
+    if rc.theta0_deg is not None and not -180.0 <= rc.theta0_deg <= 180.0:
+        raise UserError(f"{rc.path}: theta0_deg must be between -180 and 180 deg, got {rc.theta0_deg:g}")
     if rc.network not in NETWORKS:
         raise UserError(f"{rc.path}: network must be one of {', '.join(NETWORKS)}, got {rc.network!r}")
 
@@ -81,10 +86,20 @@ def _validate(rc: RunConfig) -> None:
 def load_run_config(path: str | Path) -> RunConfig:
     """Parse and validate one config file; raises UserError with one clear line."""
     path = Path(path)
-    where = str(path)
     if not path.is_file():
         raise UserError(f"config file {path} not found (shipped configs: {config_dir()})")
-    text = path.read_text()
+    if path.stat().st_size > MAX_CONFIG_BYTES:
+        raise UserError(f"config file {path} is larger than {MAX_CONFIG_BYTES >> 10} KiB: not an evolution config")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise UserError(f"config file {path} is not a text (UTF-8) INI file") from None
+    return parse_run_config(text, str(path))
+
+
+def parse_run_config(text: str, where: str) -> RunConfig:
+    """Parse and validate the text of one config file (``where`` names it in messages)."""
+    path = where
     parser = configparser.ConfigParser(interpolation=None)
     try:
         parser.read_string(text, source=where)
@@ -131,4 +146,5 @@ def load_run_config(path: str | Path) -> RunConfig:
     return rc
 
 
-__all__ = ["ALGOS", "PRESETS", "RunConfig", "config_dir", "default_config_path", "load_run_config"]
+__all__ = ["ALGOS", "PRESETS", "RunConfig", "config_dir", "default_config_path", "load_run_config",
+           "parse_run_config"]

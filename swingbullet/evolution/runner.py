@@ -1,10 +1,18 @@
 """The generation loop behind ``swingbullet evolve``: evaluate, report, reproduce, checkpoint.
 
-Every generation writes ``stats.csv``, ``timing.csv``, ``fitness.png`` (and
-``species.png`` for NEAT), ``best.json`` / ``best.pkl`` when the best improves,
-and a checkpoint of the *next* generation, so a run killed at any moment
-resumes (``resume=True``) from the last checkpoint and produces exactly the
-rows an uninterrupted run would have.
+Order of a start: check ``--out`` is writable and holds no other run (or,
+resuming, read and validate its ``run.json`` and newest checkpoint); build the
+model's world and the algorithm; connect the evaluator (workers, Dask); only
+then create the directory, lock it (:class:`~swingbullet.rundir.DirLock`),
+remove leftover temporaries and write ``run.json`` / ``config.ini``. A start
+that fails leaves ``--out`` as it was (a directory it created is removed).
+
+Every generation the reporters write ``stats.csv``, ``timing.csv``,
+``fitness.png`` (``species.png`` for NEAT), ``best.json`` / ``best.pkl`` when
+the best improves; then the checkpoint of the *next* generation is written and
+its SHA-256 recorded in ``run.json``. A run killed at any moment resumes from
+its last recorded checkpoint (or from the start, when none was written) and
+produces exactly the rows an uninterrupted run would have.
 """
 
 from __future__ import annotations
@@ -12,7 +20,7 @@ from __future__ import annotations
 import logging
 import math
 import platform
-import sys
+import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -20,10 +28,13 @@ from typing import Any, Callable
 
 from ..errors import UserError
 from ..params import load_params
+from ..rundir import DirLock, check_writable, remove_temporaries, write_atomic, write_json_atomic
 from . import checkpoint as ckpt
+from .algorithms import Algorithm, make_algorithm
+from .documents import Checkpoint, RunDocument, config_hash, read_json_doc
 from .evaluate import EvalResult, EvalSpec, make_evaluator, worst_fitness
-from .genome_io import mlp_network_dict, neat_network_dict, write_best
-from .reporting import generation_row, plot_fitness, plot_species, write_csv
+from .reporters import BaseReporter, ReporterSet, RunState, default_reporters
+from .reporting import generation_row
 from .run_config import RunConfig
 
 log = logging.getLogger(__name__)
@@ -39,11 +50,12 @@ class RunOptions:
     cluster: str | None = None  # Dask address or local:K
     resume: bool = False
     command: list[str] = field(default_factory=list)
+    overrides: dict[str, Any] = field(default_factory=dict)  # command-line overrides of the config (run.json)
 
 
 @dataclass
 class Callbacks:
-    """Progress hooks (the CLI wires tqdm bars to them); all optional."""
+    """Progress hooks (the CLI wires bars or log lines to them); all optional."""
     start: Callable[[int, int], None] | None = None  # (first generation, last generation + 1)
     generation_start: Callable[[int, int], None] | None = None  # (generation, evaluations in it)
     evaluation: Callable[[int], None] | None = None  # (evaluations done since the last call)
@@ -52,76 +64,18 @@ class Callbacks:
 
 def _model_io(rc: RunConfig) -> dict[str, Any]:
     """Observation / action names and the input transform, from a world built once here."""
+    from ..episode import check_episode_size
     from ..world import SwingWorld
     from .network import input_transform
     overrides: dict[str, Any] = dict(rc.param_overrides)
     overrides["sim.duration"] = rc.episode_s
     params = load_params(rc.model, overrides=overrides)
     with SwingWorld(params) as world:
+        check_episode_size(world, rc.episode_s)
         centre, scale = input_transform(world)
         return {"inputs": list(world.observation_names), "outputs": list(world.action_names),
                 "centre": centre.tolist(), "scale": scale.tolist(), "params": params.as_dict(),
                 "theta0_deg": rc.theta0_deg if rc.theta0_deg is not None else params.sim.theta0_deg}
-
-
-class _GA:
-    def __init__(self, rc: RunConfig, n_in: int, n_out: int, seed: int, state: dict | None) -> None:
-        from .ga import GeneticAlgorithm
-        self.spec = rc.ga.mlp(n_in, n_out)
-        self.alg = (GeneticAlgorithm.from_state(rc.ga, self.spec, state["ga"]) if state
-                    else GeneticAlgorithm(rc.ga, self.spec, seed))
-        self.generation = state["generation"] if state else 0
-
-    def tasks(self) -> list[tuple[int, Any]]:
-        return list(self.alg.population.items())
-
-    def tell(self, fitness: dict[int, float]) -> None:
-        self._fitness = fitness
-
-    def reproduce(self) -> None:
-        self.alg.reproduce(self._fitness)
-        self.generation += 1
-
-    def species(self) -> None:
-        return None
-
-    def state(self) -> dict[str, Any]:
-        return {"generation": self.generation, "ga": self.alg.state()}
-
-    def describe(self, key: int, payload: Any) -> tuple[dict[str, Any], Any]:
-        return mlp_network_dict(self.spec, payload), {"weights": payload, "mlp": self.spec.as_dict()}
-
-
-class _Neat:
-    def __init__(self, rc: RunConfig, n_in: int, n_out: int, seed: int, state: dict | None,
-                 io: dict[str, Any]) -> None:
-        from .neat_run import NeatAlgorithm, check_io, load_neat_config
-        self.rc = rc
-        self.config = load_neat_config(rc.neat_text or "", where=rc.path)
-        check_io(self.config, n_in, n_out, rc.model, rc.path, tuple(io["inputs"]), tuple(io["outputs"]))
-        self.alg = NeatAlgorithm.from_state(self.config, state["neat"]) if state else NeatAlgorithm(self.config, seed)
-
-    @property
-    def generation(self) -> int:
-        return self.alg.generation
-
-    def tasks(self) -> list[tuple[int, Any]]:
-        return list(self.alg.population.items())
-
-    def tell(self, fitness: dict[int, float]) -> None:
-        self.alg.tell(fitness)
-
-    def reproduce(self) -> None:
-        self.alg.reproduce()
-
-    def species(self) -> dict[int, int]:
-        return self.alg.species_sizes()
-
-    def state(self) -> dict[str, Any]:
-        return {"generation": self.alg.generation, "neat": self.alg.state()}
-
-    def describe(self, key: int, payload: Any) -> tuple[dict[str, Any], Any]:
-        return neat_network_dict(payload, self.config, self.rc.network), payload
 
 
 def versions() -> dict[str, str]:
@@ -135,23 +89,24 @@ def versions() -> dict[str, str]:
     return out
 
 
-def _check_out_dir(opts: RunOptions) -> dict[str, Any] | None:
-    """Refuse to overwrite another run; on resume return the latest checkpoint."""
-    out = Path(opts.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file, not a directory")
-    present = [f for f in RUN_FILES if (out / f).exists()]
-    if opts.resume:
-        if not present:
-            raise UserError(f"--resume: {out} holds no run to resume (no checkpoints); drop --resume to start one")
-        data = ckpt.latest_checkpoint(out)
-        if data is None:
-            raise UserError(f"--resume: {out} has no checkpoint to resume from")
-        return data
+def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
+    """The run document of ``out`` and the configuration it describes (validated)."""
+    path = Path(out) / "run.json"
+    if not path.is_file():
+        raise UserError(f"--resume: {out} holds no run to resume (no run.json); drop --resume to start one")
+    doc = RunDocument.from_dict(read_json_doc(path, "run document"), str(path))
+    return doc, doc.run_config(str(path))
+
+
+def _present(out: Path) -> list[str]:
+    return [f for f in RUN_FILES if (out / f).exists()]
+
+
+def _check_new(out: Path) -> None:
+    present = _present(out)
     if present:
         raise UserError(f"--out {out} already holds a run ({', '.join(present)}): add --resume to continue it, "
                         f"or choose another directory")
-    return None
 
 
 def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
@@ -160,100 +115,168 @@ def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
                     weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp)
 
 
+class _Start:
+    """Everything a run needs, checked before anything is written."""
+
+    def __init__(self, rc: RunConfig | None, opts: RunOptions, generations: int | None) -> None:
+        out = Path(opts.out)
+        self.run: RunDocument | None = None
+        self.cp: Checkpoint | None = None
+        if opts.resume:
+            self.run, rc = read_run(out)
+            rc = rc.with_overrides(generations=generations)
+            self.seed = self.run.seed
+            self.cp = ckpt.latest_checkpoint(out, self.run)
+        else:
+            if rc is None:
+                raise UserError("no run configuration given")
+            _check_new(out)
+            rc = rc.with_overrides(generations=generations)
+            self.seed = opts.seed
+        self.rc = rc
+        self.io = _model_io(rc)
+        self.algo: Algorithm = make_algorithm(rc, self.io, self.seed, self.cp.algo_state if self.cp else None)
+
+
+def _run_document(start: _Start, opts: RunOptions, evaluator: str) -> RunDocument:
+    rc, io = start.rc, start.io
+    now = time.strftime("%Y-%m-%dT%H:%M:%S")
+    info = {"versions": versions(), "evaluator": evaluator,
+            "fitness": {"preset": rc.fitness, "weights": asdict(rc.weights)}, "episode_s": rc.episode_s,
+            "theta0_deg": io["theta0_deg"], "network": rc.network, "param_overrides": rc.param_overrides,
+            "params": io["params"], "inputs": io["inputs"], "outputs": io["outputs"]}
+    if start.run is not None:  # resuming: keep how it started, add this resume
+        doc = start.run
+        doc.generations = rc.generations
+        doc.resumed = doc.resumed + [{"command": opts.command, "at": now, "from_generation": start.algo.generation}]
+        doc.info = {**doc.info, **info}
+        return doc
+    return RunDocument(seed=start.seed, algo=rc.algo, model=rc.model, generations=rc.generations,
+                       config_file=rc.path, config_text=rc.text, overrides=dict(opts.overrides),
+                       config_hash=config_hash(rc), command=opts.command, started=now, info=info)
+
+
 def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
-           generations: int | None = None) -> dict[str, Any]:
+           generations: int | None = None, reporters: list[BaseReporter] | None = None) -> dict[str, Any]:
     """Run (or, with ``opts.resume``, continue) an evolution; returns a summary.
 
-    On resume the run's own config comes from its checkpoint (``rc`` is
-    ignored) and ``generations``, if given, extends or shortens the run.
+    On resume the run's own config comes from its run.json (``rc`` is ignored)
+    and ``generations``, if given, extends or shortens the run. ``reporters``
+    are added after the default ones (stats, plots, best genome).
     """
     cb = cb or Callbacks()
     out = Path(opts.out)
-    resumed = _check_out_dir(opts)
-    if resumed is not None:
-        rc = resumed["run_config"].with_overrides(generations=generations)
-        seed = resumed["seed"]
-    else:
-        if rc is None:
-            raise UserError("no run configuration given")
-        rc = rc.with_overrides(generations=generations)
-        seed = opts.seed
-    io = _model_io(rc)
-    n_in, n_out = len(io["inputs"]), len(io["outputs"])
-    state = resumed["algo_state"] if resumed else None
-    algo = _GA(rc, n_in, n_out, seed, state) if rc.algo == "ga" else _Neat(rc, n_in, n_out, seed, state, io)
-    out.mkdir(parents=True, exist_ok=True)
-    rows: list[dict[str, Any]] = list(resumed["rows"]) if resumed else []
-    timing: list[dict[str, Any]] = list(resumed["timing"]) if resumed else []
-    best: dict[str, Any] | None = resumed["best"] if resumed else None
-    evaluations = resumed["evaluations"] if resumed else 0
-    run_doc = {
-        "command": opts.command, "seed": seed, "versions": versions(), "algo": rc.algo, "model": rc.model,
-        "fitness": {"preset": rc.fitness, "weights": asdict(rc.weights)}, "episode_s": rc.episode_s,
-        "theta0_deg": io["theta0_deg"], "generations": rc.generations, "network": rc.network,
-        "config_file": rc.path, "param_overrides": rc.param_overrides, "params": io["params"],
-        "inputs": io["inputs"], "outputs": io["outputs"],
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
-    }
-    if resumed is not None:
-        old = _read_json(out / "run.json")
-        run_doc["started"] = old.get("started", run_doc["started"])
-        run_doc["command"] = old.get("command", opts.command)
-        run_doc["resumed"] = old.get("resumed", []) + [{"command": opts.command,
-                                                        "at": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                                                        "from_generation": algo.generation}]
-    ckpt.write_json_atomic(out / "run.json", run_doc)
-    if resumed is None:
-        ckpt.write_atomic(out / "config.ini", rc.text)
-    spec = spec_for(rc, algo.spec.as_dict() if rc.algo == "ga" else None)
-    title = f"{rc.algo.upper()} {rc.model}, fitness {rc.fitness}, seed {seed}"
-    with make_evaluator(spec, opts.workers, opts.cluster) as evaluator:
-        run_doc["evaluator"] = evaluator.description
-        ckpt.write_json_atomic(out / "run.json", run_doc)
-        log.info("evolving %s with %s on %s; writing %s", rc.model, rc.algo, evaluator.description, out)
-        if cb.start:
-            cb.start(algo.generation, rc.generations)
-        while algo.generation < rc.generations:
-            gen = algo.generation
-            t0 = time.perf_counter()
-            tasks = algo.tasks()
-            if cb.generation_start:
-                cb.generation_start(gen, len(tasks))
-            results = evaluator.evaluate(tasks, cb.evaluation)
-            evaluations += len(tasks)
-            floor = worst_fitness(results.values())
-            fitness = {k: (results[k].fitness if results[k].ok else floor) for k, _ in tasks}
-            for k, r in results.items():
-                if not r.ok:
-                    log.warning("generation %d genome %s: %s (fitness set to %g)", gen, k, r.status, floor)
-            algo.tell(fitness)
-            row = generation_row(gen, evaluations, fitness, results, algo.species())
-            rows.append(row)
-            bk = row["best_genome"]
-            if results[bk].ok and (best is None or fitness[bk] > best["fitness"]):
-                payload = dict(tasks)[bk]
-                best = _best_record(rc, io, seed, gen, bk, results[bk], payload, algo)
-                write_best(out, best["doc"], best["pickled"])
-            write_csv(out / "stats.csv", rows)
-            plot_fitness(out / "fitness.png", rows, title)
-            if rc.algo == "neat":
-                plot_species(out / "species.png", rows)
-            algo.reproduce()
-            wall = time.perf_counter() - t0
-            timing.append({"generation": gen, "wall_s": wall, "evaluations_per_s": len(tasks) / wall})
-            write_csv(out / "timing.csv", timing)
-            ckpt.save_checkpoint(out, algo.generation, {
-                "run_config": rc, "seed": seed, "algo_state": algo.state(), "rows": rows, "timing": timing,
-                "best": best, "evaluations": evaluations})
-            if cb.generation_end:
-                cb.generation_end(row)
+    check_writable(out)
+    lock = DirLock(out).acquire() if out.is_dir() else None  # an existing directory: lock before reading it
+    created = False
+    try:
+        start = _Start(rc, opts, generations)
+        rc, algo = start.rc, start.algo
+        spec = spec_for(rc, algo.eval_network())
+        with make_evaluator(spec, opts.workers, opts.cluster) as evaluator:
+            if lock is None:  # a new directory: create and lock it only now that everything is checked
+                created = not out.exists()
+                out.mkdir(parents=True, exist_ok=True)
+                lock = DirLock(out).acquire()
+                if not opts.resume:
+                    _check_new(out)  # another process may have started a run here meanwhile
+            remove_temporaries(out)
+            run_doc = _run_document(start, opts, evaluator.description)
+            write_json_atomic(out / "run.json", run_doc.to_dict())
+            if start.run is None:
+                write_atomic(out / "config.ini", rc.text)
+            summary = _loop(start, run_doc, evaluator, out, cb, reporters)
+        return summary
+    except BaseException:
+        if created and not ckpt.list_checkpoints(out):
+            shutil.rmtree(out, ignore_errors=True)  # a start that failed leaves nothing behind
+        elif out.is_dir() and lock is not None:
+            remove_temporaries(out)
+        raise
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Callbacks,
+          extra: list[BaseReporter] | None) -> dict[str, Any]:
+    rc, io, algo, seed, cp = start.rc, start.io, start.algo, start.seed, start.cp
+    state = RunState(out=out, title=f"{rc.algo.upper()} {rc.model}, fitness {rc.fitness}, seed {seed}",
+                     rows=list(cp.rows) if cp else [], timing=list(cp.timing) if cp else [],
+                     best=cp.best if cp else None, evaluations=cp.evaluations if cp else 0)
+    reporters = ReporterSet(default_reporters() + list(extra or []))
+    log.info("evolving %s with %s on %s; writing %s", rc.model, rc.algo, evaluator.description, out)
+    if cb.start:
+        cb.start(algo.generation, rc.generations)
+    reporters.start_run(state, algo.generation, rc.generations)
+    while algo.generation < rc.generations:
+        gen = algo.generation
+        t0 = time.perf_counter()
+        tasks = algo.tasks()
+        if cb.generation_start:
+            cb.generation_start(gen, len(tasks))
+        reporters.start_generation(gen, len(tasks))
+        results = evaluator.evaluate(tasks, cb.evaluation)
+        state.evaluations += len(tasks)
+        failed = [k for k, _ in tasks if not results[k].ok]
+        if len(failed) == len(tasks):
+            raise UserError(f"every genome of generation {gen} failed (the first, genome {failed[0]}: "
+                            f"{results[failed[0]].status}): check the model parameters and --episode")
+        floor = worst_fitness(results.values())
+        fitness = {k: (results[k].fitness if results[k].ok else floor) for k, _ in tasks}
+        for k in failed:
+            log.warning("generation %d genome %s: %s (fitness set to %g)", gen, k, results[k].status, floor)
+        row = generation_row(gen, state.evaluations, fitness, results, algo.species())
+        algo.tell(fitness)
+        state.rows.append(row)
+        bk = row["best_genome"]
+        if results[bk].ok and (state.best is None or fitness[bk] > state.best["fitness"]):
+            state.best = _best_record(rc, io, seed, gen, bk, results[bk], dict(tasks)[bk], algo)
+            reporters.new_best(state, state.best)
+        wall = time.perf_counter() - t0
+        state.timing.append({"generation": gen, "wall_s": wall, "evaluations_per_s": len(tasks) / wall})
+        reporters.end_generation(state, row)
+        _checkpoint(out, run_doc, Checkpoint(
+            generation=algo.generation, algo=rc.algo, seed=seed, config_hash=run_doc.config_hash,
+            algo_state=algo.state(), rows=state.rows, timing=state.timing, best=state.best,
+            evaluations=state.evaluations))
+        if cb.generation_end:
+            cb.generation_end(row)
+    reporters.end_run(state)
+    best = state.best
     return {"out": str(out), "generations": algo.generation, "best_fitness": best["fitness"] if best else math.nan,
             "best_generation": best["generation"] if best else None,
-            "best_info": best["doc"]["fitness"]["info"] if best else {}}
+            "best_info": best["doc"]["fitness"]["info"] if best else {},
+            "best_replayed_deg": _replayed_amplitude(start, best) if best else math.nan,
+            "amplitude_cap_deg": rc.weights.amplitude_cap_deg}
+
+
+def _checkpoint(out: Path, run_doc: RunDocument, cp: Checkpoint) -> None:
+    """Write the checkpoint, record its hash in run.json, then prune the old ones."""
+    name, digest = ckpt.save_checkpoint(out, cp)
+    run_doc.checkpoints[name] = digest
+    write_json_atomic(out / "run.json", run_doc.to_dict())
+    before = dict(run_doc.checkpoints)
+    ckpt.prune(out, run_doc)
+    if run_doc.checkpoints != before:
+        write_json_atomic(out / "run.json", run_doc.to_dict())
+
+
+def _replayed_amplitude(start: _Start, best: dict[str, Any]) -> float:
+    """The best genome's uncapped amplitude, deg, from one replay of its episode in this process."""
+    from ..recording import summary
+    from .evaluate import _context
+    from .genome_io import controller_from_best
+    ctx = _context(spec_for(start.rc, start.algo.eval_network()))
+    ctx.world.restore()
+    from ..episode import run_episode
+    rec = run_episode(ctx.world, controller_from_best({"format": "swingbullet-best-1", **best["doc"]}),
+                      start.rc.episode_s, energy=False)
+    return float(summary(rec)["max_amplitude_deg"])
 
 
 def _best_record(rc: RunConfig, io: dict[str, Any], seed: int, gen: int, key: int, res: EvalResult,
-                 payload: Any, algo: Any) -> dict[str, Any]:
+                 payload: Any, algo: Algorithm) -> dict[str, Any]:
     network, pickled = algo.describe(key, payload)
     doc = {"algo": rc.algo, "model": rc.model, "generation": gen, "genome_key": key, "seed": seed,
            "fitness": {"preset": rc.fitness, "total": res.fitness, "terms": res.terms, "info": res.info,
@@ -266,12 +289,4 @@ def _best_record(rc: RunConfig, io: dict[str, Any], seed: int, gen: int, key: in
     return {"fitness": res.fitness, "generation": gen, "key": key, "doc": doc, "pickled": pickled}
 
 
-def _read_json(path: Path) -> dict[str, Any]:
-    import json
-    try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
-        return {}
-
-
-__all__ = ["RunOptions", "Callbacks", "evolve", "versions", "sys"]
+__all__ = ["Callbacks", "RunOptions", "evolve", "read_run", "spec_for", "versions"]

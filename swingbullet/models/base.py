@@ -225,8 +225,14 @@ def spline_drive(t_samples: np.ndarray, q_samples: np.ndarray) -> Drive:
 
 # --------------------------------------------------------------------------- integration
 
+MAX_SAMPLES = 10_000_000  # output rows of one model run (about 1 GiB of a few columns)
+
+
 def time_grid(duration: float, sample_hz: float) -> np.ndarray:
-    """Uniform output grid 0 .. duration inclusive, s."""
+    """Uniform output grid 0 .. duration inclusive, s (UserError beyond MAX_SAMPLES rows)."""
+    if not (math.isfinite(duration) and math.isfinite(sample_hz) and duration * sample_hz <= MAX_SAMPLES):
+        raise UserError(f"duration {duration:g} s at {sample_hz:g} Hz gives more than {MAX_SAMPLES} samples: "
+                        f"shorten duration or lower the sample rate")
     n = int(round(duration * sample_hz))
     return np.linspace(0.0, n / sample_hz, n + 1)
 

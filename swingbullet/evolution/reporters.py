@@ -1,0 +1,111 @@
+"""Reporters of the generation loop, in the style of neat-python's ``BaseReporter``.
+
+A reporter is an object with no-op hooks; :class:`ReporterSet` calls every
+reporter's hook in order. stats.csv / timing.csv, the plots, the best genome
+and the checkpoint are reporters; a user adds one with ``evolve(...,
+reporters=[MyReporter()])``. Hooks receive a :class:`RunState`, the loop's
+view of the run (directory, rows, best so far, ...), and must not draw random
+numbers (a run must not depend on which reporters are attached).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .genome_io import write_best
+from .reporting import plot_fitness, plot_species, write_csv
+
+
+@dataclass
+class RunState:
+    """What reporters see of a run."""
+    out: Path
+    title: str
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    timing: list[dict[str, Any]] = field(default_factory=list)
+    best: dict[str, Any] | None = None
+    evaluations: int = 0
+
+
+class BaseReporter:
+    """No-op hooks; override the ones you need."""
+
+    def start_run(self, state: RunState, first: int, last: int) -> None:
+        """Before the first generation of this process (``first``..``last - 1`` will run)."""
+
+    def start_generation(self, generation: int, n_tasks: int) -> None:
+        """Before a generation's evaluations."""
+
+    def new_best(self, state: RunState, best: dict[str, Any]) -> None:
+        """The best genome so far improved (``best``: fitness, generation, key, doc, pickled)."""
+
+    def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
+        """After a generation's row was added to ``state.rows`` (and timing to ``state.timing``)."""
+
+    def end_run(self, state: RunState) -> None:
+        """After the last generation."""
+
+
+class ReporterSet:
+    """Calls each reporter's hook in turn."""
+
+    def __init__(self, reporters: list[BaseReporter] | None = None) -> None:
+        self.reporters: list[BaseReporter] = list(reporters or [])
+
+    def add(self, reporter: BaseReporter) -> None:
+        self.reporters.append(reporter)
+
+    def start_run(self, state: RunState, first: int, last: int) -> None:
+        for r in self.reporters:
+            r.start_run(state, first, last)
+
+    def start_generation(self, generation: int, n_tasks: int) -> None:
+        for r in self.reporters:
+            r.start_generation(generation, n_tasks)
+
+    def new_best(self, state: RunState, best: dict[str, Any]) -> None:
+        for r in self.reporters:
+            r.new_best(state, best)
+
+    def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
+        for r in self.reporters:
+            r.end_generation(state, row)
+
+    def end_run(self, state: RunState) -> None:
+        for r in self.reporters:
+            r.end_run(state)
+
+
+class StatsReporter(BaseReporter):
+    """stats.csv (what the seed decides) and timing.csv (wall clock)."""
+
+    def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
+        write_csv(state.out / "stats.csv", state.rows)
+        write_csv(state.out / "timing.csv", state.timing)
+
+
+class PlotReporter(BaseReporter):
+    """fitness.png, and species.png when the rows carry species sizes (NEAT)."""
+
+    def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
+        plot_fitness(state.out / "fitness.png", state.rows, state.title)
+        if "species_sizes" in row:
+            plot_species(state.out / "species.png", state.rows)
+
+
+class BestGenomeReporter(BaseReporter):
+    """best.json and best.pkl, whenever the best improves."""
+
+    def new_best(self, state: RunState, best: dict[str, Any]) -> None:
+        write_best(state.out, best["doc"], best["pickled"])
+
+
+def default_reporters() -> list[BaseReporter]:
+    """The files every run writes (the checkpoint is written by the loop itself, last)."""
+    return [BestGenomeReporter(), StatsReporter(), PlotReporter()]
+
+
+__all__ = ["BaseReporter", "BestGenomeReporter", "PlotReporter", "ReporterSet", "RunState", "StatsReporter",
+           "default_reporters"]

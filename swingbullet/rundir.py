@@ -1,0 +1,217 @@
+"""Output directories: atomic writes, an exclusive lock, leftover temporaries, a writability probe.
+
+Every file a command writes goes through :func:`write_atomic`: a temporary
+``.STEM.PID.tmp.EXT`` beside the target, flushed, fsynced and renamed, so a reader
+(or a crash) sees the old file or the new one, never half of one; when the
+write fails the temporary is removed. :func:`remove_temporaries` deletes the
+temporaries a killed process left behind.
+
+:class:`DirLock` is the one lock of a run directory (``evolve``; ``sweep`` and
+``train`` call it too): ``fcntl.flock`` on the directory itself, so taking it
+writes nothing, and the kernel drops it when the process dies (even by
+``kill -9``). A second process asking for it gets a :class:`UserError`.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import math
+import os
+import re
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .errors import UserError
+
+_TMP = re.compile(r"\..+\.(\d+)\.tmp(\.\w+)?")  # .NAME.PID.tmp[.EXT]
+
+
+def _tmp_path(path: Path) -> Path:
+    """``.STEM.PID.tmp.EXT`` beside ``path`` (the extension kept for writers that read it, e.g. matplotlib)."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+
+
+def write_atomic(path: str | Path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file + fsync + rename (the temporary never stays)."""
+    path = Path(path)
+    tmp = _tmp_path(path)
+    raw = data.encode() if isinstance(data, str) else data
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(raw)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_with(path: str | Path, writer) -> None:
+    """Atomic write through ``writer(tmp_path)`` (for writers that want a file name, e.g. CSV of a recording)."""
+    path = Path(path)
+    tmp = _tmp_path(path)
+    try:
+        writer(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def finite_or_null(obj: Any, where: str = "", found: list[str] | None = None) -> Any:
+    """``obj`` with every NaN / infinity replaced by None (JSON null); their paths appended to ``found``."""
+    import numpy as np
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, np.ndarray):
+        obj = obj.tolist()
+    if isinstance(obj, float):
+        if math.isfinite(obj):
+            return obj
+        if found is not None:
+            found.append(where or "(top)")
+        return None
+    if isinstance(obj, dict):
+        return {k: finite_or_null(v, f"{where}.{k}" if where else str(k), found) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, set)):
+        return [finite_or_null(v, f"{where}[{i}]", found) for i, v in enumerate(obj)]
+    return obj
+
+
+def to_json(obj: Any) -> str:
+    """Strict JSON text (no NaN / Infinity tokens: they become null)."""
+    return json.dumps(finite_or_null(obj), indent=2, default=str, allow_nan=False) + "\n"
+
+
+def write_json_atomic(path: str | Path, obj: Any) -> None:
+    """Write strict JSON atomically (NaN / infinity written as null)."""
+    write_atomic(path, to_json(obj))
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return False  # our own leftovers: a write of ours that is not running now
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_temporaries(directory: str | Path, recursive: bool = True) -> list[Path]:
+    """Delete ``.STEM.PID.tmp.EXT`` files of processes no longer running; returns what was removed."""
+    d = Path(directory)
+    if not d.is_dir():
+        return []
+    removed = []
+    dirs = [d] + ([p for p in d.iterdir() if p.is_dir() and not p.is_symlink()] if recursive else [])
+    for sub in dirs:
+        for p in sub.iterdir():
+            m = _TMP.fullmatch(p.name)
+            if m and p.is_file() and not _alive(int(m.group(1))):
+                p.unlink(missing_ok=True)
+                removed.append(p)
+    return removed
+
+
+def check_writable(path: str | Path, flag: str = "--out") -> None:
+    """Refuse (UserError) unless ``path`` (a directory, existing or not) can be created and written.
+
+    Probes with a real temporary file in the directory, or in its nearest
+    existing ancestor when it does not exist yet, and removes it again.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UserError(f"{flag} {p} is a file, not a directory: give a directory")
+    probe_dir = p
+    while not probe_dir.exists():
+        if probe_dir.parent == probe_dir:
+            break
+        probe_dir = probe_dir.parent
+    if not probe_dir.is_dir():
+        raise UserError(f"{flag} {p}: {probe_dir} is a file, so {p} cannot be created")
+    try:
+        fd, name = tempfile.mkstemp(prefix=".swingbullet-probe.", suffix=f".{os.getpid()}.tmp", dir=probe_dir)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise UserError(f"{flag} {p} is not writable ({reason} in {probe_dir}): choose a directory you can "
+                        f"write") from None
+
+
+def check_file_writable(path: str | Path, flag: str = "--out", overwrite: bool = False) -> None:
+    """Refuse an output file that exists (unless ``overwrite``), is a directory, or cannot be written."""
+    p = Path(path)
+    if p.is_dir():
+        raise UserError(f"{flag} {p} is a directory: give a file name")
+    if p.exists() and not overwrite:
+        raise UserError(f"{flag} {p} already exists: add --overwrite to replace it, or choose another name")
+    check_writable(p.parent if str(p.parent) else Path("."), flag)
+
+
+_HELD: dict[int, Path] = {}  # fd -> directory, of the locks this process holds
+
+
+def _close_in_child() -> None:
+    """A forked worker must not keep the parent's lock alive after the parent dies."""
+    for fd in list(_HELD):
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    _HELD.clear()
+
+
+os.register_at_fork(after_in_child=_close_in_child)
+
+
+class DirLock:
+    """Exclusive, non-blocking lock on a directory (``with DirLock(out): ...``).
+
+    The directory must exist. A second holder, in this or another process,
+    gets UserError("... is in use by another swingbullet process ...").
+    """
+
+    def __init__(self, directory: str | Path, what: str = "--out") -> None:
+        self.directory = Path(directory)
+        self.what = what
+        self.fd: int | None = None
+
+    def acquire(self) -> "DirLock":
+        import fcntl
+        fd = os.open(self.directory, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise UserError(f"{self.what} {self.directory} is in use by another swingbullet process: "
+                                f"wait for it to finish, or choose another directory") from None
+            raise
+        self.fd = fd
+        _HELD[fd] = self.directory
+        return self
+
+    def release(self) -> None:
+        if self.fd is not None:
+            _HELD.pop(self.fd, None)
+            os.close(self.fd)  # closing the last descriptor releases the flock
+            self.fd = None
+
+    def __enter__(self) -> "DirLock":
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+__all__ = ["DirLock", "check_file_writable", "check_writable", "finite_or_null", "remove_temporaries",
+           "to_json", "write_atomic", "write_json_atomic", "write_with"]
