@@ -48,9 +48,11 @@ def results_dir(out: str | Path) -> Iterator[Path]:
         raise
 
 
-def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None,
+                  events: list[Any] | None = None) -> dict[str, Any]:
     """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary.
 
+    ``events``: pump events to mark on angle.png (inspection.phase.pump_events).
     summary.json is strict JSON: a value that is not finite (NaN, infinity) is
     written as null and its name listed under ``non_finite``.
     """
@@ -67,7 +69,9 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
         clean["non_finite"] = found
         log.warning("summary.json: %s not finite, written as null", ", ".join(found))
     write_json_atomic(out / "summary.json", clean)
-    write_with(out / "angle.png", lambda p: plot_angle(rec, p))
+    if extra and "controller" in extra:
+        rec.meta.setdefault("controller", extra["controller"])
+    write_with(out / "angle.png", lambda p: plot_angle(rec, p, events))
     write_with(out / "energy.png", lambda p: plot_energy(rec, p))
     log.info("wrote %s", out)
     return summ

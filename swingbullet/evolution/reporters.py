@@ -23,6 +23,7 @@ class RunState:
     """What reporters see of a run."""
     out: Path
     title: str
+    fitness: str = ""  # fitness preset name (the plots explain it)
     rows: list[dict[str, Any]] = field(default_factory=list)
     timing: list[dict[str, Any]] = field(default_factory=list)
     best: dict[str, Any] | None = None
@@ -90,7 +91,7 @@ class PlotReporter(BaseReporter):
     """fitness.png, and species.png when the rows carry species sizes (NEAT)."""
 
     def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
-        plot_fitness(state.out / "fitness.png", state.rows, state.title)
+        plot_fitness(state.out / "fitness.png", state.rows, state.title, state.fitness)
         if "species_sizes" in row:
             plot_species(state.out / "species.png", state.rows)
 

@@ -202,6 +202,7 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
           extra: list[BaseReporter] | None) -> dict[str, Any]:
     rc, io, algo, seed, cp = start.rc, start.io, start.algo, start.seed, start.cp
     state = RunState(out=out, title=f"{rc.algo.upper()} {rc.model}, fitness {rc.fitness}, seed {seed}",
+                     fitness=rc.fitness,
                      rows=list(cp.rows) if cp else [], timing=list(cp.timing) if cp else [],
                      best=cp.best if cp else None, evaluations=cp.evaluations if cp else 0)
     reporters = ReporterSet(default_reporters() + list(extra or []))
