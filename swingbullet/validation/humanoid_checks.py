@@ -62,6 +62,7 @@ INCREMENT_TOL = 0.05  # relative, fast rotation vs the corrected increment (issu
 INCREMENT_HIP_DEG = -40.0  # deg: the fast lean back
 INCREMENT_WINDOW_S = 0.1  # s: rotation done, gravity has barely acted (omega^2 t^2 / 2 ~ 2 %)
 FAST_HIP = {"swing.kind": "rod", "seated.max_speed_deg": "3000", "seated.hip_torque": "5000",
+            "seated.max_accel_deg": "1e6",
             "seated.kp": "20000", "seated.kd": "60", "sim.control_hz": CONTROL_HZ}
 
 MODES_TOL = 0.02  # relative, chain normal-mode frequencies vs the linearised double pendulum (issue)
