@@ -49,10 +49,10 @@ def _raw(world: SwingWorld, seconds: float) -> float:
     per_call = world.control_dt if world.params.sim.muscles == "bullet" and \
         world.params.sim.work_rule == "control" else world.dt
     n = int(round(seconds / per_call))
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for _ in range(n):
         c.stepSimulation()
-    return seconds / (time.perf_counter() - t0)
+    return seconds / (time.process_time() - t0)
 
 
 def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, float]:
@@ -67,16 +67,16 @@ def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, flo
     world.reset(math.radians(10))
     a = world.start_action
     n_ctrl = int(seconds / world.control_dt)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for _ in range(n_ctrl):
         world.step(a)
-    out["world"] = seconds / (time.perf_counter() - t0)
+    out["world"] = seconds / (time.process_time() - t0)
     ctrl = make_controller("heuristic", world)
     for key, energy in (("episode", False), ("record", True)):
         world.reset(math.radians(10))
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         run_episode(world, ctrl, seconds, energy=energy)
-        out[key] = seconds / (time.perf_counter() - t0)
+        out[key] = seconds / (time.process_time() - t0)
     world.close()
     out["episode_over_raw"] = out["episode"] / out["raw"]
     out["evaluations_per_s_10s"] = out["episode"] / 10.0  # 10 s episodes per wall second, one core
