@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import weakref
 from typing import Callable
 
 import numpy as np
@@ -13,6 +14,21 @@ from .recording import Recording
 from .world import SwingWorld
 
 log = logging.getLogger(__name__)
+
+_CHANNELS: "weakref.WeakKeyDictionary[SwingWorld, list]" = weakref.WeakKeyDictionary()
+
+
+def pump_channels(world: SwingWorld) -> list[dict]:
+    """The world's pump channels (inspection.phase.channels_for) as plain lists, cached per world.
+
+    Stored in every recording's ``meta["pump_channels"]`` so that posture switches can be
+    counted from the recording alone (swingbullet.pump_metrics).
+    """
+    if world not in _CHANNELS:
+        from .inspection.phase import channels_for
+        _CHANNELS[world] = [{"name": c.name, "up": c.up, "down": c.down, "low": c.low.tolist(),
+                             "high": c.high.tolist(), "mask": c.mask.tolist()} for c in channels_for(world)]
+    return _CHANNELS[world]
 
 
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
@@ -39,6 +55,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     work = np.zeros((n + 1, nj))
     tau_sq = np.zeros((n + 1, nj))
     fwork = np.zeros(n + 1)
+    dwork = np.zeros((n + 1, nj))
     action = np.zeros((n + 1, nj))
     controller.reset()
     obs = world.observation()
@@ -61,6 +78,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
         action[k] = a
         try:
             tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = world.step(a)
+            dwork[k + 1] = getattr(world, "last_damping_work", 0.0)
         except SimulationBlowup as exc:
             status = f"blowup: {exc}"
             log.warning("simulation stopped early: %s", exc)
@@ -73,8 +91,8 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     if status != "ok":
         cut = slice(0, last + 1)
         t, theta, theta_dot, en, com_r = t[cut], theta[cut], theta_dot[cut], en[cut], com_r[cut]
-        q, qd, target, tau, work, tau_sq, fwork, action = (x[cut] for x in
-                                                          (q, qd, target, tau, work, tau_sq, fwork, action))
+        q, qd, target, tau, work, tau_sq, fwork, action, dwork = (
+            x[cut] for x in (q, qd, target, tau, work, tau_sq, fwork, action, dwork))
         gap = gap[cut] if gap.size else gap
     else:
         action[n] = action[n - 1] if n > 0 else action[n]
@@ -84,6 +102,6 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
                          for k, s in world.geometry.segments.items()},
             "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
             "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
-            "joint_max_effort": [j.max_effort for j in world.joints]}
+            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
     return Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
-                     tau_sq, fwork, action, gap, meta, status)
+                     tau_sq, fwork, action, gap, meta, status, damping_work=dwork)

@@ -39,6 +39,8 @@ class Recording:
         action: (T, A) the controller's action in [-1, 1] (row k: action applied after t[k]).
         meta: model name, parameters, segment masses/lengths, hand-foot geometry.
         status: "ok", or "blowup: <reason>" when the run stopped early.
+        damping_work: (T, J) the part of ``work`` done by the damping term of each PD torque
+            during the step ending at t, J (empty when the world did not log it).
     """
 
     t: np.ndarray
@@ -59,6 +61,7 @@ class Recording:
     hand_gap: np.ndarray = field(default_factory=lambda: np.zeros(0))
     meta: dict[str, Any] = field(default_factory=dict)
     status: str = "ok"
+    damping_work: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def dt(self) -> float:

@@ -101,6 +101,7 @@ class SwingWorld:
         self._grip_constraint = None
         if self.geometry.grip is not None:
             self._add_grip()
+        self.last_damping_work = np.zeros(len(self.joints))  # J per joint, the last step's (see step)
         self.reset(math.radians(sim.theta0_deg))
         self._saved = None
 
@@ -393,6 +394,8 @@ class SwingWorld:
         tau_sum = [0.0] * nj
         work = [0.0] * nj
         tau_sq = [0.0] * nj
+        dwork = [0.0] * nj  # work of the damping part kd (ref rate - v) of each PD torque, J
+        tau_d = [0.0] * nj
         fwork = 0.0
         torque_mode = pb.TORQUE_CONTROL
         tau = [0.0] * nj
@@ -405,11 +408,17 @@ class SwingWorld:
                     lim = rstep[k]
                     dr = lim if dr > lim else (-lim if dr < -lim else dr)
                     ref[k] = r0 + dr
-                    t = kp[k] * (ref[k] - q[k]) + kd[k] * (dr * inv_dt - v_before[k])
+                    d = kd[k] * (dr * inv_dt - v_before[k])
+                    t = kp[k] * (ref[k] - q[k]) + d
                 else:
                     t = direct[k]
+                    d = 0.0
                 m = cap[k]
-                tau[k] = m if t > m else (-m if t < -m else t)
+                if t > m or t < -m:  # capped: both PD parts scale down together
+                    d *= m / abs(t)
+                    t = m if t > m else -m
+                tau[k] = t
+                tau_d[k] = d
             c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau)
             if visc > 0:
                 tv = -visc * v_before[pivot_k]
@@ -419,7 +428,9 @@ class SwingWorld:
             v_after = [s[1] for s in states]
             for k in joints:
                 t = tau[k]
-                work[k] += t * 0.5 * (v_before[k] + v_after[k]) * dt
+                vm = 0.5 * (v_before[k] + v_after[k]) * dt
+                work[k] += t * vm
+                dwork[k] += tau_d[k] * vm
                 tau_sum[k] += t
                 tau_sq[k] += t * t * dt
                 q[k] = states[k][0]
@@ -429,6 +440,7 @@ class SwingWorld:
                 fwork += states[k][3] * 0.5 * (v_before[k] + v_after[k]) * dt
             v_before = v_after
         self._ref = np.array(ref)
+        self.last_damping_work = np.array(dwork)
         tau_sum_a = np.array(tau_sum)
         work_a, tau_sq_a = np.array(work), np.array(tau_sq)
         self._step_count += self.substeps

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from swingbullet.controllers import BangBangController, HoldController, StandingHeuristic
+from swingbullet.controllers import BangBangController, HoldController, SeatedHeuristic, StandingHeuristic
 from swingbullet.episode import run_episode
 from swingbullet.errors import UserError
 from swingbullet.evolution.fitness import PRESETS, FitnessWeights, evaluate, get_preset, smoothed_angle
@@ -29,13 +29,28 @@ class Jitter:
         return np.full(self.n, 1.0 if (self.k // self.period) % 2 else -1.0)
 
 
-def _episodes(model: str, pumper):
-    world = SwingWorld(load_params(model))
+class PostureChatter:
+    """Switches between the model's two pumping postures every control step (the evolved riders' habit)."""
+
+    def __init__(self, world: SwingWorld) -> None:
+        names = ("stand", "squat") if world.model != "seated" else ("upright", "lean")
+        self.a = [world.action_for(world.posture(n)) for n in names]
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        self.k += 1
+        return self.a[self.k % 2]
+
+
+def _episodes(model: str, pumper, **overrides: str):
+    world = SwingWorld(load_params(model, overrides=overrides))
     world.save()
     out = {}
     n = len(world.action_names)
-    for name, ctl in [("pump", pumper(world)), ("hold", HoldController(world)),
-                      ("jitter2", Jitter(n, 2)), ("jitter5", Jitter(n, 5))]:
+    for name, ctl in [("pump", pumper(world)), ("hold", HoldController(world)), ("jitter1", Jitter(n, 1)),
+                      ("jitter2", Jitter(n, 2)), ("jitter5", Jitter(n, 5)), ("chatter", PostureChatter(world))]:
         world.restore()
         out[name] = run_episode(world, ctl, EPISODE_S, energy=True)
     world.close()
@@ -52,9 +67,18 @@ def standing():
     return _episodes("standing", StandingHeuristic)
 
 
+@pytest.fixture(scope="module")
+def seated():
+    return _episodes("seated", SeatedHeuristic, **{"sim.theta0_deg": "0"})  # from rest, as people start
+
+
+# Weights that make every effort term count (the effort preset's defaults leave some at 0).
+ALL_TERMS = FitnessWeights(W_work=0.002, W_switch=1.0, W_step=1.0, muscle_efficiency=0.25)
+
+
 @pytest.mark.parametrize("preset", sorted(PRESETS))
-def test_total_is_sum_of_terms(preset, pendulum, standing):
-    for recs in (pendulum, standing):
+def test_total_is_sum_of_terms(preset, pendulum, standing, seated):
+    for recs in (pendulum, standing, seated):
         for rec in recs.values():
             r = evaluate(preset, rec)
             assert r.terms, "every preset reports named terms"
@@ -62,14 +86,22 @@ def test_total_is_sum_of_terms(preset, pendulum, standing):
             assert math.isfinite(r.total)
 
 
+@pytest.mark.parametrize("weights", [None, ALL_TERMS], ids=["default", "all-terms"])
 @pytest.mark.parametrize("preset", sorted(PRESETS))
-@pytest.mark.parametrize("model", ["pendulum", "standing"])
-def test_shaking_never_beats_a_real_pumper(preset, model, pendulum, standing):
-    recs = pendulum if model == "pendulum" else standing
-    pump = evaluate(preset, recs["pump"]).total
-    for shaker in ("jitter2", "jitter5"):
-        assert evaluate(preset, recs[shaker]).total < pump, (preset, model, shaker)
-    assert pump > evaluate(preset, recs["hold"]).total, (preset, model)
+@pytest.mark.parametrize("model", ["pendulum", "standing", "seated"])
+def test_shaking_never_beats_a_real_pumper(preset, model, weights, pendulum, standing, seated):
+    """Chatter cannot pay: switching every control step (full range, or between the two pumping
+    postures) scores below the heuristic / bang-bang pumper, which switches twice per half cycle."""
+    recs = {"pendulum": pendulum, "standing": standing, "seated": seated}[model]
+    if preset in ("eq70", "eq71") and model == "seated":
+        pytest.skip("eq70/71 count length changes: the seated rider has no length joint (the seed's pendulum "
+                    "presets)")
+    pump = evaluate(preset, recs["pump"], weights).total
+    for shaker in ("jitter1", "jitter2", "jitter5", "chatter"):
+        assert evaluate(preset, recs[shaker], weights).total < pump, (preset, model, shaker)
+    if model == "seated" and (preset in ("eq73", "eq74") or weights is not None):
+        return  # measured: in 15 s from rest the seated heuristic's eq. 72 effort outweighs its amplitude
+    assert pump > evaluate(preset, recs["hold"], weights).total, (preset, model)
 
 
 def test_amplitude_ignores_jitter():
@@ -94,3 +126,22 @@ def test_unknown_preset_and_weight_are_refused():
     with pytest.raises(UserError, match="unknown fitness weight"):
         FitnessWeights.from_mapping({"Z": "1"})
     assert FitnessWeights.from_mapping({"a": "2"}).A == 2.0  # INI keys arrive lower-cased
+
+
+@pytest.mark.parametrize("key,value,message", [
+    ("W_switch", "-1", "must be finite and >= 0"), ("W_work", "abc", "must be a number"),
+    ("W_jerk", "1", "unknown fitness weight 'W_jerk'"), ("muscle_efficiency", "1.5", "must be in \\(0, 1\\]"),
+    ("muscle_efficiency", "0", "must be in \\(0, 1\\]")])
+def test_bad_effort_weights_are_refused(key, value, message):
+    with pytest.raises(UserError, match=message):
+        FitnessWeights.from_mapping({key: value})
+
+
+def test_switch_term_counts_posture_switches(standing):
+    w = FitnessWeights(W_switch=2.0)
+    for name in ("pump", "chatter"):
+        r = evaluate("effort", standing[name], w)
+        assert r.terms["switches"] == -2.0 * r.info["posture_switches"]
+    # chatter switches every control step, the heuristic about twice per half cycle
+    assert evaluate("effort", standing["chatter"], w).info["posture_switches"] > 20 * \
+        evaluate("effort", standing["pump"], w).info["posture_switches"]

@@ -16,7 +16,7 @@ import logging
 from pathlib import Path
 
 from ..errors import UserError
-from ..outputs import write_episode
+from ..outputs import log_budget, write_episode
 from ..progress import progress_bar
 from .inspect import add_trust_argument
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
              genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],
              amp["reference_max_deg"], len(replay.events), out)
+    log_budget(summ)
     for kind, st in analysis["pump_phase"].items():
         log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],
                  st["angle_past_bottom_mean_deg"], st["angle_past_bottom_std_deg"], st["phase_mean_deg"],

@@ -11,7 +11,7 @@ from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
 from ..episode import run_episode
 from ..errors import UserError
-from ..outputs import write_episode
+from ..outputs import log_budget, write_episode
 from ..params import MODELS, load_params, parse_override
 from ..progress import progress_bar
 
@@ -129,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
+    log_budget(summ)
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)

@@ -21,7 +21,8 @@ eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddo
 eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
 effort        A theta_max^2 - W_model * model effort (eq. 19 standing, 61 seated,
               positive work for the pendulum) - W_work * metabolic energy (J,
-              swingbullet.effort.metabolic_energy: W+/0.15 + |W-|/1.2)
+              swingbullet.effort.metabolic_energy: W+/muscle_efficiency + |W-|/1.2)
+              - W_switch * posture switches - W_step * eq. 72 (B, C)
 ============  ==========================================================
 """
 
@@ -35,6 +36,7 @@ import numpy as np
 
 from ..errors import UserError
 from .. import effort
+from ..pump_metrics import posture_switches
 from ..recording import Recording, count_pumps, half_cycle_peaks
 
 
@@ -50,6 +52,9 @@ class FitnessWeights:
     D: float = 100.0  # 1/m per control step: hand-foot gap penalty of eq. 74
     W_model: float = 0.01  # 1/J: weight of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
     W_work: float = 0.0  # 1/J: weight of metabolic energy (effort.metabolic_energy)
+    W_switch: float = 0.0  # fitness per posture switch (pump event, swingbullet.pump_metrics)
+    W_step: float = 0.0  # weight of the per-step effort of eq. 72 (with B, C) in the effort preset
+    muscle_efficiency: float = 0.15  # -: mechanical / metabolic energy of positive work (seed 0.15; 0.20-0.26 cycling)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], where: str = "[fitness]") -> "FitnessWeights":
@@ -69,6 +74,8 @@ class FitnessWeights:
                 raise UserError(f"{where}: fitness weight {key} must be finite and >= 0, got {val!r}")
         if kw.get("amplitude_cap_deg", 1.0) <= 0:
             raise UserError(f"{where}: amplitude_cap_deg must be positive")
+        if not 0 < kw.get("muscle_efficiency", 0.15) <= 1:
+            raise UserError(f"{where}: muscle_efficiency must be in (0, 1], got {kw['muscle_efficiency']!r}")
         return cls(**kw)
 
 
@@ -171,13 +178,22 @@ def model_effort(rec: Recording) -> float:
 
 
 def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    """A theta_max^2 - W_model model effort - W_work metabolic - W_switch switches - W_step eq. 72.
+
+    Terms with a zero weight are still reported (as 0) so every run's terms line up;
+    the switch count and eq. 72 are only computed when weighted.
+    """
     info = _base_info(rec, w)
     amp = info["theta_max_deg"]
     me = model_effort(rec)
-    metabolic = effort.metabolic_energy(rec).total
-    info.update({"model_effort_J": me, "metabolic_J": metabolic})
+    metabolic = effort.metabolic_energy(rec, efficiency=w.muscle_efficiency).total
+    switches = float(len(posture_switches(rec))) if w.W_switch > 0 else 0.0
+    step = _step_effort(rec, w) if w.W_step > 0 else 0.0
+    info.update({"model_effort_J": me, "metabolic_J": metabolic, "posture_switches": switches,
+                 "effort_eq72": step})
     return FitnessResult({"amplitude": w.A * amp * amp, "model_effort": -w.W_model * me,
-                          "metabolic": -w.W_work * metabolic}, info)
+                          "metabolic": -w.W_work * metabolic, "switches": -w.W_switch * switches,
+                          "effort_eq72": -w.W_step * step}, info)
 
 
 # presets that need the energy / centre-of-mass read-outs of the episode (slower to record)

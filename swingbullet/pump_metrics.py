@@ -1,0 +1,132 @@
+"""How a recorded rider pumps, in numbers a biomechanist compares with people.
+
+Pure functions of a :class:`~swingbullet.recording.Recording` (SI units in,
+named numbers out). The posture switches are the pump events of
+:mod:`swingbullet.inspection.phase` (Schmitt-triggered crossings of the action's
+low -> high posture line); the episode stores its pump channels in
+``rec.meta["pump_channels"]`` so that no world is needed afterwards.
+
+The ideal bang-bang pendulum (:func:`ideal_bangbang_work`) is the point mass whose
+length switches instantly between the rider's measured longest (squat) and
+shortest (stand) centre-of-mass radius: it squats at each turning point and
+stands at the bottom conserving angular momentum, the exact half-cycle map of
+Wirkus, Rand & Ruina (1998, College Math. J. 29, 266). Its mechanical efficiency
+(energy gained / positive work) at the rider's own amplitudes is the ceiling a
+pumping rider can be held against.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
+from .recording import Recording, half_cycle_peaks
+
+PUMP_KIND = {"standing": "stand", "pendulum": "stand", "seated": "lean back"}  # the event whose angle we report
+
+
+def channels_from_meta(meta: dict[str, Any]) -> list:
+    """The pump channels stored by :func:`swingbullet.episode.run_episode` (empty list if none)."""
+    from .inspection.phase import Channel
+    return [Channel(c["name"], c["up"], c["down"], np.asarray(c["low"], dtype=float),
+                    np.asarray(c["high"], dtype=float), np.asarray(c["mask"], dtype=bool))
+            for c in meta.get("pump_channels", [])]
+
+
+def posture_switches(rec: Recording) -> list:
+    """Every posture switch (pump event) of ``rec``, in time order (see the module docstring)."""
+    from .inspection.phase import pump_events
+    chans = channels_from_meta(rec.meta)
+    return pump_events(rec, chans) if chans else []
+
+
+def switches_per_half_cycle(rec: Recording, events: Sequence | None = None) -> np.ndarray:
+    """(H,) number of posture switches in each complete half cycle (between bottom crossings)."""
+    from .effort import half_periods
+    events = posture_switches(rec) if events is None else events
+    times = np.array([e.t for e in events])
+    ranges = half_periods(rec.theta)[1:-1]  # drop the partial first and last half cycles
+    return np.array([int(np.count_nonzero((times >= rec.t[a]) & (times < rec.t[b]))) for a, b in ranges])
+
+
+def ideal_bangbang_work(peaks: Sequence[float], l_stand: float, l_squat: float, mass: float,
+                        g: float = G) -> dict[str, float]:
+    """Work of the ideal bang-bang pump over half cycles starting at amplitudes ``peaks`` (rad).
+
+    Per half cycle from amplitude a (squatted, at rest at the turning point): at the bottom the
+    kinetic energy is K = m g l_squat (1 - cos a); standing up conserves m l^2 theta_dot, so
+    the muscle does W+ = K ((l_squat/l_stand)^2 - 1) + m g (l_squat - l_stand); the next
+    amplitude b has 1 - cos b = (l_squat/l_stand)^3 (1 - cos a), where squatting at rest does
+    W- = -m g cos b (l_squat - l_stand). Returns ``positive_J``, ``negative_J``, ``gained_J``
+    (= W+ + W-) and ``efficiency`` (gained / W+; nan without half cycles).
+    """
+    ratio = l_squat / l_stand
+    dl = l_squat - l_stand
+    wp = wn = 0.0
+    for a in peaks:
+        a = min(abs(float(a)), math.pi / 2)  # the map holds while the rope stays taut
+        k = mass * g * l_squat * (1.0 - math.cos(a))
+        wp += k * (ratio ** 2 - 1.0) + mass * g * dl
+        cos_b = 1.0 - min(ratio ** 3 * (1.0 - math.cos(a)), 1.0)
+        wn += -mass * g * cos_b * dl
+    gained = wp + wn
+    return {"positive_J": wp, "negative_J": wn, "gained_J": gained,
+            "efficiency": gained / wp if wp > 0 else math.nan}
+
+
+def _ratio(a: float, b: float) -> float | None:
+    return a / b if b > 0 and math.isfinite(a) else None
+
+
+def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
+                    efficiency: float = MUSCLE_EFFICIENCY_SEED,
+                    negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any]:
+    """The per-run numbers of issue "riders that pump like people" (W, J, deg, counts).
+
+    Keys: ``mechanical_efficiency`` (swing energy gained / positive muscle work),
+    ``ideal_bangbang_efficiency`` (the same for the ideal pump at this run's half-cycle
+    amplitudes and centre-of-mass radius range), ``posture_switches``,
+    ``switches_per_cycle`` (per full swing cycle), ``switches_per_half_cycle_median``,
+    ``pump_angle`` (the stand-up, or for the seated rider lean-back, angle past the bottom:
+    mean and sd, deg, and its event kind), ``mean_mechanical_power_W`` (positive work /
+    duration), ``mean_metabolic_power_W``, ``metabolic_J`` (W+/efficiency + |W-|/1.2 unless
+    given), ``effort_per_joule_gained`` (metabolic J per J of swing energy gained; None if
+    nothing was gained).
+    """
+    work = np.asarray(rec.work, dtype=float)
+    wp = float(np.clip(work, 0, None).sum())
+    wn = float(np.clip(work, None, 0).sum())
+    if metabolic_J is None:
+        metabolic_J = wp / efficiency + abs(wn) / negative_efficiency
+    duration = float(rec.t[-1] - rec.t[0]) if len(rec.t) > 1 else 0.0
+    e = np.asarray(rec.energy, dtype=float)
+    gained = float(e[-1] - e[0]) if e.size and np.all(np.isfinite(e[[0, -1]])) else math.nan
+    peaks = half_cycle_peaks(rec.theta)
+    r = np.asarray(rec.com_radius, dtype=float)
+    r = r[np.isfinite(r)]
+    mass = float(rec.meta.get("rider_mass_kg", 0.0))
+    ideal = (ideal_bangbang_work(peaks[:-1], float(r.min()), float(r.max()), mass)
+             if r.size and r.max() > r.min() and mass > 0 else {"efficiency": math.nan})
+    events = posture_switches(rec)
+    per_half = switches_per_half_cycle(rec, events)
+    n_half = max(len(peaks) - 1, 0) + 0.0
+    kind = PUMP_KIND.get(rec.meta.get("model"), "stand")
+    ang = np.degrees([ev.angle_past_bottom for ev in events if ev.kind == kind])
+    return {
+        "mechanical_efficiency": _ratio(gained, wp),
+        "ideal_bangbang_efficiency": ideal["efficiency"] if math.isfinite(ideal["efficiency"]) else None,
+        "posture_switches": len(events),
+        "switches_per_cycle": len(events) / (n_half / 2.0) if n_half > 0 else None,
+        "switches_per_half_cycle_median": float(np.median(per_half)) if per_half.size else None,
+        "pump_angle": {"kind": kind, "count": int(ang.size),
+                       "mean_deg": float(ang.mean()) if ang.size else None,
+                       "sd_deg": float(ang.std()) if ang.size else None},
+        "mean_mechanical_power_W": wp / duration if duration > 0 else None,
+        "mean_metabolic_power_W": metabolic_J / duration if duration > 0 else None,
+        "metabolic_J": metabolic_J,
+        "swing_energy_gained_J": gained,
+        "effort_per_joule_gained": _ratio(metabolic_J, gained),
+    }
