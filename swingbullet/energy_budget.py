@@ -130,7 +130,7 @@ def energy_budget(rec: Recording, stop_tol_rad: float = STOP_TOL_RAD, stop_tol_m
     parts, contact = step_terms(rec, stop_tol_rad, stop_tol_m, rate_tol)
     terms = {k: float(parts[k].sum()) for k in BUDGET_TERMS}
     net = terms["muscle_positive_work"] + terms["muscle_negative_work"]
-    damping = np.asarray(rec.damping_work, dtype=float)
+    damping = np.asarray(rec.pd_damping_work, dtype=float)
     d = float(damping[1:].sum()) if damping.shape == np.asarray(rec.work).shape and damping.size else nan
     breakdown = {"pd_spring_work": net - d, "pd_damping_work": d}
     cum = np.cumsum(parts["integrator_residual"])

@@ -103,5 +103,9 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
             "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
             "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
             "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
-    return Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
-                     tau_sq, fwork, action, gap, meta, status, damping_work=dwork)
+    rec = Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
+                    tau_sq, fwork, action, gap, meta, status, pd_damping_work=dwork)
+    if energy and len(t) > 1:
+        from .energy_budget import step_terms
+        rec.stop_work = np.concatenate([[0.0], step_terms(rec)[0]["lost_in_stops"]])
+    return rec

@@ -36,9 +36,11 @@ def _default(obj: Any) -> Any:
     return str(obj)
 
 
-def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None,
+                  events: list[Any] | None = None) -> dict[str, Any]:
     """Write trajectory.csv, summary.json, angle.png and energy.png into ``out``; returns the summary.
 
+    ``events``: pump events to mark on angle.png (inspection.phase.pump_events).
     summary.json carries ``energy_budget`` (J: swing_energy_gained = muscle_positive_work +
     muscle_negative_work + friction_work + lost_in_stops + integrator_residual, with the PD
     spring / damping split of the muscle work; swingbullet.energy_budget) and ``pumping``
@@ -56,7 +58,9 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     if extra:
         summ.update(extra)
     write_json_atomic(out / "summary.json", summ)
-    plot_angle(rec, out / "angle.png")
+    if extra and "controller" in extra:
+        rec.meta.setdefault("controller", extra["controller"])
+    plot_angle(rec, out / "angle.png", events)
     plot_energy(rec, out / "energy.png")
     log.info("wrote %s", out)
     return summ

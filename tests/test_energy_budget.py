@@ -38,7 +38,7 @@ def synthetic(n: int = 100, hit: int = 50, loss: float = 10.0, drift: float = 0.
                      joint_names=("knee",), joint_units=("rad",), q=q, qd=qd, target=np.full((n, 1), np.nan),
                      tau=np.zeros((n, 1)), work=work, tau_sq=np.zeros((n, 1)), friction_work=np.zeros(n),
                      action=np.zeros((n, 1)), meta={"joint_lower": [-1.0], "joint_upper": [1.0]},
-                     damping_work=damping)
+                     pd_damping_work=damping)
 
 
 def test_synthetic_impact_is_lost_in_stops():
