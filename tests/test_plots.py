@@ -62,6 +62,7 @@ def test_episode_plots(episodes, model, tmp_path):
 
 def test_energy_budget_closes_and_takes_extra_terms(episodes):
     rec = episodes["pendulum"][0]
+    saved, rec.stop_work = rec.stop_work, np.zeros(0)  # the episode's own stop loss; this test supplies one
     terms = energy_budget(rec)
     assert {"gained", "muscle", "residual"} <= set(terms)
     parts = sum(v[0] for k, v in terms.items() if k != "gained")
@@ -72,7 +73,7 @@ def test_energy_budget_closes_and_takes_extra_terms(episodes):
     try:
         with_stops = energy_budget(rec)
     finally:
-        del rec.stop_work
+        rec.stop_work = saved
     assert "stop_work" in with_stops
     np.testing.assert_allclose(with_stops["residual"][0] + with_stops["stop_work"][0], terms["residual"][0],
                                atol=1e-9)
