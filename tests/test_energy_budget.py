@@ -65,8 +65,9 @@ def test_resting_on_a_stop_is_not_a_contact():
 
 def test_pendulum_bob_hitting_its_stop_loses_its_radial_kinetic_energy():
     """Known answer: a bob falling along a still, vertical rope into an inelastic stop loses m v^2 / 2."""
+    # the python PD drives the bob into its stop at speed (the implicit muscles slow it before the stop)
     p = load_params("pendulum", overrides={"sim.theta0_deg": "0", "sim.physics_hz": "960",
-                                           "sim.control_hz": "960"})
+                                           "sim.control_hz": "960", "sim.muscles": "python"})
     world = SwingWorld(p)
     try:
         world.reset(0.0)

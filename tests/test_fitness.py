@@ -97,11 +97,15 @@ def test_shaking_never_beats_a_real_pumper(preset, model, weights, pendulum, sta
         pytest.skip("eq70/71 count length changes: the seated rider has no length joint (the seed's pendulum "
                     "presets)")
     pump = evaluate(preset, recs["pump"], weights).total
+    hold = evaluate(preset, recs["hold"], weights).total
+    # measured: in 15 s from rest the seated heuristic's eq. 72 effort outweighs its amplitude; there the
+    # best honest choice is to hold still, and chatter must not beat that either (with the implicit muscles,
+    # whose reference cannot follow a target that flips every step, a chatterer barely moves)
+    best = max(pump, hold) if model == "seated" and (preset in ("eq73", "eq74") or weights is not None) else pump
     for shaker in ("jitter1", "jitter2", "jitter5", "chatter"):
-        assert evaluate(preset, recs[shaker], weights).total < pump, (preset, model, shaker)
-    if model == "seated" and (preset in ("eq73", "eq74") or weights is not None):
-        return  # measured: in 15 s from rest the seated heuristic's eq. 72 effort outweighs its amplitude
-    assert pump > evaluate(preset, recs["hold"], weights).total, (preset, model)
+        assert evaluate(preset, recs[shaker], weights).total < best, (preset, model, shaker)
+    if best == pump:
+        assert pump > hold, (preset, model)
 
 
 def test_amplitude_ignores_jitter():

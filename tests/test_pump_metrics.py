@@ -50,6 +50,6 @@ def test_simulate_writes_the_energy_budget(tmp_path):
     assert sum(b[k] for k in parts) == pytest.approx(b["swing_energy_gained_J"], abs=1e-6)
     assert b["pd_spring_work_J"] + b["pd_damping_work_J"] == pytest.approx(
         b["muscle_positive_work_J"] + b["muscle_negative_work_J"], abs=1e-6)
-    assert b["pd_damping_work_J"] < 0
+    assert b["pd_damping_work_J"] <= 0  # 0 with the implicit muscles: their servo has no damper part
     assert s["pumping"]["posture_switches"] > 0
     assert np.isfinite(s["pumping"]["mean_metabolic_power_W"])
