@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark: simulated seconds per wall second for every model and both muscle models, in one run.
+"""Benchmark: simulated seconds per CPU second for every model and both muscle models, in one run.
 
 For each model and each ``sim.muscles`` setting it times, on the same world:
   raw      bare stepSimulation() calls at the world's physics rate (no control, no read-outs): the ceiling;
@@ -9,7 +9,7 @@ For each model and each ``sim.muscles`` setting it times, on the same world:
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
 the defaults (240 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
 
-    python tools/bench.py [--seconds 20] [--json FILE]
+    python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
 
 Not imported by the package.
 """
@@ -42,20 +42,31 @@ def _label(model: str, over: dict) -> str:
     return model + "".join(f" {k.split('.')[-1]}={v}" for k, v in over.items())
 
 
-def _raw(world: SwingWorld, seconds: float) -> float:
-    """Simulated s per wall s of bare stepSimulation calls as the world's muscles make them."""
+def _best(run, repeat: int) -> float:
+    """The least CPU time of ``repeat`` calls of ``run()`` (the one least disturbed by other work), s."""
+    out = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        run()
+        out.append(time.process_time() - t0)
+    return min(out)
+
+
+def _raw(world: SwingWorld, seconds: float, repeat: int) -> float:
+    """Simulated s per CPU s of bare stepSimulation calls as the world's muscles make them."""
     c = world.client
-    world.reset(math.radians(10))
     per_call = world.control_dt if world.params.sim.muscles == "bullet" and \
         world.params.sim.work_rule == "control" else world.dt
     n = int(round(seconds / per_call))
-    t0 = time.process_time()
-    for _ in range(n):
-        c.stepSimulation()
-    return seconds / (time.process_time() - t0)
+
+    def run():
+        world.reset(math.radians(10))
+        for _ in range(n):
+            c.stepSimulation()
+    return seconds / _best(run, repeat)
 
 
-def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, float]:
+def bench(model: str, over: dict, muscles: str, seconds: float, repeat: int = 3) -> dict[str, float]:
     """One model, one muscle setting: raw, world, episode, record (simulated s per wall s), evaluations/s."""
     o = {**over, **MUSCLES[muscles]}
     if muscles == "python" and model != "pendulum":
@@ -63,20 +74,21 @@ def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, flo
     params = load_params(model, overrides=o)
     world = SwingWorld(params)
     out: dict[str, float] = {"physics_hz": params.sim.physics_hz}
-    out["raw"] = _raw(world, seconds)
-    world.reset(math.radians(10))
+    out["raw"] = _raw(world, seconds, repeat)
     a = world.start_action
     n_ctrl = int(seconds / world.control_dt)
-    t0 = time.process_time()
-    for _ in range(n_ctrl):
-        world.step(a)
-    out["world"] = seconds / (time.process_time() - t0)
+
+    def hold():
+        world.reset(math.radians(10))
+        for _ in range(n_ctrl):
+            world.step(a)
+    out["world"] = seconds / _best(hold, repeat)
     ctrl = make_controller("heuristic", world)
     for key, energy in (("episode", False), ("record", True)):
-        world.reset(math.radians(10))
-        t0 = time.process_time()
-        run_episode(world, ctrl, seconds, energy=energy)
-        out[key] = seconds / (time.process_time() - t0)
+        def episode():
+            world.reset(math.radians(10))
+            run_episode(world, ctrl, seconds, energy=energy)
+        out[key] = seconds / _best(episode, repeat)
     world.close()
     out["episode_over_raw"] = out["episode"] / out["raw"]
     out["evaluations_per_s_10s"] = out["episode"] / 10.0  # 10 s episodes per wall second, one core
@@ -86,18 +98,20 @@ def bench(model: str, over: dict, muscles: str, seconds: float) -> dict[str, flo
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per measurement; the fastest counts")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     args = ap.parse_args(argv)
-    if not args.seconds > 0:
-        sys.stderr.write("--seconds must be > 0\n")
+    if not args.seconds > 0 or args.repeat < 1:
+        sys.stderr.write("--seconds must be > 0 and --repeat at least 1\n")
         return 2
-    print(f"simulated s per wall s ({args.seconds:g} s each; 10 s evaluations/s = episode / 10)")
+    print(f"simulated s per CPU s ({args.seconds:g} s each, fastest of {args.repeat}; "
+          f"10 s evaluations/s = episode / 10; speed-up = episode bullet / python)")
     print(f"{'model':<24} {'muscles':<7} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
           f"{'ep/raw':>6} {'ev/s':>6} {'speed-up':>8}")
     doc: dict[str, dict] = {}
     for model, over in CASES:
         label = _label(model, over)
-        rows = {m: bench(model, over, m, args.seconds) for m in MUSCLES}
+        rows = {m: bench(model, over, m, args.seconds, args.repeat) for m in MUSCLES}
         gain = rows["bullet"]["episode"] / rows["python"]["episode"]
         for m, r in rows.items():
             print(f"{label:<24} {m:<7} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
