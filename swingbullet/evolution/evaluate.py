@@ -276,7 +276,7 @@ class DaskEvaluator(Evaluator):
             self.description = f"Dask cluster {address}"
         try:
             self._client = Client(address, timeout=_CLUSTER_TIMEOUT_S)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an unknown address scheme
             if self._cluster is not None:
                 self._cluster.close()
             raise UserError(f"cannot reach the Dask scheduler at {address} ({exc}): start it with "

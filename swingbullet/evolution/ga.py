@@ -57,8 +57,8 @@ class GAConfig:
     random_share: float = 0.25  # share of the population that are newcomers
 
     def __post_init__(self) -> None:
-        if self.population_size < 2:
-            raise UserError(f"[GA] population_size must be at least 2, got {self.population_size}")
+        if not 2 <= self.population_size <= 100_000:
+            raise UserError(f"[GA] population_size must be between 2 and 100000, got {self.population_size}")
         if any(h < 1 for h in self.hidden_layers):
             raise UserError(f"[GA] hidden_layers must be positive sizes, got {list(self.hidden_layers)}")
         for name in ("mutation_rate", "random_share"):

@@ -22,7 +22,6 @@ vector and the MLP spec.
 
 from __future__ import annotations
 
-import json
 import pickle
 from pathlib import Path
 from typing import Any
@@ -61,14 +60,14 @@ def write_best(out: Path, doc: dict[str, Any], pickled: Any) -> None:
 
 
 def read_best(path: str | Path) -> dict[str, Any]:
+    """best.json, size-checked, parsed as strict JSON and validated field by field (UserError otherwise)."""
+    from .best_doc import validate_best
+    from .documents import read_json_doc
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise UserError(f"cannot read {path} ({exc})") from None
+    doc = read_json_doc(path, "best.json")
     if doc.get("format") != FORMAT:
         raise UserError(f"{path} is not a swingbullet best.json")
-    return doc
+    return validate_best(doc, str(path))
 
 
 def network_from_best(doc: dict[str, Any]) -> Any:
@@ -88,6 +87,10 @@ def network_from_best(doc: dict[str, Any]) -> Any:
     genome = neat.DefaultGenome(doc.get("genome_key", 0))
     gc = config.genome_config
     for n in net["nodes"]:
+        if n["activation"] not in gc.activation_defs.functions:
+            raise UserError(f"best.json: node {n['key']} has unknown activation {n['activation']!r}")
+        if n["aggregation"] not in gc.aggregation_function_defs.functions:
+            raise UserError(f"best.json: node {n['key']} has unknown aggregation {n['aggregation']!r}")
         node = gc.node_gene_type(n["key"])
         node.activation, node.aggregation = n["activation"], n["aggregation"]
         node.bias, node.response = n["bias"], n["response"]

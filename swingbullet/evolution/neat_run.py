@@ -43,6 +43,7 @@ from ..errors import UserError
 
 NEAT_SECTIONS = ("NEAT", "DefaultGenome", "DefaultReproduction", "DefaultSpeciesSet", "DefaultStagnation")
 NETWORKS = ("feedforward", "recurrent")
+MAX_POP = 100_000  # genomes per generation
 
 # neat modules that did ``from random import ...``: the names they bound.
 _FROM_IMPORTS = {neat.attributes: ("choice", "gauss", "random", "uniform", "randint"),
@@ -113,6 +114,8 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
             raise UserError(f"{where}: {msg}") from None
     finally:
         os.unlink(tmp)
+    if not 2 <= config.pop_size <= MAX_POP:
+        raise UserError(f"{where}: [NEAT] pop_size must be between 2 and {MAX_POP}, got {config.pop_size}")
     known = {p.name for p in config.genome_config._params}
     unknown = [k for k in parser["DefaultGenome"] if k not in known]
     if unknown:

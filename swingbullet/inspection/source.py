@@ -18,6 +18,7 @@ from typing import Any
 from ..errors import UserError
 from ..evolution import checkpoint as ckpt
 from ..evolution.genome_io import FORMAT as BEST_FORMAT
+from ..evolution.best_doc import validate_best
 from ..evolution.genome_io import read_best
 
 _PICKLE_SUFFIXES = (".pkl", ".pickle")
@@ -123,6 +124,7 @@ def _from_pickle(path: Path) -> Genome:
         if not best:
             raise UserError(f"checkpoint {path} holds no best genome yet")
         doc = {"format": BEST_FORMAT, **best["doc"]}
+        validate_best(doc, str(path))
         check_document(doc, path)
         run_dir = path.parent.parent if path.parent.name == "checkpoints" else None
         return Genome(doc, path, "checkpoint", run_dir)
@@ -143,6 +145,7 @@ def _from_pickle(path: Path) -> Genome:
         doc["network"] = _neat_network_from_genome(data, doc)
     else:
         raise UserError(f"{path} is a pickle of {type(data).__name__}, not a swingbullet genome or checkpoint")
+    validate_best(doc, str(path))
     check_document(doc, path)
     return Genome(doc, path, "pickle", path.parent)
 

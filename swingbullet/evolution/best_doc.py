@@ -1,0 +1,179 @@
+"""Validation of a best-genome document (``best.json``): every field typed, finite and bounded.
+
+A best.json comes from disk, so it is not trusted: :func:`validate_best`
+refuses a wrong type, a NaN or infinite number, an unknown algorithm, model
+or network kind, or a network too large to be one swingbullet evolved
+(:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`, :data:`MAX_WEIGHTS`), with one
+line naming the file and the field, before anything is built from it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..errors import UserError
+from ..params import MODELS
+from .network import ACTIVATIONS
+
+ALGOS = ("neat", "ga")
+NEAT_KINDS = ("feedforward", "recurrent")
+MAX_NODES = 10_000  # hidden + output nodes of one NEAT genome
+MAX_CONNECTIONS = 200_000
+MAX_WEIGHTS = 10_000_000  # weights + biases of one MLP
+MAX_IO = 1_000  # observation / action names
+MAX_TEXT = 1 << 20  # characters of the config text
+
+
+class _Check:
+    def __init__(self, where: str) -> None:
+        self.where = where
+
+    def fail(self, field: str, what: str) -> UserError:
+        return UserError(f"{self.where} is not a valid best.json: {field} {what}")
+
+    def obj(self, d: Any, field: str) -> dict[str, Any]:
+        if not isinstance(d, dict):
+            raise self.fail(field, "must be an object")
+        return d
+
+    def get(self, d: dict[str, Any], key: str, field: str) -> Any:
+        if key not in d:
+            raise self.fail(f"{field}.{key}" if field else key, "is missing")
+        return d[key]
+
+    def num(self, v: Any, field: str) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.fail(field, f"must be a number, not {type(v).__name__}")
+        if not math.isfinite(v):
+            raise self.fail(field, "must be finite")
+        return float(v)
+
+    def int_(self, v: Any, field: str, lo: int | None = None, hi: int | None = None) -> int:
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail(field, f"must be a whole number, not {type(v).__name__}")
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise self.fail(field, f"must be in [{lo}, {hi}], got {v}")
+        return v
+
+    def str_(self, v: Any, field: str, choices: tuple[str, ...] | None = None, limit: int = 1000) -> str:
+        if not isinstance(v, str):
+            raise self.fail(field, f"must be text, not {type(v).__name__}")
+        if len(v) > limit:
+            raise self.fail(field, f"is longer than {limit} characters")
+        if choices is not None and v not in choices:
+            raise self.fail(field, f"must be one of {', '.join(choices)}, got {v!r}")
+        return v
+
+    def list_(self, v: Any, field: str, limit: int) -> list[Any]:
+        if not isinstance(v, list):
+            raise self.fail(field, "must be a list")
+        if len(v) > limit:
+            raise self.fail(field, f"has {len(v)} entries, more than {limit}")
+        return v
+
+    def numbers(self, v: Any, field: str, n: int | None = None, limit: int = MAX_WEIGHTS) -> list[float]:
+        items = self.list_(v, field, limit)
+        if n is not None and len(items) != n:
+            raise self.fail(field, f"must have {n} entries, has {len(items)}")
+        return [self.num(x, f"{field}[{i}]") for i, x in enumerate(items)]
+
+
+def validate_best(doc: Any, where: str) -> dict[str, Any]:
+    """Return ``doc`` if it is a well-formed best.json; UserError naming the bad field otherwise."""
+    c = _Check(where)
+    doc = c.obj(doc, "the document")
+    algo = c.str_(c.get(doc, "algo", ""), "algo", ALGOS)
+    c.str_(c.get(doc, "model", ""), "model", MODELS)
+    for key in ("generation", "genome_key", "seed"):
+        if key in doc:
+            c.int_(doc[key], key, lo=0 if key == "generation" else None)
+    if "episode_s" in doc:
+        c.num(doc["episode_s"], "episode_s")
+    if doc.get("theta0_deg") is not None:
+        c.num(doc["theta0_deg"], "theta0_deg")
+    fit = c.obj(c.get(doc, "fitness", ""), "fitness")
+    if "total" in fit:
+        c.num(fit["total"], "fitness.total")
+    for group in ("terms", "info", "weights"):
+        for k, v in c.obj(fit.get(group, {}), f"fitness.{group}").items():
+            c.num(v, f"fitness.{group}.{k}")
+    po = c.obj(doc.get("param_overrides", {}), "param_overrides")
+    for k, v in po.items():
+        c.str_(v if isinstance(v, str) else str(v), f"param_overrides.{k}")
+    inputs = c.obj(c.get(doc, "inputs", ""), "inputs")
+    names = c.list_(c.get(inputs, "names", "inputs"), "inputs.names", MAX_IO)
+    for i, nm in enumerate(names):
+        c.str_(nm, f"inputs.names[{i}]")
+    c.numbers(c.get(inputs, "centre", "inputs"), "inputs.centre", len(names))
+    c.numbers(c.get(inputs, "scale", "inputs"), "inputs.scale", len(names))
+    outputs = c.obj(c.get(doc, "outputs", ""), "outputs")
+    out_names = c.list_(c.get(outputs, "names", "outputs"), "outputs.names", MAX_IO)
+    for i, nm in enumerate(out_names):
+        c.str_(nm, f"outputs.names[{i}]")
+    net = c.obj(c.get(doc, "network", ""), "network")
+    if algo == "ga":
+        _check_mlp(c, net, len(names), len(out_names))
+    else:
+        _check_neat(c, net, len(names), len(out_names))
+        cfg = c.obj(c.get(doc, "config", ""), "config")
+        c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT)
+    return doc
+
+
+def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
+    c.str_(c.get(net, "kind", "network"), "network.kind", ("mlp",))
+    sizes = [c.int_(s, f"network.sizes[{i}]", 1, MAX_NODES)
+             for i, s in enumerate(c.list_(c.get(net, "sizes", "network"), "network.sizes", 64))]
+    if len(sizes) < 2 or sizes[0] != n_in or sizes[-1] != n_out:
+        raise c.fail("network.sizes", f"must run from the {n_in} inputs to the {n_out} outputs, got {sizes}")
+    if sum(a * b + b for a, b in zip(sizes, sizes[1:])) > MAX_WEIGHTS:
+        raise c.fail("network.sizes", f"give more than {MAX_WEIGHTS} weights")
+    for key in ("hidden_activation", "output_activation"):
+        c.str_(c.get(net, key, "network"), f"network.{key}", tuple(ACTIVATIONS))
+    layers = c.list_(c.get(net, "layers", "network"), "network.layers", len(sizes) - 1)
+    if len(layers) != len(sizes) - 1:
+        raise c.fail("network.layers", f"must have {len(sizes) - 1} layers, has {len(layers)}")
+    for i, (layer, a, b) in enumerate(zip(layers, sizes, sizes[1:])):
+        layer = c.obj(layer, f"network.layers[{i}]")
+        rows = c.list_(c.get(layer, "weights", f"network.layers[{i}]"), f"network.layers[{i}].weights", a)
+        if len(rows) != a:
+            raise c.fail(f"network.layers[{i}].weights", f"must have {a} rows, has {len(rows)}")
+        for j, row in enumerate(rows):
+            c.numbers(row, f"network.layers[{i}].weights[{j}]", b)
+        c.numbers(c.get(layer, "biases", f"network.layers[{i}]"), f"network.layers[{i}].biases", b)
+
+
+def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
+    c.str_(c.get(net, "kind", "network"), "network.kind", NEAT_KINDS)
+    ins = [c.int_(k, f"network.input_keys[{i}]")
+           for i, k in enumerate(c.list_(c.get(net, "input_keys", "network"), "network.input_keys", MAX_IO))]
+    outs = [c.int_(k, f"network.output_keys[{i}]")
+            for i, k in enumerate(c.list_(c.get(net, "output_keys", "network"), "network.output_keys", MAX_IO))]
+    if len(ins) != n_in or len(outs) != n_out:
+        raise c.fail("network", f"must have {n_in} input and {n_out} output keys, has {len(ins)} and {len(outs)}")
+    nodes = c.list_(c.get(net, "nodes", "network"), "network.nodes", MAX_NODES)
+    keys = set(ins)
+    for i, n in enumerate(nodes):
+        f = f"network.nodes[{i}]"
+        n = c.obj(n, f)
+        keys.add(c.int_(c.get(n, "key", f), f"{f}.key"))
+        c.str_(c.get(n, "activation", f), f"{f}.activation", limit=64)
+        c.str_(c.get(n, "aggregation", f), f"{f}.aggregation", limit=64)
+        c.num(c.get(n, "bias", f), f"{f}.bias")
+        c.num(c.get(n, "response", f), f"{f}.response")
+    if not set(outs) <= keys:
+        raise c.fail("network.nodes", "lack an output node")
+    conns = c.list_(c.get(net, "connections", "network"), "network.connections", MAX_CONNECTIONS)
+    for i, cn in enumerate(conns):
+        f = f"network.connections[{i}]"
+        cn = c.obj(cn, f)
+        for end in ("in", "out"):
+            if c.int_(c.get(cn, end, f), f"{f}.{end}") not in keys:
+                raise c.fail(f"{f}.{end}", "names a node that does not exist")
+        c.num(c.get(cn, "weight", f), f"{f}.weight")
+        if not isinstance(c.get(cn, "enabled", f), bool):
+            raise c.fail(f"{f}.enabled", "must be true or false")
+
+
+__all__ = ["MAX_CONNECTIONS", "MAX_NODES", "MAX_WEIGHTS", "validate_best"]
