@@ -62,6 +62,8 @@ NEW_DIR_CASES = [
     ("evolve-workers-0", ["evolve", "--workers", "0"], "--workers must be at least 1"),
     ("evolve-cluster-scheme", ["evolve", "--cluster", "foo://bar"], "Dask scheduler"),
     ("evolve-generations-0", ["evolve", "--generations", "0"], "--generations"),
+    ("train-steps-0", ["train", "--steps", "0"], "--steps"),
+    ("train-workers-0", ["train", "--workers", "0"], "--workers"),
 ]
 
 
@@ -138,6 +140,7 @@ def test_summary_json_is_strict(tmp_path):
 def test_second_start_says_how_to_continue(neat_run, capsys):
     before = snapshot(neat_run)
     one_line_failure(capsys, ["evolve", "--out", str(neat_run)], match="add --resume")
+    one_line_failure(capsys, ["train", "--out", str(neat_run)], match="already holds a run")
     assert snapshot(neat_run) == before
 
 

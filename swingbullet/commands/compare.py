@@ -28,11 +28,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                                                "(default: each genome's evolution episode)")
     p.add_argument("--theta0", type=float, metavar="DEG", help="start angle for every genome, deg")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for compare.csv/json and the plots")
+    p.add_argument("--overwrite", action="store_true", help="replace a comparison already in --out")
     add_trust_argument(p)
     p.set_defaults(func=run)
 
 
+COMPARE_FILES = ("compare.csv", "compare.json", "amplitude.png", "fitness.png")
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..outputs import check_results_dir, results_dir
     from ..evolution.checkpoint import write_atomic, write_json_atomic
     from ..inspection.comparison import compare, format_table, plot_comparison, rows_csv
     from ..inspection.source import load_genome
@@ -40,15 +45,15 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None and not args.duration > 0:
         raise UserError(f"--duration must be positive, got {args.duration}")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite, COMPARE_FILES)
     genomes = [load_genome(p, trust_pickle=args.trust_pickle) for p in args.paths]
     results = compare(genomes, args.duration, args.theta0)
-    out.mkdir(parents=True, exist_ok=True)
     rows = [r["row"] for r in results]
-    write_atomic(out / "compare.csv", rows_csv(rows))
-    write_json_atomic(out / "compare.json", {"rows": rows, "genomes": {r["label"]: r["analysis"] for r in results}})
-    plot_comparison(results, out)
+    with results_dir(out):
+        write_atomic(out / "compare.csv", rows_csv(rows))
+        write_json_atomic(out / "compare.json", {"rows": rows,
+                                                 "genomes": {r["label"]: r["analysis"] for r in results}})
+        plot_comparison(results, out)
     sys.stdout.write(format_table(rows))
     log.info("wrote compare.csv, compare.json, amplitude.png, fitness.png to %s", out)
     return 0

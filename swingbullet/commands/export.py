@@ -25,6 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("path", metavar="PATH", help="best.json, a run directory, or (with --trust-pickle) a checkpoint")
     p.add_argument("--format", default="json", help="output format: json (neat-python's export layout)")
     p.add_argument("--out", metavar="FILE", help="file to write (default: print to stdout)")
+    p.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     add_trust_argument(p)
     p.set_defaults(func=run)
 
@@ -34,9 +35,12 @@ def run(args: argparse.Namespace) -> int:
     from ..inspection.export import export_network
     from ..inspection.source import load_genome
 
+    if args.out is not None:
+        from ..rundir import check_file_writable
+        check_file_writable(args.out, "--out", args.overwrite)
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
     data = export_network(genome, args.format)
-    text = json.dumps(data, indent=2) + "\n"
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"  # strict JSON (best.json was validated finite)
     if args.out is None:
         sys.stdout.write(text)
         return 0

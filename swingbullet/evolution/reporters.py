@@ -3,7 +3,8 @@
 A reporter is an object with no-op hooks; :class:`ReporterSet` calls every
 reporter's hook in order. stats.csv / timing.csv, the plots, the best genome
 and the checkpoint are reporters; a user adds one with ``evolve(...,
-reporters=[MyReporter()])``. Hooks receive a :class:`RunState`, the loop's
+reporters=[MyReporter()])`` (they run after the default file reporters and
+before the checkpoint). Hooks receive a :class:`RunState`, the loop's
 view of the run (directory, rows, best so far, ...), and must not draw random
 numbers (a run must not depend on which reporters are attached).
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from .genome_io import write_best
 from .reporting import plot_fitness, plot_species, write_csv
@@ -103,10 +104,34 @@ class BestGenomeReporter(BaseReporter):
         write_best(state.out, best["doc"], best["pickled"])
 
 
+class CheckpointReporter(BaseReporter):
+    """The checkpoint of the next generation, its SHA-256 recorded in run.json, old ones pruned.
+
+    Runs after every other reporter, so a checkpoint never describes files
+    that were not written yet. ``make`` builds the :class:`.documents.Checkpoint`
+    from the run state; ``run_doc`` is the run's :class:`.documents.RunDocument`.
+    """
+
+    def __init__(self, run_doc: Any, make: Callable[[RunState], Any]) -> None:
+        self.run_doc = run_doc
+        self.make = make
+
+    def end_generation(self, state: RunState, row: dict[str, Any]) -> None:
+        from ..rundir import write_json_atomic
+        from . import checkpoint as ckpt
+        name, digest = ckpt.save_checkpoint(state.out, self.make(state))
+        self.run_doc.checkpoints[name] = digest
+        write_json_atomic(state.out / "run.json", self.run_doc.to_dict())
+        before = dict(self.run_doc.checkpoints)
+        ckpt.prune(state.out, self.run_doc)
+        if self.run_doc.checkpoints != before:
+            write_json_atomic(state.out / "run.json", self.run_doc.to_dict())
+
+
 def default_reporters() -> list[BaseReporter]:
-    """The files every run writes (the checkpoint is written by the loop itself, last)."""
+    """The files every run writes before its checkpoint: best genome, stats, plots."""
     return [BestGenomeReporter(), StatsReporter(), PlotReporter()]
 
 
-__all__ = ["BaseReporter", "BestGenomeReporter", "PlotReporter", "ReporterSet", "RunState", "StatsReporter",
+__all__ = ["BaseReporter", "BestGenomeReporter", "CheckpointReporter", "PlotReporter", "ReporterSet", "RunState", "StatsReporter",
            "default_reporters"]

@@ -33,7 +33,7 @@ from . import checkpoint as ckpt
 from .algorithms import Algorithm, make_algorithm
 from .documents import Checkpoint, RunDocument, config_hash, read_json_doc
 from .evaluate import EvalResult, EvalSpec, make_evaluator, worst_fitness
-from .reporters import BaseReporter, ReporterSet, RunState, default_reporters
+from .reporters import BaseReporter, CheckpointReporter, ReporterSet, RunState, default_reporters
 from .reporting import generation_row
 from .run_config import RunConfig
 
@@ -205,7 +205,9 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
                      fitness=rc.fitness,
                      rows=list(cp.rows) if cp else [], timing=list(cp.timing) if cp else [],
                      best=cp.best if cp else None, evaluations=cp.evaluations if cp else 0)
-    reporters = ReporterSet(default_reporters() + list(extra or []))
+    reporters = ReporterSet(default_reporters() + list(extra or []) + [CheckpointReporter(run_doc, lambda st: Checkpoint(
+        generation=algo.generation, algo=rc.algo, seed=seed, config_hash=run_doc.config_hash,
+        algo_state=algo.state(), rows=st.rows, timing=st.timing, best=st.best, evaluations=st.evaluations))])
     log.info("evolving %s with %s on %s; writing %s", rc.model, rc.algo, evaluator.description, out)
     if cb.start:
         cb.start(algo.generation, rc.generations)
@@ -237,10 +239,6 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
         wall = time.perf_counter() - t0
         state.timing.append({"generation": gen, "wall_s": wall, "evaluations_per_s": len(tasks) / wall})
         reporters.end_generation(state, row)
-        _checkpoint(out, run_doc, Checkpoint(
-            generation=algo.generation, algo=rc.algo, seed=seed, config_hash=run_doc.config_hash,
-            algo_state=algo.state(), rows=state.rows, timing=state.timing, best=state.best,
-            evaluations=state.evaluations))
         if cb.generation_end:
             cb.generation_end(row)
     reporters.end_run(state)
@@ -250,17 +248,6 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
             "best_info": best["doc"]["fitness"]["info"] if best else {},
             "best_replayed_deg": _replayed_amplitude(start, best) if best else math.nan,
             "amplitude_cap_deg": rc.weights.amplitude_cap_deg}
-
-
-def _checkpoint(out: Path, run_doc: RunDocument, cp: Checkpoint) -> None:
-    """Write the checkpoint, record its hash in run.json, then prune the old ones."""
-    name, digest = ckpt.save_checkpoint(out, cp)
-    run_doc.checkpoints[name] = digest
-    write_json_atomic(out / "run.json", run_doc.to_dict())
-    before = dict(run_doc.checkpoints)
-    ckpt.prune(out, run_doc)
-    if run_doc.checkpoints != before:
-        write_json_atomic(out / "run.json", run_doc.to_dict())
 
 
 def _replayed_amplitude(start: _Start, best: dict[str, Any]) -> float:
