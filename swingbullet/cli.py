@@ -34,6 +34,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("replay", "swingbullet.commands.replay"),
     ("compare", "swingbullet.commands.compare"),
     ("export", "swingbullet.commands.export"),
+    ("pareto", "swingbullet.commands.pareto"),
 )
 
 

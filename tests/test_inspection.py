@@ -176,9 +176,14 @@ def test_replay_of_the_bangbang_genome(bangbang_genome, tmp_path):
     out = tmp_path / "rp"
     assert main(["replay", str(bangbang_genome), "--duration", "12", "--out", str(out)]) == 0
     for name in ("trajectory.csv", "summary.json", "angle.png", "energy.png", "pump_phase.png", "pump_events.csv",
-                 "action_map.png", "amplitude.png"):
+                 "action_map.png", "amplitude.png", "pump_phase_amplitude.png"):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     s = json.loads((out / "summary.json").read_text())
+    pva = s["pump_phase_vs_amplitude"]  # bang-bang stands at the bottom whatever the amplitude
+    assert pva["kind"] == "stand" and len(pva["points"]) >= 5
+    assert abs(pva["slope_deg_per_deg"]) < 0.1
+    assert all(abs(p["angle_past_bottom_deg"]) < 2.0 for p in pva["points"])
+    assert s["energy_budget"]["muscle_positive_work_J"] > 0 and s["pumping"]["switches_per_half_cycle_median"] >= 1
     stand = s["pump_phase"]["stand"]
     assert abs(stand["angle_past_bottom_mean_deg"]) < CONTROL_STEP_DEG
     assert stand["angle_past_bottom_std_deg"] < CONTROL_STEP_DEG

@@ -53,3 +53,29 @@ def test_simulate_writes_the_energy_budget(tmp_path):
     assert b["pd_damping_work_J"] < 0
     assert s["pumping"]["posture_switches"] > 0
     assert np.isfinite(s["pumping"]["mean_metabolic_power_W"])
+
+
+def test_phase_vs_amplitude_pairs_each_event_with_the_turning_point_before_it():
+    from swingbullet.inspection.phase import PumpEvent
+    from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
+    from test_energy_budget import synthetic
+    rec = synthetic()
+    t = np.linspace(0, 20, 2001)
+    amp = np.radians(5 + t)  # amplitude growing 1 deg/s, period 2 s
+    rec.t, rec.theta = t, amp * np.cos(math.pi * t)
+    rec.theta_dot = np.gradient(rec.theta, t)
+    rec.meta = {"model": "seated"}
+    events = []
+    for k in range(1, 19):  # one lean-back per half cycle, 0.1 A before the bottom, and a sit-up to ignore
+        tk = k + 0.5 - 0.05 * (1 + 0.02 * k)
+        th = float(np.interp(tk, t, rec.theta))
+        thd = float(np.interp(tk, t, rec.theta_dot))
+        events.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
+        events.append(PumpEvent(tk + 0.01, "lean back", "hip", 0.0, 1.0, 0.0, 0.0))  # chatter: not counted
+        events.append(PumpEvent(tk + 0.2, "sit up", "hip", 0.0, 1.0, 0.0, 0.0))
+    d = phase_vs_amplitude(rec, events)
+    assert d["kind"] == "lean back" and len(d["points"]) == 18
+    for p in d["points"]:
+        assert p["amplitude_deg"] == pytest.approx(5 + round(p["t_s"]), abs=0.05)  # turning point at t = k
+        assert p["angle_past_bottom_deg"] < 0  # before the bottom
+    assert d["slope_deg_per_deg"] < 0  # earlier (further from the bottom) as the amplitude grows

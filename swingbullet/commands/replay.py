@@ -1,7 +1,8 @@
 """``swingbullet replay PATH --out DIR``: run an evolved genome in its world and analyse how it pumps.
 
 Writes what ``simulate`` writes (trajectory.csv, summary.json, angle.png,
-energy.png, animation.gif with --gif) plus pump_phase.png and pump_events.csv
+energy.png, animation.gif with --gif) plus pump_phase.png, pump_phase_amplitude.png (the
+stand-up or lean-back angle against amplitude, beside published findings on people) and pump_events.csv
 (swing angle and phase at each stand-up and squat, or lean and leg swing),
 action_map.png (each joint against swing angle and rate) and amplitude.png
 (amplitude per half cycle against the bang-bang rider from the same start).
@@ -24,7 +25,7 @@ from .inspect import add_trust_argument
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
-REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png")
+REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png", "pump_phase_amplitude.png")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -92,6 +93,11 @@ def run(args: argparse.Namespace) -> int:
         log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],
                  st["angle_past_bottom_mean_deg"], st["angle_past_bottom_std_deg"], st["phase_mean_deg"],
                  st["phase_std_deg"])
+    pva = analysis["pump_phase_vs_amplitude"]
+    if pva["slope_deg_per_deg"] is not None:
+        log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (people, seated: negative; "
+                 "exact-map optimum, standing: 0 at angle 0)", pva["kind"], pva["slope_deg_per_deg"],
+                 len(pva["points"]))
     if not replay.rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   replay.rec.status, out)

@@ -28,6 +28,7 @@ from ..params import Params
 from ..recording import Recording, half_cycle_peaks
 from .phase import analyse as analyse_phase
 from .phase import channels_for, plot_phase, pump_events
+from .phase_amplitude import phase_vs_amplitude, plot_phase_amplitude
 from .source import Genome
 
 log = logging.getLogger(__name__)
@@ -140,6 +141,7 @@ def analyse(rp: Replay) -> dict[str, Any]:
         "fitness_replayed": {"total": replayed.total, "terms": dict(replayed.terms), "info": dict(replayed.info),
                              "same_episode_as_evolution": same} if replayed else None,
         "pump_phase": analyse_phase(rp.events),
+        "pump_phase_vs_amplitude": phase_vs_amplitude(rp.rec, rp.events),
         "amplitude": {
             "reference_controller": rp.reference_controller,
             "peak_times_s": [round(x, 4) for x in t_g], "peaks_deg": [round(float(x), 4) for x in a_g],
@@ -186,10 +188,12 @@ def write_events_csv(events: list, path: str | Path) -> None:
 
 
 def write_analysis(rp: Replay, out: Path, analysis: dict[str, Any]) -> None:
-    """pump_phase.png, pump_events.csv, action_map.png, amplitude.png into ``out``."""
+    """pump_phase.png, pump_events.csv, action_map.png, amplitude.png, pump_phase_amplitude.png into ``out``."""
     from .action_map import plot_action_map
     label = rp.genome.label
     plot_phase(rp.events, analysis["pump_phase"], out / "pump_phase.png", title=f"{label}: pump phase, where in the swing each decision falls (seed fig. 42)")
     write_events_csv(rp.events, out / "pump_events.csv")
     plot_action_map(rp.rec, out / "action_map.png", rp.policy, title=f"{label}: action map, what each joint does against swing angle and rate")
     plot_amplitude(rp, out / "amplitude.png")
+    plot_phase_amplitude(analysis["pump_phase_vs_amplitude"], rp.rec.meta.get("model", ""),
+                         out / "pump_phase_amplitude.png", title=f"{label}: pumping phase against amplitude")

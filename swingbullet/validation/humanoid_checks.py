@@ -38,8 +38,9 @@ ENERGY_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
 }
 
 CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
-RIGID_TOL = 0.05  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula: the posture change
-# takes ~0.05 s (not instantaneous) and turns the segments (the rider is not rigid); see check docstring
+RIGID_TOL = 0.015  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula (measured 0.6 %: the stand
+# takes ~0.03 s, starting at the bottom, and turns the segments); see the check's docstring and its ablation
+RIGID_GAIN_TOL = 0.1  # relative, the gain (ratio - 1) vs the formula's (measured 6 % short at 3840 Hz)
 RIGID_THETA0_DEG = 10.0  # deg
 RIGID_MAX_DEG = 70.0  # deg: compare cycles below this, where the 3000 N m caps never saturate
 # Standing rider as close to the rigid-rider assumptions as the model allows: near-massless rod and seat
@@ -47,7 +48,7 @@ RIGID_MAX_DEG = 70.0  # deg: compare cycles below this, where the 3000 N m caps 
 RIGID_SCENARIO = {"swing.kind": "rod", "swing.rope_mass": "0.01", "swing.seat_mass": "0.01",
                   "standing.max_speed_deg": "2000", "standing.knee_torque": "3000", "standing.hip_torque": "3000",
                   "standing.ankle_torque": "3000", "standing.kp": "20000", "standing.kd": "60",
-                  "standing.squat_knee_deg": "40", "sim.control_hz": CONTROL_HZ}
+                  "standing.squat_knee_deg": "40", "sim.control_hz": CONTROL_HZ, "sim.physics_hz": "3840"}
 # A shallow 40 deg squat (default 80): the segments turn less (closer to a rigid rider) and the swing grows
 # slowly, so ~8 full cycles fit below RIGID_MAX_DEG instead of 2.
 SETTLE_S = 1.0  # s a held posture is given to settle before its geometry is read
@@ -119,13 +120,84 @@ def _posture_geometry(world, posture: str) -> tuple[float, float]:
     return world.com_radius(), math.sqrt(inertia / m)
 
 
+class _EarlyStand:
+    """Bang-bang that stands ``lead_s`` before the bottom (predicted as |theta / theta_dot| < lead_s)."""
+
+    def __init__(self, world, lead_s: float) -> None:
+        self._bb = make_controller("bangbang", world)
+        self._high = world.action_for(world.posture("stand"))
+        self.lead_s = lead_s
+
+    def reset(self) -> None:
+        self._bb.reset()
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        th, thd = float(obs[0]), float(obs[1])
+        if th * thd < 0 and abs(th) < self.lead_s * abs(thd):
+            return self._high
+        return self._bb.act(obs)
+
+
+def rigid_gain(overrides: dict[str, str], lead_s: float = 0.0, duration: float = 20.0) -> dict:
+    """Standing bang-bang in the ``overrides`` scenario: measured (1 - cos) ratio per half cycle vs the formula.
+
+    Returns ``measured``, ``reference`` ((l_s/l_t)(l_s^2 + k_s^2)/(l_t^2 + k_t^2) with the radii measured in
+    this scenario), ``gain_share`` ((measured - 1)/(reference - 1)), ``cycles`` (full cycles averaged),
+    ``l_t``, ``l_s``, ``k_t``, ``k_s`` (m) and ``peaks`` (rad) and ``ref_mean_k``.
+    ``lead_s`` > 0 stands that long before the bottom (a stand that straddles the bottom).
+    """
+    world = make_world("standing", **{**overrides, "sim.theta0_deg": str(RIGID_THETA0_DEG)})
+    with world:
+        l_t, k_t = _posture_geometry(world, "stand")
+        l_s, k_s = _posture_geometry(world, "squat")
+        world.reset(math.radians(RIGID_THETA0_DEG))
+        ctl = _EarlyStand(world, lead_s) if lead_s > 0 else make_controller("bangbang", world)
+        rec = record(world, ctl, duration)
+    ref = (l_s / l_t) * (l_s ** 2 + k_s ** 2) / (l_t ** 2 + k_t ** 2)
+    peaks = np.abs(half_cycle_peaks(rec.theta))[1:-1]  # first: the release, before any pump; last: cut short
+    if np.any(deg(peaks) > RIGID_MAX_DEG):
+        peaks = peaks[: int(np.argmax(deg(peaks) > RIGID_MAX_DEG))]
+    one_minus_cos = 1.0 - np.cos(peaks)
+    n_pairs = (len(peaks) - 1) // 2
+    if n_pairs < 1:
+        raise RuntimeError(f"standing_rigid: only {len(peaks)} usable half cycles")
+    full = one_minus_cos[2:2 * n_pairs + 1:2] / one_minus_cos[0:2 * n_pairs - 1:2]
+    measured = float(np.exp(np.mean(np.log(full)) / 2.0))
+    return {"measured": measured, "reference": ref, "gain_share": (measured - 1.0) / (ref - 1.0),
+            "cycles": n_pairs, "l_t": l_t, "l_s": l_s, "k_t": k_t, "k_s": k_s, "peaks": peaks,
+            "ref_mean_k": analytic.rigid_rider_ratio(l_s, l_t, 0.5 * (k_s + k_t))}
+
+
+# The ablation of tools/standing_gain_ablation.py: name -> (overrides, stand lead s). Measured (20 s, README):
+# the gain share rises with the physics rate, 0.67 (960 Hz) 0.85 (1920) 0.94 (3840) 0.95 (7680); standing
+# 0.05 s before the bottom adds ~0.02-0.35; a squat of 20 deg instead of 40 reaches 0.96 at 960 Hz.
+_RIGID_960 = {**RIGID_SCENARIO, "sim.physics_hz": "960"}
+ABLATION_CASES: dict[str, tuple[dict[str, str], float]] = {
+    "check scenario at 960 Hz physics": (_RIGID_960, 0.0),
+    "physics 1920 Hz": ({**RIGID_SCENARIO, "sim.physics_hz": "1920"}, 0.0),
+    "physics 3840 Hz (the check)": (RIGID_SCENARIO, 0.0),
+    "physics 7680 Hz": ({**RIGID_SCENARIO, "sim.physics_hz": "7680"}, 0.0),
+    "960 Hz, stand 0.025 s before the bottom": (_RIGID_960, 0.025),
+    "960 Hz, stand 0.05 s before the bottom": (_RIGID_960, 0.05),
+    "3840 Hz, stand 0.05 s before the bottom": (RIGID_SCENARIO, 0.05),
+    "960 Hz, muscles 8000 deg/s": ({**_RIGID_960, "standing.max_speed_deg": "8000"}, 0.0),
+    "3840 Hz, muscles 8000 deg/s": ({**RIGID_SCENARIO, "standing.max_speed_deg": "8000"}, 0.0),
+    "960 Hz, default muscles (360 deg/s, kp 3000)": (
+        {k: v for k, v in _RIGID_960.items() if not k.startswith("standing.") or k == "standing.squat_knee_deg"},
+        0.0),
+    "960 Hz, squat 20 deg (less segment rotation)": ({**_RIGID_960, "standing.squat_knee_deg": "20"}, 0.0),
+    "960 Hz, squat 60 deg": ({**_RIGID_960, "standing.squat_knee_deg": "60"}, 0.0),
+    "960 Hz, 2-link chain instead of the rod": ({**_RIGID_960, "swing.kind": "chain", "swing.links": "2"}, 0.0),
+}
+
+
 def check_standing_rigid(quick: bool) -> CheckResult:
     """Standing bang-bang: (1 - cos theta) ratio per half cycle vs the rigid-rider formula.
 
     Assumptions of the formula and how the scenario meets them: massless rope (rod
     and seat 0.01 kg); squat at the turning point and stand at the bottom, fast
-    (2000 deg/s joint targets, stiff 3000 N m legs: the 80 deg knee change takes
-    ~0.05 s of a 2.3 s period); the rider turns with the rope as one rigid body.
+    (2000 deg/s joint targets, stiff 3000 N m legs: the 40 deg knee change takes
+    ~0.03 s of a 2.3 s period); the rider turns with the rope as one rigid body.
     The last is only approximate: squatting turns the shank, thigh and torso by
     different amounts, which at a turning point shifts the swing like a seated
     pump, forward on one side and backward on the other. The ratio is therefore
@@ -133,32 +205,23 @@ def check_standing_rigid(quick: bool) -> CheckResult:
     The rider's radius of gyration differs between the postures (k_t, k_s), so the
     reference is the formula's general form (l_s/l_t)(l_s^2 + k_s^2)/(l_t^2 + k_t^2),
     which is ``analytic.rigid_rider_ratio`` for k_s = k_t.
+
+    Physics at 3840 Hz: the stiff PD muscles (kp 20000 N m/rad) are integrated explicitly
+    with the physics step, and the ablation (tools/standing_gain_ablation.py) measured that
+    this is what took a third off the gain at 960 Hz (gain share 0.67 at 960 Hz, 0.94 at
+    3840, 0.95 at 7680). The rest (~5 %) is the stand's finite duration starting at the bottom.
     """
-    world = make_world("standing", **RIGID_SCENARIO, **{"sim.theta0_deg": str(RIGID_THETA0_DEG)})
-    with world:
-        l_t, k_t = _posture_geometry(world, "stand")
-        l_s, k_s = _posture_geometry(world, "squat")
-        world.reset(math.radians(RIGID_THETA0_DEG))
-        rec = record(world, make_controller("bangbang", world), 10.0 if quick else 20.0)
-    ref = (l_s / l_t) * (l_s ** 2 + k_s ** 2) / (l_t ** 2 + k_t ** 2)
-    ref_mean_k = analytic.rigid_rider_ratio(l_s, l_t, 0.5 * (k_s + k_t))
-    peaks = np.abs(half_cycle_peaks(rec.theta))[1:-1]  # first: the release, before any pump; last: cut short
-    peaks = peaks[: int(np.argmax(deg(peaks) > RIGID_MAX_DEG)) or len(peaks)] if np.any(
-        deg(peaks) > RIGID_MAX_DEG) else peaks
-    one_minus_cos = 1.0 - np.cos(peaks)
-    n_pairs = (len(peaks) - 1) // 2
-    if n_pairs < 1:
-        raise RuntimeError(f"standing_rigid: only {len(peaks)} usable half cycles")
-    full = one_minus_cos[2:2 * n_pairs + 1:2] / one_minus_cos[0:2 * n_pairs - 1:2]
-    measured = float(np.exp(np.mean(np.log(full)) / 2.0))
+    g = rigid_gain(RIGID_SCENARIO, duration=10.0 if quick else 20.0)
+    measured, ref, peaks = g["measured"], g["reference"], g["peaks"]
     r = row("standing_rigid", measured, ref, RIGID_TOL, "-",
-            notes=f"(1-cos) ratio per half cycle, mean over {n_pairs} full cycles; l_t = {l_t:.4f}, "
-                  f"l_s = {l_s:.4f} m, k_t = {k_t:.4f}, k_s = {k_s:.4f} m; rigid_rider_ratio(mean k) = "
-                  f"{ref_mean_k:.4f}, point mass {(l_s / l_t) ** 3:.4f}")
-    gain = row("standing_rigid.gain", measured - 1.0, ref - 1.0, None, "-",
-               notes="info: the gain part (ratio - 1) of the same numbers; PyBullet's standing pump gains "
-                     "less than the rigid, instantaneous rider of the formula")
+            notes=f"(1-cos) ratio per half cycle, mean over {g['cycles']} full cycles; l_t = {g['l_t']:.4f}, "
+                  f"l_s = {g['l_s']:.4f} m, k_t = {g['k_t']:.4f}, k_s = {g['k_s']:.4f} m; rigid_rider_ratio(mean k) "
+                  f"= {g['ref_mean_k']:.4f}, point mass {(g['l_s'] / g['l_t']) ** 3:.4f}; physics 3840 Hz")
+    gain = row("standing_rigid.gain", measured - 1.0, ref - 1.0, RIGID_GAIN_TOL, "-",
+               notes="the gain part (ratio - 1): short of the formula by the stand's finite duration (it starts "
+                     "at the bottom); at 960 Hz physics it was a third short (integration of the stiff muscles)")
     k = np.arange(len(peaks))
+    one_minus_cos = 1.0 - np.cos(peaks)
     plot = Plot("standing_rigid: amplitude per half cycle", "half cycle", "amplitude (deg)", [
         Curve("PyBullet", k, deg(peaks)),
         Curve("rigid-rider map from the first", k,

@@ -1,0 +1,189 @@
+"""``swingbullet pareto``: evolve riders from amplitude-only to effort-heavy and draw the Pareto front.
+
+One evolution per value of one effort weight of the config's ``[fitness]`` section
+(``--weight W_work``, the weight of metabolic energy, ...) or, with the default
+``--weight effort_scale``, of a factor that scales every effort weight of the config
+(W_model, W_work, W_switch, W_step) together, so that 0 is amplitude-only and larger
+values are ever more effort-heavy; all with the same seed and budget, each in DIR/runs/<weight>=<value>/. Every best rider is then run once more
+in its evaluation episode (the config's episode and start angle, or --eval-duration)
+and measured: final amplitude and effort per joule of swing energy gained (metabolic
+J / J, swingbullet.pump_metrics). Writes DIR/pareto.csv (one row per run, with the
+non-dominated points and the knee flagged) and DIR/pareto.png (amplitude against
+effort per joule, knee circled). Example, the standing rider::
+
+    swingbullet pareto --config neat_configs/neat_standing_effort.ini \\
+        --values 0,0.5,1,2 --seed 1 --workers 2 --out runs/pareto_standing
+
+A sweep needs at least 2 values; weights must be numbers >= 0. An unfinished sweep
+can be continued with the same command and --resume (each finished run is kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import configparser
+import io
+import logging
+import math
+from pathlib import Path
+
+from ..errors import UserError
+
+log = logging.getLogger(__name__)
+SCALE = "effort_scale"  # --weight value that scales every effort weight together
+EFFORT_WEIGHTS = ("W_model", "W_work", "W_switch", "W_step")  # the effort preset's effort weights
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("pareto", help="sweep an effort weight, evolve a rider per value, plot the "
+                              "amplitude-effort front", description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", type=Path, required=True, help="evolution INI (its [fitness] preset should be effort)")
+    p.add_argument("--weight", default=SCALE, help=f"the [fitness] weight to sweep, or {SCALE} (default): a factor "
+                   f"on every effort weight ({', '.join(EFFORT_WEIGHTS)})")
+    p.add_argument("--values", required=True, help="comma-separated values of the weight, at least 2, e.g. 0,0.01")
+    p.add_argument("--seed", type=int, default=1, help="seed of every run (default 1)")
+    p.add_argument("--generations", type=int, help="generations per run (default: the config's)")
+    p.add_argument("--workers", type=int, help="worker processes per run (default: all cores)")
+    p.add_argument("--eval-duration", type=float, help="evaluation episode, s (default: the config's episode)")
+    p.add_argument("--out", type=Path, required=True, help="sweep directory (runs/, pareto.csv, pareto.png)")
+    p.add_argument("--resume", action="store_true", help="keep the finished runs in --out and do the rest")
+    p.set_defaults(func=run)
+
+
+def parse_values(text: str, weight: str) -> list[float]:
+    """The sweep values; UserError for fewer than 2, non-numbers, negatives or repeats."""
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UserError(f"--values {text!r}: give comma-separated numbers, e.g. 0,0.005,0.01") from None
+    if len(vals) < 2:
+        raise UserError(f"--values {text!r}: a Pareto sweep needs at least 2 values of {weight}")
+    if any(not math.isfinite(v) or v < 0 for v in vals):
+        raise UserError(f"--values {text!r}: every value of {weight} must be a finite number >= 0")
+    if len(set(vals)) != len(vals):
+        raise UserError(f"--values {text!r}: a value is repeated")
+    return vals
+
+
+def config_with(text: str, where: str, weight: str, value: float) -> str:
+    """The config text with ``[fitness] weight = value``, or every effort weight scaled by ``value``
+    (weight :data:`SCALE`); validated: unknown weights are refused."""
+    from ..evolution.run_config import parse_run_config
+    if weight == SCALE:
+        base = parse_run_config(text, where).weights
+        new = text
+        for w in EFFORT_WEIGHTS:
+            new = config_with(new, where, w, getattr(base, w) * value)
+        return new
+    from ..evolution.fitness import FitnessWeights
+    FitnessWeights.from_mapping({weight: value}, where=f"--weight {weight}")
+    cp = configparser.ConfigParser(interpolation=None)
+    cp.optionxform = str  # keep the keys' case (neat-python reads its own sections)
+    cp.read_string(text, source=where)
+    if not cp.has_section("fitness"):
+        cp.add_section("fitness")
+    for key in list(cp["fitness"]):
+        if key.lower() == weight.lower():
+            cp.remove_option("fitness", key)
+    cp["fitness"][weight] = repr(value)
+    buf = io.StringIO()
+    cp.write(buf)
+    new = buf.getvalue()
+    parse_run_config(new, f"{where} with {weight} = {value}")
+    return new
+
+
+def evaluate_best(run_dir: Path, duration: float | None):
+    """(Recording, Genome, params) of the run's best rider in its evaluation episode."""
+    from ..episode import run_episode
+    from ..evolution.genome_io import controller_from_best
+    from ..inspection.replay import genome_overrides
+    from ..inspection.source import load_genome
+    from ..params import load_params
+    from ..world import SwingWorld
+    genome = load_genome(run_dir / "best.json")
+    over = genome_overrides(genome)
+    if duration is not None:
+        over["sim.duration"] = str(duration)
+    params = load_params(genome.doc["model"], overrides=over)
+    world = SwingWorld(params)
+    try:
+        world.reset(math.radians(params.sim.theta0_deg))
+        rec = run_episode(world, controller_from_best(genome.doc), params.sim.duration)
+    finally:
+        world.close()
+    return rec, genome
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..cli import main as cli_main
+    from ..evolution.fitness import FitnessWeights
+    from ..evolution.pareto import ParetoPoint, knee_index, plot, write_csv
+    from ..evolution.run_config import load_run_config
+    from ..pump_metrics import pumping_metrics
+    from ..recording import half_cycle_peaks
+    from ..rundir import check_writable, write_with
+    import numpy as np
+
+    values = parse_values(args.values, args.weight)
+    rc = load_run_config(args.config)
+    texts = {v: config_with(rc.text, str(args.config), args.weight, v) for v in values}
+    if args.generations is not None and args.generations < 1:
+        raise UserError(f"--generations must be at least 1, got {args.generations}")
+    if args.eval_duration is not None and not args.eval_duration > 0:
+        raise UserError(f"--eval-duration must be positive, got {args.eval_duration}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} is a file: give a directory")
+    if out.exists() and any(out.iterdir()) and not args.resume:
+        raise UserError(f"--out {out} is not empty: give a new directory, or --resume to continue that sweep")
+    check_writable(out)
+    (out / "configs").mkdir(parents=True, exist_ok=True)
+    points = []
+    for v in values:
+        name = f"{args.weight}={v:g}"
+        run_dir = out / "runs" / name
+        ini = out / "configs" / f"{name}.ini"
+        if not (args.resume and (run_dir / "best.json").is_file() and ini.is_file()
+                and ini.read_text() == texts[v]):
+            ini.write_text(texts[v])
+            argv = ["evolve", "--config", str(ini), "--out", str(run_dir), "--seed", str(args.seed)]
+            if args.generations is not None:
+                argv += ["--generations", str(args.generations)]
+            if args.workers is not None:
+                argv += ["--workers", str(args.workers)]
+            if run_dir.exists():
+                argv.append("--resume")
+            log.info("pareto: %s (%d of %d)", name, values.index(v) + 1, len(values))
+            code = cli_main(argv)
+            if code != 0:
+                log.error("pareto: the run for %s failed (exit %d); the sweep stops, --resume continues it",
+                          name, code)
+                return code
+        rec, genome = evaluate_best(run_dir, args.eval_duration)
+        weights = FitnessWeights(**genome.doc["fitness"]["weights"]) if genome.doc.get("fitness", {}).get(
+            "weights") else FitnessWeights()
+        m = pumping_metrics(rec, efficiency=weights.muscle_efficiency)
+        peaks = half_cycle_peaks(rec.theta)
+        epj = m["effort_per_joule_gained"]
+        pa = m["pump_angle"]
+        points.append(ParetoPoint(
+            weight=v, seed=args.seed, run_dir=str(run_dir), best_fitness=float(genome.doc["fitness"]["total"]),
+            max_amplitude_deg=float(np.degrees(np.max(np.abs(peaks)))) if peaks.size else 0.0,
+            effort_per_joule=float(epj) if epj is not None and epj > 0 else math.inf,
+            metabolic_J=float(m["metabolic_J"]), gained_J=float(m["swing_energy_gained_J"]),
+            mean_metabolic_power_W=float(m["mean_metabolic_power_W"] or math.nan),
+            switches_per_half_cycle_median=float(m["switches_per_half_cycle_median"]
+                                                 if m["switches_per_half_cycle_median"] is not None else math.nan),
+            pump_angle_mean_deg=float(pa["mean_deg"]) if pa["mean_deg"] is not None else math.nan,
+            pump_angle_sd_deg=float(pa["sd_deg"]) if pa["sd_deg"] is not None else math.nan))
+        log.info("pareto: %s -> %.1f deg, %.1f J per J gained", name, points[-1].max_amplitude_deg,
+                 points[-1].effort_per_joule)
+    write_with(out / "pareto.csv", lambda p: write_csv(points, p))
+    write_with(out / "pareto.png", lambda p: plot(points, p, args.weight,
+                                                   title=f"{rc.model}: amplitude against effort, seed {args.seed}"))
+    k = knee_index(points)
+    log.info("pareto: wrote %s and %s; knee at %s = %s", out / "pareto.csv", out / "pareto.png", args.weight,
+             "-" if k is None else f"{points[k].weight:g}")
+    return 0

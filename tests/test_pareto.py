@@ -1,0 +1,66 @@
+"""swingbullet pareto: a sweep of tiny evolutions, its front and knee, and every bad input."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import pytest
+
+from swingbullet.cli import main
+from swingbullet.evolution.pareto import ParetoPoint, knee_index, non_dominated
+
+from evolution_helpers import tiny_config
+
+
+def point(w: float, amp: float, eff: float) -> ParetoPoint:
+    return ParetoPoint(w, 1, "", 0.0, amp, eff, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0)
+
+
+def test_front_and_knee():
+    pts = [point(0, 90, 100), point(1, 85, 40), point(2, 50, 30), point(3, 60, 80), point(4, 20, 29)]
+    assert non_dominated(pts) == [True, True, True, False, True]
+    assert knee_index(pts) == 1  # 85 deg at 40 J/J: nearest the ideal corner after scaling
+    assert knee_index([point(0, 10, math.inf), point(1, 5, math.inf)]) is None
+
+
+def test_pareto_sweep_writes_csv_and_png(tmp_path):
+    cfg = tiny_config(tmp_path, fitness="effort", generations=3, episode=6.0)
+    out = tmp_path / "sweep"
+    assert main(["pareto", "--config", str(cfg), "--weight", "W_model", "--values", "0,0.01", "--workers", "1",
+                 "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "pareto.csv").open()))
+    assert [float(r["weight"]) for r in rows] == [0.0, 0.01]
+    gained = [math.isfinite(float(r["effort_per_joule"])) for r in rows]
+    assert sum(int(r["knee"]) for r in rows) == (1 if any(gained) else 0)  # a knee needs a rider that gained
+    assert all(float(r["max_amplitude_deg"]) > 0 for r in rows)
+    assert (out / "pareto.png").stat().st_size > 0
+    assert (out / "runs" / "W_model=0.01" / "best.json").is_file()
+    assert "W_model = 0.01" in (out / "configs" / "W_model=0.01.ini").read_text()
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--values", "0.01"], "at least 2 values"),
+    (["--values", "0,-1"], ">= 0"),
+    (["--values", "0,abc"], "comma-separated numbers"),
+    (["--values", "0,1", "--weight", "W_jerk"], "unknown fitness weight"),
+])
+def test_bad_sweeps_write_nothing(tmp_path, capsys, args, message):
+    cfg = tiny_config(tmp_path, fitness="effort", generations=1)
+    out = tmp_path / "sweep"
+    assert main(["pareto", "--config", str(cfg), "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    assert not out.exists()
+
+
+def test_effort_scale_scales_every_effort_weight():
+    from swingbullet.commands.pareto import EFFORT_WEIGHTS, config_with
+    from swingbullet.evolution.run_config import config_dir, parse_run_config
+    text = (config_dir() / "neat_standing_effort.ini").read_text()
+    base = parse_run_config(text, "x").weights
+    for scale in (0.0, 2.0):
+        w = parse_run_config(config_with(text, "x", "effort_scale", scale), "x").weights
+        for name in EFFORT_WEIGHTS:
+            assert getattr(w, name) == pytest.approx(scale * getattr(base, name))
+        assert w.A == base.A and w.muscle_efficiency == base.muscle_efficiency
