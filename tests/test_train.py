@@ -121,3 +121,30 @@ def test_without_the_rl_extra(monkeypatch, tmp_path, capsys):
     assert main(["train", "--algo", "dqn", "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith("install the rl extra: pip install -e '.[rl]'") and len(err.splitlines()) == 1
+
+
+def test_inspect_replay_compare_accept_an_rl_run(dqn_run, tmp_path, capsys):
+    from tests.evolution_helpers import evolve, tiny_config
+    assert main(["inspect", str(dqn_run)]) == 0
+    text = capsys.readouterr().out
+    assert "algorithm dqn" in text and "leg_forwards" in text and "q_net.q_net.0.weight" in text
+    assert main(["inspect", str(dqn_run), "--draw", str(tmp_path / "n.png")]) == 2
+    best = json.loads((dqn_run / "run.json").read_text())["best"]
+    out = tmp_path / "replay"
+    assert main(["replay", str(dqn_run), "--out", str(out)]) == 0
+    summ = json.loads((out / "summary.json").read_text())
+    # the deterministic replay is the evaluation episode that made best.zip
+    assert summ["fitness_replayed"]["total"] == pytest.approx(best["return"], rel=1e-12)
+    for name in ("pump_phase.png", "action_map.png", "amplitude.png", "trajectory.csv"):
+        assert (out / name).is_file()
+    assert main(["replay", str(dqn_run / "last.zip"), "--out", str(tmp_path / "last")]) == 0
+    neat = tmp_path / "neat"
+    cfg = tiny_config(tmp_path, "neat_seated.ini", generations=1, episode=2.0)
+    assert evolve("--config", str(cfg), "--workers", "1", "--out", str(neat)) == 0
+    capsys.readouterr()
+    assert main(["compare", str(neat), str(dqn_run), "--out", str(tmp_path / "cmp")]) == 0
+    table = capsys.readouterr().out
+    assert "dqn" in table and "neat" in table
+    rows = _rows(tmp_path / "cmp" / "compare.csv")
+    assert [r["algo"] for r in rows] == ["neat", "dqn"]
+    assert float(rows[1]["fitness_replayed"]) == pytest.approx(best["return"], rel=1e-12)

@@ -39,6 +39,15 @@ def run(args: argparse.Namespace) -> int:
     from ..inspection.source import load_genome
 
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
+    if genome.policy is not None:  # an RL run: no node graph to draw
+        from ..errors import UserError
+        from ..inspection.rl_view import describe_rl, format_rl
+        if args.draw or args.prune:
+            raise UserError(f"{args.path} is an RL run: --draw and --prune work on evolved networks; its layers "
+                            f"are listed without them")
+        info = describe_rl(genome)
+        sys.stdout.write(json.dumps(info, indent=2, default=str) + "\n" if args.json else format_rl(info))
+        return 0
     info = describe(genome, prune=args.prune)
     if args.draw:
         g = graph_of(genome.doc)

@@ -33,19 +33,15 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from ..errors import SimulationBlowup, UserError
 from ..evolution.fitness import NEEDS_COM, FitnessWeights, get_preset
 from ..params import load_params
 from ..recording import Recording
 from ..world import SwingWorld
+from .actions import ActionMap, clip_observation, observation_space
 from .reward import PrefixScore
 
-THETA_DOT_BOUND = 20.0  # rad/s: bound of the swing rate (about 5x the rate at the bottom after 180 deg)
-JOINT_RATE_BOUND = 50.0  # rad/s or m/s: bound of the joint rates
-JOINT_MARGIN = 0.5  # rad or m: position bound beyond each joint limit (stops can be penetrated slightly)
-FREE_JOINT_BOUND = 4 * math.pi  # rad: position bound of joints without limits
 GENERIC_INTERVAL_S = 0.25  # s: evaluation interval of presets without a streaming form
 
 # Evolution's defaults (neat_configs/neat_<model>.ini): fitness preset, episode length s, start angle deg.
@@ -54,8 +50,6 @@ DEFAULTS: dict[str, tuple[str, float, float]] = {
     "standing": ("effort", 60.0, 5.0),
     "seated": ("effort", 40.0, 0.0),
 }
-SEATED_ACTIONS = ("leg_forwards", "leg_backwards", "torso_forwards", "torso_backwards", "nothing")
-POSTURE_ACTIONS = ("stand", "squat")
 
 
 class SwingEnv(gym.Env):
@@ -95,8 +89,6 @@ class SwingEnv(gym.Env):
             raise UserError(f"episode_s must be positive, got {episode_s}")
         self.theta0_deg = float(theta0_deg if theta0_deg is not None else d_th)
         self.theta0_noise_deg = float(theta0_noise_deg)
-        if action_type not in ("continuous", "discrete"):
-            raise UserError(f"action_type must be 'continuous' or 'discrete', got {action_type!r}")
         self.action_type = action_type
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -114,61 +106,17 @@ class SwingEnv(gym.Env):
         self.score = PrefixScore(self.fitness, self.weights, interval)
         self._needs_com = self.fitness in NEEDS_COM and model != "pendulum"
         self.observation_names = w.observation_names
-        self.observation_space = self._observation_space()
-        self._setup_actions()
+        self.observation_space = observation_space(w, self.params)
+        self._actions = ActionMap(w, self.params, action_type)
+        self.action_space = self._actions.space
+        self.action_names = self._actions.names
         self._renderer = None
         self._alloc()
 
-    # ------------------------------------------------------------------ spaces
-    def _observation_space(self) -> spaces.Box:
-        w = self.world
-        lo, hi = [-math.pi, -THETA_DOT_BOUND], [math.pi, THETA_DOT_BOUND]
-        free = not self.params.sim.limits and self.model != "pendulum"
-        for j in w.joints:
-            if free or j.torque_only:
-                lo.append(-FREE_JOINT_BOUND), hi.append(FREE_JOINT_BOUND)
-            else:
-                lo.append(j.lower - JOINT_MARGIN), hi.append(j.upper + JOINT_MARGIN)
-        lo += [-JOINT_RATE_BOUND] * len(w.joints)
-        hi += [JOINT_RATE_BOUND] * len(w.joints)
-        return spaces.Box(np.array(lo), np.array(hi), dtype=np.float64)
-
-    def _setup_actions(self) -> None:
-        w = self.world
-        nj = len(w.joints)
-        if self.action_type == "continuous":
-            self.action_space = spaces.Box(-1.0, 1.0, (nj,), dtype=np.float32)
-            self.action_names = tuple(w.action_names)
-            return
-        if self.model == "seated":
-            if self.params.seated.arms:
-                raise UserError("the seed's discrete actions (table 8) move the legs and torso only: use "
-                                "action_type='continuous' with seated.arms=true")
-            rate = math.radians(self.params.seated.max_speed_deg) * w.control_dt  # rad per step
-            self._rate = np.array([2.0 * rate / (j.upper - j.lower) for j in w.joints])  # action units per step
-            self._knee = w.joint_names.index("knee")
-            self._hip = w.joint_names.index("hip")
-            self.action_names = SEATED_ACTIONS
-        else:
-            self._postures = [w.action_for(w.posture(n)) for n in POSTURE_ACTIONS]
-            self.action_names = POSTURE_ACTIONS
-        self.action_space = spaces.Discrete(len(self.action_names))
-
+    # ------------------------------------------------------------------ actions
     def world_action(self, action: Any) -> np.ndarray:
-        """The world action (in [-1, 1] per joint) for an env action; updates the discrete rate state."""
-        if self.action_type == "continuous":
-            return np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
-        a = int(action)
-        if not 0 <= a < len(self.action_names):
-            raise ValueError(f"action {a} outside Discrete({len(self.action_names)})")
-        if self.model != "seated":
-            return self._postures[a].copy()
-        # knee: lower limit = leg straight out (forwards); hip: upper limit = trunk forwards
-        step = {0: (self._knee, -1), 1: (self._knee, +1), 2: (self._hip, +1), 3: (self._hip, -1)}.get(a)
-        if step is not None:
-            j, sign = step
-            self._held[j] = float(np.clip(self._held[j] + sign * self._rate[j], -1.0, 1.0))
-        return self._held.copy()
+        """The world action (in [-1, 1] per joint) for an env action; advances the discrete rate state."""
+        return self._actions(action)
 
     # ------------------------------------------------------------------ episode buffers
     def _alloc(self) -> None:
@@ -239,7 +187,7 @@ class SwingEnv(gym.Env):
         self._k = 0
         self._status = "ok"
         self._return = 0.0
-        self._held = w.start_action.astype(float)
+        self._actions.reset()
         for name, arr in self._buf.items():
             arr.fill(np.nan if name in ("energy", "com_radius", "target") else 0.0)
         obs = w.observation()
@@ -291,8 +239,7 @@ class SwingEnv(gym.Env):
                 "status": self._status}
 
     def _clip(self, obs: np.ndarray) -> np.ndarray:
-        o = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
-        return np.clip(o, self.observation_space.low, self.observation_space.high)
+        return clip_observation(obs, self.observation_space)
 
     def render(self):
         if self.render_mode != "rgb_array":

@@ -55,7 +55,8 @@ def compare(genomes: list[Genome], duration_s: float | None = None,
 
 
 def _row(label: str, genome: Genome, a: dict[str, Any]) -> dict[str, Any]:
-    counts = graph_of(genome.doc).counts()
+    net = genome.doc["network"]
+    counts = net["counts"] if genome.policy is not None else graph_of(genome.doc).counts()
     phase = a["pump_phase"]
     first = next(iter(phase), None)  # the first kind of pump the rider made (stand, lean back, ...)
     st = phase.get(first, {})

@@ -32,7 +32,15 @@ from .source import Genome
 
 log = logging.getLogger(__name__)
 
-MEMORYLESS = ("feedforward", "mlp")  # network kinds whose action depends on the observation only
+MEMORYLESS = ("feedforward", "mlp", "sb3")  # network kinds whose action depends on the observation only
+
+
+def controller_for(genome: Genome, world: Any):
+    """The genome's controller: its network, or a trained RL policy (deterministic)."""
+    if genome.policy is not None:
+        from ..rl.policy import PolicyController
+        return PolicyController(genome.policy, world, genome.doc["action_type"])
+    return controller_from_best(genome.doc)
 
 
 def reference_name(model: str) -> str:
@@ -79,7 +87,7 @@ def run(genome: Genome, world: Any, params: Params, hook: Callable[[int], None] 
     from .action_map import episode_ranges, policy_grid
     check_fits(genome, world)
     theta0 = math.radians(params.sim.theta0_deg)
-    controller = controller_from_best(genome.doc)
+    controller = controller_for(genome, world)
     world.reset(theta0)
     rec = run_episode(world, controller, params.sim.duration, progress=hook)
     ref_name = reference_name(world.model)

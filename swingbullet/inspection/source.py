@@ -39,6 +39,7 @@ class Genome:
     path: Path
     kind: str
     run_dir: Path | None
+    policy: Any = None  # a trained SB3 model (kind "rl run"), None for genomes
 
     @property
     def label(self) -> str:
@@ -156,12 +157,36 @@ def _neat_network_from_genome(genome: Any, doc: dict[str, Any]) -> dict[str, Any
                             for k, c in sorted(genome.connections.items())]}
 
 
+def _rl_source(path: Path) -> Genome | None:
+    """An RL run directory (its best policy) or its best.zip / last.zip, else None.
+
+    The policy's weights are read without unpickling (swingbullet.rl.rundir).
+    """
+    run_dir, which = (path, "best") if path.is_dir() else (path.parent, path.stem)
+    if not (run_dir / "run.json").is_file() or (path.is_file() and path.suffix != ".zip"):
+        return None
+    try:
+        head = json.loads((run_dir / "run.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(head, dict) or head.get("kind") != "rl":
+        return None
+    from ..rl import require
+    require()
+    from ..rl.policy import rl_document
+    doc, model = rl_document(run_dir, which)
+    return Genome(doc, run_dir / f"{which}.zip", "rl run", run_dir, policy=model)
+
+
 def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
     """Load a genome from a best.json, a run directory, a checkpoint or best.pkl (pickles need trust).
 
     Raises UserError (one line) for a missing, corrupt or foreign file.
     """
     path = Path(path)
+    rl = _rl_source(path)
+    if rl is not None:
+        return rl
     if path.is_dir():
         best = path / "best.json"
         if best.is_file():

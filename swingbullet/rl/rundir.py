@@ -13,7 +13,6 @@ with SB3 (which does unpickle: a run directory is trusted by whoever resumes it)
 
 from __future__ import annotations
 
-import fcntl
 import io
 import json
 import os
@@ -57,18 +56,11 @@ def write_json(path: Path, doc: dict[str, Any]) -> None:
 
 @contextmanager
 def locked(out: Path) -> Iterator[None]:
-    """Hold an exclusive lock on ``out`` (``out/.lock``) while training; UserError if another process has it."""
+    """Hold the run directory's lock (swingbullet.rundir.DirLock) while training."""
+    from ..rundir import DirLock
     out.mkdir(parents=True, exist_ok=True)
-    fh = open(out / ".lock", "a+")
-    try:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise UserError(f"{out} is in use by another swingbullet process: wait for it or choose another "
-                            f"--out") from None
+    with DirLock(out):
         yield
-    finally:
-        fh.close()
 
 
 def sb3_version_of(zip_path: Path) -> str | None:

@@ -240,7 +240,8 @@ class Trainer:
                "hyperparameters": self.cfg.hyperparameters(), "model": self.cfg.model, "algo": self.cfg.algo,
                "fitness": env.fitness, "episode_s": env.episode_s, "theta0_deg": env.theta0_deg,
                "action_type": env.action_type, "observation_names": list(env.observation_names),
-               "action_names": list(env.action_names), "control_dt_s": env.world.control_dt,
+               "action_names": list(env.action_names), "joint_names": list(env.world.joint_names),
+               "control_dt_s": env.world.control_dt,
                "parameters": env.params.as_dict(), "weights": env.weights.__dict__,
                "steps_done": self.last_ckpt if not complete else self.cfg.steps, "episodes": self.episodes,
                "best": self.best if math.isfinite(self.best["return"]) else None, "last": last,
@@ -274,7 +275,7 @@ class Trainer:
                             reset_num_timesteps=not resume)
             last = self.evaluate(model, model.num_timesteps)
             self._save(model, self.out / "last.zip")
-            last = {k: v for k, v in last.items() if k != "terms"}
+            last = {"steps": model.num_timesteps, **{k: v for k, v in last.items() if k != "terms"}}
             self._write_run(complete=True, last=last)
             from .plots import plot_learning
             plot_learning(self.out)

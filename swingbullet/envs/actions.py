@@ -1,0 +1,94 @@
+"""Env actions -> world actions, and observation bounds: shared by the env and the policy replayer."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from ..errors import UserError
+from ..params import Params
+from ..world import SwingWorld
+
+THETA_DOT_BOUND = 20.0  # rad/s: bound of the swing rate (about 5x the rate at the bottom after 180 deg)
+JOINT_RATE_BOUND = 50.0  # rad/s or m/s: bound of the joint rates
+JOINT_MARGIN = 0.5  # rad or m: position bound beyond each joint limit (stops can be penetrated slightly)
+FREE_JOINT_BOUND = 4 * math.pi  # rad: position bound of joints without limits
+SEATED_ACTIONS = ("leg_forwards", "leg_backwards", "torso_forwards", "torso_backwards", "nothing")
+POSTURE_ACTIONS = ("stand", "squat")
+
+
+def observation_space(world: SwingWorld, params: Params) -> spaces.Box:
+    """The documented bounds of ``world.observation()`` (see swingbullet.envs.swing_env)."""
+    lo, hi = [-math.pi, -THETA_DOT_BOUND], [math.pi, THETA_DOT_BOUND]
+    free = not params.sim.limits and world.model != "pendulum"
+    for j in world.joints:
+        if free or j.torque_only:
+            lo.append(-FREE_JOINT_BOUND), hi.append(FREE_JOINT_BOUND)
+        else:
+            lo.append(j.lower - JOINT_MARGIN), hi.append(j.upper + JOINT_MARGIN)
+    lo += [-JOINT_RATE_BOUND] * len(world.joints)
+    hi += [JOINT_RATE_BOUND] * len(world.joints)
+    return spaces.Box(np.array(lo), np.array(hi), dtype=np.float64)
+
+
+def clip_observation(obs: np.ndarray, space: spaces.Box) -> np.ndarray:
+    o = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
+    return np.clip(o, space.low, space.high)
+
+
+class ActionMap:
+    """Turns env actions into world actions (in [-1, 1] per joint).
+
+    ``continuous``: the world's own actions. ``discrete``: seated, the seed's table 8
+    (a joint's target moves at the muscle speed while its action is chosen, and holds
+    otherwise: the map keeps state, reset it with :meth:`reset`); pendulum and
+    standing, stand / squat postures.
+    """
+
+    def __init__(self, world: SwingWorld, params: Params, action_type: str) -> None:
+        if action_type not in ("continuous", "discrete"):
+            raise UserError(f"action_type must be 'continuous' or 'discrete', got {action_type!r}")
+        self.action_type = action_type
+        self._start = world.start_action.astype(float)
+        nj = len(world.joints)
+        self.stateful = False
+        if action_type == "continuous":
+            self.space: spaces.Space = spaces.Box(-1.0, 1.0, (nj,), dtype=np.float32)
+            self.names = tuple(world.action_names)
+        elif world.model == "seated":
+            if params.seated.arms:
+                raise UserError("the seed's discrete actions (table 8) move the legs and torso only: use "
+                                "action_type='continuous' with seated.arms=true")
+            rate = math.radians(params.seated.max_speed_deg) * world.control_dt  # rad per step
+            self._rate = np.array([2.0 * rate / (j.upper - j.lower) for j in world.joints])  # action units
+            knee, hip = world.joint_names.index("knee"), world.joint_names.index("hip")
+            # knee: lower limit = leg straight out (forwards); hip: upper limit = trunk forwards
+            self._moves = {0: (knee, -1.0), 1: (knee, 1.0), 2: (hip, 1.0), 3: (hip, -1.0)}
+            self.names = SEATED_ACTIONS
+            self.stateful = True
+        else:
+            self._postures = [world.action_for(world.posture(n)) for n in POSTURE_ACTIONS]
+            self.names = POSTURE_ACTIONS
+        if action_type == "discrete":
+            self.space = spaces.Discrete(len(self.names))
+        self.reset()
+
+    def reset(self) -> None:
+        self._held = self._start.copy()
+
+    def __call__(self, action: Any) -> np.ndarray:
+        if self.action_type == "continuous":
+            return np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
+        a = int(np.asarray(action).reshape(-1)[0]) if np.ndim(action) else int(action)
+        if not 0 <= a < len(self.names):
+            raise ValueError(f"action {a} outside Discrete({len(self.names)})")
+        if not self.stateful:
+            return self._postures[a].copy()
+        move = self._moves.get(a)
+        if move is not None:
+            j, sign = move
+            self._held[j] = float(np.clip(self._held[j] + sign * self._rate[j], -1.0, 1.0))
+        return self._held.copy()
