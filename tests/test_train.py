@@ -148,3 +148,13 @@ def test_inspect_replay_compare_accept_an_rl_run(dqn_run, tmp_path, capsys):
     rows = _rows(tmp_path / "cmp" / "compare.csv")
     assert [r["algo"] for r in rows] == ["neat", "dqn"]
     assert float(rows[1]["fitness_replayed"]) == pytest.approx(best["return"], rel=1e-12)
+
+
+def test_locked_directory_refused(tmp_path, capsys):
+    from swingbullet.rundir import DirLock
+    out = tmp_path / "busy"
+    out.mkdir()
+    with DirLock(out):
+        assert main(["train", "--algo", "ppo", "--episode", "1", "--steps", "10", "--out", str(out)]) == 2
+    assert "in use by another swingbullet process" in capsys.readouterr().err
+    assert not (out / "run.json").exists()
