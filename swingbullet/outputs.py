@@ -13,7 +13,8 @@ from typing import Any, Iterator
 
 from .plots import plot_angle, plot_energy
 from .energy_budget import energy_budget
-from .pump_metrics import pumping_metrics
+from .inspection.phase_amplitude import phase_vs_amplitude
+from .pump_metrics import posture_switches, pumping_metrics
 from .recording import Recording, summary
 from .rundir import check_writable, finite_or_null, remove_temporaries, write_json_atomic, write_with
 from .errors import UserError
@@ -58,7 +59,8 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     summary.json carries ``energy_budget`` (J: swing_energy_gained = muscle_positive_work +
     muscle_negative_work + friction_work + lost_in_stops + integrator_residual, with the PD
     spring / damping split of the muscle work; swingbullet.energy_budget) and ``pumping``
-    (efficiency, posture switches, pump angle, power; swingbullet.pump_metrics).
+    (efficiency, posture switches, pump angle, power; swingbullet.pump_metrics) and
+    ``pump_phase_vs_amplitude`` (swingbullet.inspection.phase_amplitude).
     summary.json is strict JSON: a value that is not finite (NaN, infinity) is
     written as null and its name listed under ``non_finite``.
     """
@@ -69,6 +71,7 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     summ["complete"] = rec.ok
     summ["energy_budget"] = energy_budget(rec).as_dict()
     summ["pumping"] = pumping_metrics(rec)
+    summ["pump_phase_vs_amplitude"] = phase_vs_amplitude(rec, posture_switches(rec))
     if extra:
         summ.update(extra)
     found: list[str] = []
@@ -86,7 +89,7 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
 
 
 def log_budget(summ: dict[str, Any]) -> None:
-    """Two log lines: where the energy went (J) and how the rider pumped."""
+    """Log lines: where the energy went (J), how the rider pumped, its pump phase against amplitude."""
     b, m = summ.get("energy_budget"), summ.get("pumping")
     if b:
         log.info("  energy J: gained %.1f = muscle +%.1f %.1f, friction %.1f, stops %.1f, integrator %.1f "
@@ -103,6 +106,11 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["switches_per_half_cycle_median"]), pa["kind"], f(pa["mean_deg"], ".1f"),
                  f(pa["sd_deg"], ".1f"), f(m["mean_mechanical_power_W"], ".0f"),
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
+    pva = summ.get("pump_phase_vs_amplitude")
+    if pva and pva.get("slope_deg_per_deg") is not None:
+        log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (seated people: "
+                 "negative, Hirata et al. 2023; standing optimum: 0 at the bottom, Wirkus et al. 1998)",
+                 pva["kind"], pva["slope_deg_per_deg"], len(pva["points"]))
 
 
 __all__ = ["EPISODE_FILES", "check_results_dir", "log_budget", "results_dir", "write_episode", "write_json_atomic"]

@@ -93,11 +93,6 @@ def run(args: argparse.Namespace) -> int:
         log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],
                  st["angle_past_bottom_mean_deg"], st["angle_past_bottom_std_deg"], st["phase_mean_deg"],
                  st["phase_std_deg"])
-    pva = analysis["pump_phase_vs_amplitude"]
-    if pva["slope_deg_per_deg"] is not None:
-        log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (people, seated: negative; "
-                 "exact-map optimum, standing: 0 at angle 0)", pva["kind"], pva["slope_deg_per_deg"],
-                 len(pva["points"]))
     if not replay.rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   replay.rec.status, out)
