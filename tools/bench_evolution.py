@@ -3,6 +3,8 @@
     python tools/bench_evolution.py [--models pendulum standing seated] [--genomes 8] [--episode 10]
                                     [--workers 2] [--dask]
     python tools/bench_evolution.py --seed-experiment [--seeds 9] [--generations 30]
+    python tools/bench_evolution.py --per-core [--models ...] [--genomes 8] [--episode 10]
+    python tools/bench_evolution.py --generation-time [--population 200] [--episode 20]
 
 Evaluates the same random GA genomes (the seed's MLP) serially, on a process
 pool and (with --dask) on a local Dask cluster, and prints evaluations/s and
@@ -10,6 +12,11 @@ the speedup. Dask overhead per generation = Dask wall time - pool wall time
 for one generation. ``--seed-experiment`` runs the seed's GA experiment
 (pendulum, eq. 71, population 200, 20 s episodes, 30 generations) over
 several seeds and compares the pumps to 90 deg with the exact-map minimum.
+``--per-core`` prints evaluations per CPU second on one core per model for both
+``sim.muscles`` settings (``python`` at 960 Hz for the humanoids) and their ratio;
+``--generation-time`` times one seed-experiment generation (200 x 20 s pendulum
+episodes, one core) for both settings (the seed's own GA: 2.1-2.7 s per generation
+on one core at its 1/30 s step, measured headless with its update vectorised).
 Not imported by the package.
 """
 
@@ -32,8 +39,21 @@ from swingbullet.params import load_params
 from swingbullet.world import SwingWorld
 
 
-def _tasks(model: str, n: int, episode: float):
+MUSCLES = {"bullet": {"sim.muscles": "bullet"}, "python": {"sim.muscles": "python"}}
+PYTHON_HUMANOID_HZ = "960"  # Hz: the rate sim.muscles = python needs for the humanoids
+
+
+def _muscle_overrides(model: str, muscles: str) -> dict[str, str]:
+    o = dict(MUSCLES[muscles])
+    if muscles == "python" and model != "pendulum":
+        o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
+    return o
+
+
+def _tasks(model: str, n: int, episode: float, over: dict[str, str] | None = None):
     rc = load_run_config(default_config_path("ga", model)).with_overrides(episode_s=episode)
+    if over:
+        rc = rc.with_overrides(param_overrides={**rc.param_overrides, **over})
     world = SwingWorld(load_params(model))
     spec = rc.ga.mlp(len(world.observation_names), len(world.action_names))
     world.close()
@@ -63,6 +83,38 @@ def throughput(models, n, episode, workers, dask) -> None:
                 d = _rate(ev, tasks)
             line += f"  {d:9.2f}  {n / d - n / pool:19.3f}"
         print(line, flush=True)
+
+
+def _cpu_rate(ev, tasks) -> float:
+    """Evaluations per CPU second of this process (serial evaluator: one core)."""
+    ev.evaluate(tasks[:2])
+    t0 = time.process_time()
+    ev.evaluate(tasks)
+    return len(tasks) / (time.process_time() - t0)
+
+
+def per_core(models, n, episode) -> None:
+    print(f"{'model':10s} {'bullet ev/s/core':>17s} {'python ev/s/core':>17s} {'ratio':>6s}  ({episode:g} s episodes)")
+    for model in models:
+        rates = {}
+        for m in MUSCLES:
+            spec, tasks = _tasks(model, n, episode, _muscle_overrides(model, m))
+            with Evaluator(spec) as ev:
+                rates[m] = _cpu_rate(ev, tasks)
+        print(f"{model:10s} {rates['bullet']:17.2f} {rates['python']:17.2f} {rates['bullet'] / rates['python']:6.2f}",
+              flush=True)
+
+
+def generation_time(population: int, episode: float) -> None:
+    for m in MUSCLES:
+        spec, tasks = _tasks("pendulum", population, episode, _muscle_overrides("pendulum", m))
+        with Evaluator(spec) as ev:
+            ev.evaluate(tasks[:2])
+            t0 = time.process_time()
+            ev.evaluate(tasks)
+            cpu = time.process_time() - t0
+        print(f"sim.muscles = {m}: one generation of {population} x {episode:g} s pendulum episodes: {cpu:.2f} s "
+              f"CPU on one core (seed GA: 2.1-2.7 s)", flush=True)
 
 
 def seed_experiment(seeds: int, generations: int, workers: int) -> None:
@@ -95,10 +147,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--seed-experiment", action="store_true")
+    ap.add_argument("--per-core", action="store_true", help="evaluations/s per core, both sim.muscles settings")
+    ap.add_argument("--generation-time", action="store_true", help="one seed-experiment generation, one core")
+    ap.add_argument("--population", type=int, default=200)
     ap.add_argument("--seeds", type=int, default=9)
     ap.add_argument("--generations", type=int, default=30)
     a = ap.parse_args(argv)
-    if a.seed_experiment:
+    if a.genomes < 1 or a.population < 1 or not a.episode > 0:
+        sys.stderr.write("--genomes and --population must be at least 1 (a batch of evaluations), --episode > 0\n")
+        return 2
+    if a.per_core:
+        per_core(a.models, a.genomes, a.episode)
+    elif a.generation_time:
+        generation_time(a.population, 20.0 if a.episode == 10.0 else a.episode)
+    elif a.seed_experiment:
         seed_experiment(a.seeds, a.generations, a.workers)
     else:
         throughput(a.models, a.genomes, a.episode, a.workers, a.dask)
