@@ -26,6 +26,7 @@ from typing import Any
 from .errors import UserError
 
 _TMP = re.compile(r"\..+\.(\d+)\.tmp(\.\w+)?")  # .NAME.PID.tmp[.EXT]
+_LEGACY_TMP = re.compile(r"\.[^.].*\.tmp")  # .NAME.tmp: what earlier versions left, e.g. .trajectory.csv.tmp (nothing writes it now)
 
 
 def _tmp_path(path: Path) -> Path:
@@ -106,7 +107,7 @@ def _alive(pid: int) -> bool:
 
 
 def remove_temporaries(directory: str | Path, recursive: bool = True) -> list[Path]:
-    """Delete ``.STEM.PID.tmp.EXT`` files of processes no longer running; returns what was removed."""
+    """Delete ``.STEM.PID.tmp.EXT`` files of processes no longer running (and older ``.NAME.tmp``); returns them."""
     d = Path(directory)
     if not d.is_dir():
         return []
@@ -115,7 +116,8 @@ def remove_temporaries(directory: str | Path, recursive: bool = True) -> list[Pa
     for sub in dirs:
         for p in sub.iterdir():
             m = _TMP.fullmatch(p.name)
-            if m and p.is_file() and not _alive(int(m.group(1))):
+            stale = (not _alive(int(m.group(1)))) if m else bool(_LEGACY_TMP.fullmatch(p.name))
+            if stale and p.is_file():
                 p.unlink(missing_ok=True)
                 removed.append(p)
     return removed

@@ -216,3 +216,14 @@ def test_tiny_filesystem_and_read_only_directory(tmp_path, capsys):
     finally:
         for m in (tiny, ro):
             subprocess.run(["umount", str(m)], capture_output=True)
+
+
+def test_leftover_temporaries_are_removed_at_the_next_start(tmp_path):
+    out = tmp_path / "res"
+    out.mkdir()
+    dead_pid = 2 ** 22 + 12345  # above Linux's pid_max: no such process
+    for name in (".trajectory.csv.tmp", f".angle.{dead_pid}.tmp.png", f".summary.{dead_pid}.tmp.json"):
+        (out / name).write_bytes(b"half")
+    r = run_cli(["simulate", "--model", "pendulum", "--duration", "0.3", "--out", str(out)])
+    assert r.returncode == 0, r.stderr
+    assert temporaries(out) == [] and (out / "summary.json").is_file()
