@@ -49,6 +49,7 @@ class EvalSpec:
     network: str = "feedforward"  # NEAT: feedforward | recurrent
     neat_text: str | None = None  # NEAT: INI text of the neat sections
     mlp: dict | None = None  # GA: MLPSpec.as_dict()
+    representation: dict | None = None  # GA: Representation fields (None: full inputs, continuous outputs)
 
     @property
     def digest(self) -> str:
@@ -75,6 +76,7 @@ class _Context:
         from ..world import SwingWorld
         from .fitness import NEEDS_COM, FitnessWeights, get_preset
         from .network import MLPSpec, input_transform
+        from .representation import FULL, Representation, io_blocks
         overrides: dict[str, Any] = dict(spec.param_overrides)
         overrides["sim.duration"] = spec.episode_s
         params = load_params(spec.model, overrides=overrides)
@@ -84,6 +86,8 @@ class _Context:
         self.world.reset(math.radians(theta0))
         self.world.save()
         self.centre, self.scale = input_transform(self.world)
+        rep = Representation(**spec.representation) if spec.representation else FULL
+        self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
         self.n_actions = len(self.world.action_names)
         self.preset = get_preset(spec.fitness)
         self.needs_com = spec.fitness in NEEDS_COM and spec.model != "pendulum"
@@ -98,13 +102,13 @@ class _Context:
             self.mlp = MLPSpec(tuple(m["sizes"]), m["hidden_activation"], m["output_activation"])
 
     def controller(self, payload: Any):
-        from .network import MLP, NetworkController
+        from .network import MLP
+        from .representation import controller_from_blocks
         if self.spec.algo == "neat":
             from .neat_run import make_network
             net = make_network(payload, self.neat_config, self.spec.network)
-            reset = getattr(net, "reset", None)
-            return NetworkController(net, self.centre, self.scale, self.n_actions, reset_fn=reset)
-        return NetworkController(MLP(self.mlp, payload), self.centre, self.scale, self.n_actions)
+            return controller_from_blocks(net, self.inputs, self.outputs, list_input=True)
+        return controller_from_blocks(MLP(self.mlp, payload), self.inputs, self.outputs)
 
     def run(self, payload: Any):
         """The episode of one genome (a Recording)."""

@@ -1,17 +1,29 @@
 """The seed's fixed-structure genetic algorithm (section 3.6.3, table 3), done right.
 
-A population of weight vectors of one fixed MLP (:mod:`.network`). Each
-generation: the best ``selection_percentile`` of the population form the
-parent pool; parents are drawn from it with probability proportional to
-fitness (shifted so the worst genome of the generation has weight zero; equal
-fitness -> uniform, so an all-zero generation is fine); a child is their
-``uniform`` crossover (each weight from either parent), ``average`` crossover
-(the mean of the two: a real average, not a clone of parent two) or ``none``
-(a copy of parent one), then each weight is perturbed with probability
-``mutation_rate`` by a normal step of ``mutation_power``. With
-``elitist_enabled`` the best ``elite_count`` genomes pass unchanged; with
-``random_enabled`` a ``random_share`` of the population are fresh random
-genomes (the seed's newcomers; 25 % by default, as the report describes).
+A population of weight vectors of one fixed MLP (:mod:`.network`); what the
+network sees and what its outputs mean is the ``[GA]`` representation
+(``inputs = full | seed``, ``output = continuous | binary``,
+:mod:`.representation`). Each generation:
+
+- the best ``selection_percentile`` of the population form the parent pool;
+  parents are drawn from it with probability proportional to fitness (shifted
+  so the worst genome of the generation has weight zero; equal fitness ->
+  uniform, so an all-zero generation is fine: the seed's code crashed there);
+- a child of two *distinct* parents (whenever the pool holds two) is their
+  ``crossover_method``: ``uniform`` (each weight from either parent), ``average``
+  (the mean of the two; the seed's "mean" crossover returned a copy of parent
+  two) or ``none`` (a copy of parent one); then each weight is perturbed with
+  probability ``mutation_rate`` by a normal step of ``mutation_power`` (the
+  seed's code added one uniform +-0.25 scalar to a whole weight matrix);
+- with ``elitist_enabled`` the best ``elite_count`` genomes pass unchanged
+  (the seed: one);
+- with ``random_enabled`` a ``random_share`` of the population are fresh
+  random genomes. The report describes newcomers as a minority; the seed's code
+  made 16 children, 183 newcomers and 1 elite of 200 (``random_share = 0.915``
+  reproduces that split).
+
+Table 3's starred parameters are ``crossover_method``, ``elitist_enabled`` and
+``random_enabled`` (what ``swingbullet sweep`` varies for Table 4).
 
 All randomness comes from one ``numpy.random.Generator`` (PCG64) seeded by the
 run's seed; its state is part of the checkpoint.
@@ -28,6 +40,7 @@ import numpy as np
 
 from ..errors import UserError
 from .network import ACTIVATIONS, MLPSpec
+from .representation import Representation
 
 CROSSOVERS = ("uniform", "average", "none")
 
@@ -55,6 +68,10 @@ class GAConfig:
     elite_count: int = 1  # how many (with elitist_enabled)
     random_enabled: bool = True  # insert random newcomers
     random_share: float = 0.25  # share of the population that are newcomers
+    inputs: str = "full"  # full | seed (representation.py)
+    seed_scale: str = "unit"  # seed inputs: radians | unit
+    output: str = "continuous"  # continuous | binary
+    binary_read: str = "sign"  # binary output: sign (one output) | argmax (two, the seed's)
 
     def __post_init__(self) -> None:
         if self.population_size < 2:
@@ -75,6 +92,7 @@ class GAConfig:
                 raise UserError(f"[GA] unknown activation {a!r}: choose one of {', '.join(ACTIVATIONS)}")
         if self.mutation_power < 0 or self.weight_init_std <= 0:
             raise UserError("[GA] mutation_power must be >= 0 and weight_init_std > 0")
+        self.representation  # validates inputs / seed_scale / output / binary_read
         if self.elite_count < 0 or self.n_elite + self.n_random >= self.population_size:
             raise UserError(f"[GA] elites ({self.n_elite}) + newcomers ({self.n_random}) leave no room for "
                             f"children in a population of {self.population_size}")
@@ -121,8 +139,15 @@ class GAConfig:
                                 f"{type(default).__name__}") from None
         return cls(**kw)
 
-    def mlp(self, n_inputs: int, n_outputs: int) -> MLPSpec:
-        return MLPSpec((n_inputs, *self.hidden_layers, n_outputs), self.hidden_activation, self.output_activation)
+    @property
+    def representation(self) -> Representation:
+        return Representation(self.inputs, self.seed_scale, self.output, self.binary_read)
+
+    def mlp(self, n_observations: int, n_actions: int) -> MLPSpec:
+        """The network for a world with ``n_observations`` and ``n_actions`` under this representation."""
+        rep = self.representation
+        return MLPSpec((rep.n_inputs(n_observations), *self.hidden_layers, rep.n_outputs(n_actions)),
+                       self.hidden_activation, self.output_activation)
 
 
 class GeneticAlgorithm:

@@ -6,8 +6,13 @@ best.json fields:
   ``generation`` and ``genome_key`` where it was found; ``seed``;
 - ``fitness``: ``preset``, ``total``, ``terms`` (sum to total), ``info``, ``weights``;
 - ``episode_s``, ``theta0_deg``, ``param_overrides``, ``params`` (every world parameter);
-- ``inputs``: ``names``, ``centre``, ``scale`` (network input = (obs - centre) * scale);
-  ``outputs``: ``names`` (actions, clipped to [-1, 1]);
+- ``inputs``: ``names`` (the observation the controller reads), ``centre``, ``scale``,
+  ``encoding`` ("full": network input = (obs - centre) * scale; "seed": the seed's four
+  sign-free inputs, with ``seed_scale`` and ``control_dt``, see :mod:`.representation`),
+  ``network_names`` (the network's inputs);
+  ``outputs``: ``names`` (actions), ``decoding`` ("continuous": outputs clipped to [-1, 1];
+  "binary_sign" / "binary_argmax": ``postures`` names and actions chosen by the outputs),
+  ``network_names``. Files without ``encoding`` / ``decoding`` are full / continuous;
 - ``network``: NEAT: ``kind`` (feedforward | recurrent), ``input_keys``,
   ``output_keys``, ``nodes`` (key, activation, aggregation, bias, response),
   ``connections`` (in, out, weight, enabled), both in the genome's own order: neat-python
@@ -31,7 +36,8 @@ import numpy as np
 
 from ..errors import UserError
 from .checkpoint import write_atomic, write_json_atomic
-from .network import MLP, MLPSpec, NetworkController
+from .network import MLP, MLPSpec
+from .representation import RepresentedController, controller_from_blocks
 
 FORMAT = "swingbullet-best-1"
 
@@ -100,8 +106,7 @@ def network_from_best(doc: dict[str, Any]) -> Any:
     return make_network(genome, config, net["kind"])
 
 
-def controller_from_best(doc: dict[str, Any]) -> NetworkController:
-    """The rider of best.json as a controller for a world of its model."""
+def controller_from_best(doc: dict[str, Any]) -> RepresentedController:
+    """The rider of best.json as a controller for a world of its model (inputs / outputs as it was evolved)."""
     net = network_from_best(doc)
-    return NetworkController(net, np.array(doc["inputs"]["centre"]), np.array(doc["inputs"]["scale"]),
-                             len(doc["outputs"]["names"]), reset_fn=getattr(net, "reset", None))
+    return controller_from_blocks(net, doc["inputs"], doc["outputs"], list_input=not isinstance(net, MLP))

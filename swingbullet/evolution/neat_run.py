@@ -40,6 +40,7 @@ import neat.genome
 import neat.reproduction
 
 from ..errors import UserError
+from .species_control import SpeciesControl, adjust_spawn_exact
 
 NEAT_SECTIONS = ("NEAT", "DefaultGenome", "DefaultReproduction", "DefaultSpeciesSet", "DefaultStagnation")
 NETWORKS = ("feedforward", "recurrent")
@@ -90,6 +91,17 @@ def split_neat_text(parser: configparser.ConfigParser) -> str:
     return buf.getvalue()
 
 
+class _Reproduction(neat.DefaultReproduction):
+    """neat-python's reproduction with spawn counts that always add up (:mod:`.species_control`)."""
+
+    @staticmethod
+    def _adjust_spawn_exact(spawn_amounts: list[int], pop_size: int, min_species_size: int) -> list[int]:
+        return adjust_spawn_exact(spawn_amounts, pop_size, min_species_size)
+
+
+_Reproduction.__name__ = "DefaultReproduction"  # neat.Config reads the section named after the class
+
+
 def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
     """neat.Config from INI text; every error becomes a one-line UserError naming ``where``.
 
@@ -106,7 +118,7 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
         try:
-            config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+            config = neat.Config(neat.DefaultGenome, _Reproduction, neat.DefaultSpeciesSet,
                                  neat.DefaultStagnation, tmp)
         except Exception as exc:  # neat raises bare Exception / RuntimeError / NameError for bad configs
             msg = " ".join(str(exc).split())
@@ -152,8 +164,10 @@ class NeatAlgorithm:
     decides the future of the run as plain data.
     """
 
-    def __init__(self, config: neat.Config, seed: int, _restoring: bool = False) -> None:
+    def __init__(self, config: neat.Config, seed: int, control: SpeciesControl | None = None,
+                 _restoring: bool = False) -> None:
         self.config = config
+        self.control = control or SpeciesControl()
         self.rng = random.Random(seed)
         self.reporters = neat.reporting.ReporterSet()
         self.reporters.add(_Quiet())
@@ -168,6 +182,8 @@ class NeatAlgorithm:
                 self.population = self.reproduction.create_new(config.genome_type, config.genome_config,
                                                                config.pop_size)
                 self.species.speciate(config, self.population, self.generation)
+            sc = config.species_set_config
+            sc.compatibility_threshold = self.control.adapt(sc.compatibility_threshold, len(self.species.species))
 
     def tell(self, fitness: dict[int, float]) -> None:
         for k, g in self.population.items():
@@ -177,6 +193,7 @@ class NeatAlgorithm:
         """Next generation (as in neat.Population.run, including reset_on_extinction)."""
         cfg = self.config
         with private_random(self.rng):
+            self._fit_species_minimum()
             try:
                 self.population = self.reproduction.reproduce(cfg, self.species, cfg.pop_size, self.generation)
             except RuntimeError as exc:  # neat-python reports config conflicts as RuntimeError
@@ -188,7 +205,35 @@ class NeatAlgorithm:
                                     "or raise max_stagnation in [DefaultStagnation]")
                 self.population = self.reproduction.create_new(cfg.genome_type, cfg.genome_config, cfg.pop_size)
             self.species.speciate(cfg, self.population, self.generation + 1)
+        sc = cfg.species_set_config
+        sc.compatibility_threshold = self.control.adapt(sc.compatibility_threshold, len(self.species.species))
         self.generation += 1
+
+    def _fit_species_minimum(self) -> None:
+        """Merge the weakest species into their nearest neighbours until every species can keep its minimum size.
+
+        (neat-python never dissolves a species in speciation, so a small
+        threshold could otherwise leave more species than pop_size allows.)
+        """
+        cfg = self.config
+        rc = cfg.reproduction_config
+        limit = max(1, cfg.pop_size // max(rc.min_species_size, rc.elitism, 1))
+        sp = self.species.species
+        if len(sp) <= limit:
+            return
+        gc = cfg.genome_config
+        ranked = sorted(sp, key=lambda sid: (-max(m.fitness for m in sp[sid].members.values()), sid))
+        keep = ranked[:limit]
+        for sid in sorted(ranked[limit:]):
+            for gid, g in sp.pop(sid).members.items():
+                near = min(keep, key=lambda k: (sp[k].representative.distance(g, gc), k))
+                sp[near].members[gid] = g
+                self.species.genome_to_species[gid] = near
+
+    @property
+    def threshold(self) -> float:
+        """The compatibility threshold the next speciation uses."""
+        return float(self.config.species_set_config.compatibility_threshold)
 
     def species_sizes(self) -> dict[int, int]:
         return {sid: len(s.members) for sid, s in sorted(self.species.species.items())}
@@ -208,11 +253,15 @@ class NeatAlgorithm:
             "innovation": (self.reproduction.innovation_tracker.global_counter,
                            dict(self.reproduction.innovation_tracker.generation_innovations)),
             "random": self.rng.getstate(),
+            "compatibility_threshold": self.threshold,
         }
 
     @classmethod
-    def from_state(cls, config: neat.Config, state: dict[str, Any]) -> "NeatAlgorithm":
-        alg = cls(config, 0, _restoring=True)
+    def from_state(cls, config: neat.Config, state: dict[str, Any],
+                   control: SpeciesControl | None = None) -> "NeatAlgorithm":
+        alg = cls(config, 0, control, _restoring=True)
+        if "compatibility_threshold" in state:
+            config.species_set_config.compatibility_threshold = float(state["compatibility_threshold"])
         alg.generation = int(state["generation"])
         alg.extinctions = int(state["extinctions"])
         alg.population = state["population"]

@@ -8,7 +8,8 @@ A config file in ``neat_configs/`` is an INI file with:
   world parameter overrides, ``section.field=value`` separated by spaces);
 - ``[fitness]``: weights of the presets (:class:`.fitness.FitnessWeights`);
 - either ``[GA]`` (:class:`.ga.GAConfig`) or the five neat-python sections
-  (``[NEAT]``, ``[DefaultGenome]``, ...), every key written out.
+  (``[NEAT]``, ``[DefaultGenome]``, ...), every key written out, and optionally
+  ``[SpeciesControl]`` (:class:`.species_control.SpeciesControl`).
 
 Unknown sections and keys are refused with a UserError naming the file.
 """
@@ -25,6 +26,7 @@ from ..params import MODELS, parse_override
 from .fitness import PRESETS, FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
+from .species_control import SpeciesControl
 
 ALGOS = ("neat", "ga")
 _RUN_KEYS = ("model", "fitness", "episode", "theta0_deg", "generations", "network", "params")
@@ -57,6 +59,7 @@ class RunConfig:
     neat_text: str | None
     path: str
     text: str = field(repr=False, default="")
+    species_control: SpeciesControl = SpeciesControl()  # NEAT: [SpeciesControl]
 
     def with_overrides(self, **kw: Any) -> "RunConfig":
         """Copy with the given fields replaced (None values ignored), re-validated."""
@@ -97,7 +100,7 @@ def load_run_config(path: str | Path) -> RunConfig:
     if has_ga == has_neat:
         raise UserError(f"{where}: a config needs either a [GA] section or the neat-python sections "
                         f"({', '.join(NEAT_SECTIONS)}), not {'both' if has_ga else 'neither'}")
-    allowed = {"swingbullet", "fitness"} | ({"GA"} if has_ga else set(NEAT_SECTIONS))
+    allowed = {"swingbullet", "fitness"} | ({"GA"} if has_ga else set(NEAT_SECTIONS) | {"SpeciesControl"})
     extra = sorted(sections - allowed)
     if extra:
         raise UserError(f"{where}: unknown section(s) {', '.join('[' + s + ']' for s in extra)}")
@@ -126,7 +129,9 @@ def load_run_config(path: str | Path) -> RunConfig:
         theta0_deg=theta0, generations=generations, network=run.get("network", "feedforward").strip(),
         param_overrides=overrides, weights=weights,
         ga=GAConfig.from_section(parser["GA"], where) if has_ga else None,
-        neat_text=split_neat_text(parser) if has_neat else None, path=where, text=text)
+        neat_text=split_neat_text(parser) if has_neat else None, path=where, text=text,
+        species_control=SpeciesControl.from_section(
+            parser["SpeciesControl"] if "SpeciesControl" in sections else None, where))
     _validate(rc)
     return rc
 

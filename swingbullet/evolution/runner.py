@@ -54,13 +54,15 @@ def _model_io(rc: RunConfig) -> dict[str, Any]:
     """Observation / action names and the input transform, from a world built once here."""
     from ..world import SwingWorld
     from .network import input_transform
+    from .representation import FULL, io_blocks
     overrides: dict[str, Any] = dict(rc.param_overrides)
     overrides["sim.duration"] = rc.episode_s
     params = load_params(rc.model, overrides=overrides)
     with SwingWorld(params) as world:
         centre, scale = input_transform(world)
+        blocks = io_blocks(rc.ga.representation if rc.ga else FULL, world, centre, scale)
         return {"inputs": list(world.observation_names), "outputs": list(world.action_names),
-                "centre": centre.tolist(), "scale": scale.tolist(), "params": params.as_dict(),
+                "blocks": blocks, "params": params.as_dict(),
                 "theta0_deg": rc.theta0_deg if rc.theta0_deg is not None else params.sim.theta0_deg}
 
 
@@ -99,7 +101,9 @@ class _Neat:
         self.rc = rc
         self.config = load_neat_config(rc.neat_text or "", where=rc.path)
         check_io(self.config, n_in, n_out, rc.model, rc.path, tuple(io["inputs"]), tuple(io["outputs"]))
-        self.alg = NeatAlgorithm.from_state(self.config, state["neat"]) if state else NeatAlgorithm(self.config, seed)
+        control = rc.species_control
+        self.alg = (NeatAlgorithm.from_state(self.config, state["neat"], control) if state
+                    else NeatAlgorithm(self.config, seed, control))
 
     @property
     def generation(self) -> int:
@@ -157,7 +161,8 @@ def _check_out_dir(opts: RunOptions) -> dict[str, Any] | None:
 def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
     return EvalSpec(algo=rc.algo, model=rc.model, param_overrides=tuple(sorted(rc.param_overrides.items())),
                     episode_s=rc.episode_s, theta0_deg=rc.theta0_deg, fitness=rc.fitness,
-                    weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp)
+                    weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp,
+                    representation=asdict(rc.ga.representation) if rc.ga else None)
 
 
 def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
@@ -260,8 +265,7 @@ def _best_record(rc: RunConfig, io: dict[str, Any], seed: int, gen: int, key: in
                        "weights": asdict(rc.weights)},
            "episode_s": rc.episode_s, "theta0_deg": io["theta0_deg"], "param_overrides": rc.param_overrides,
            "params": io["params"],
-           "inputs": {"names": io["inputs"], "centre": io["centre"], "scale": io["scale"]},
-           "outputs": {"names": io["outputs"]},
+           "inputs": io["blocks"][0], "outputs": io["blocks"][1],
            "network": network, "config": {"file": rc.path, "text": rc.text}}
     return {"fitness": res.fitness, "generation": gen, "key": key, "doc": doc, "pickled": pickled}
 

@@ -42,15 +42,21 @@ _AGG = {"sum": sum, "product": math.prod, "max": lambda x: max(x) if x else 0.0,
 _MLP_GAIN = {"sigmoid": 5.0, "tanh": 2.5, "relu": 1.0, "identity": 1.0}  # neat-python's internal z gain
 
 
+_INPUT_RULES = {"full": "input = (observation - centre) * scale",
+                "seed": "input = (|theta|, |theta - theta_prev|, |theta_prev|, max |theta| so far) from theta = "
+                        "observation[0] in rad, times (2/pi, 1/(pi control_dt), 2/pi, 2/pi) if seed_scale = unit"}
+_OUTPUT_RULES = {"continuous": "action = clip(output, -1, 1)",
+                 "binary_sign": "action = postures.actions[0] if output[0] > 0 else postures.actions[1]",
+                 "binary_argmax": "action = postures.actions[0] if output[0] >= output[1] else postures.actions[1]"}
+
+
 def _metadata(doc: dict[str, Any]) -> dict[str, Any]:
     fit = doc.get("fitness", {})
     return {"fitness": fit.get("total"), "generation": doc.get("generation"), "genome_id": doc.get("genome_key"),
             "swingbullet": {"model": doc["model"], "algo": doc["algo"], "fitness_preset": fit.get("preset"),
-                            "inputs": {"names": list(doc["inputs"]["names"]), "centre": list(doc["inputs"]["centre"]),
-                                       "scale": list(doc["inputs"]["scale"]),
-                                       "rule": "input = (observation - centre) * scale"},
-                            "outputs": {"names": list(doc["outputs"]["names"]),
-                                        "rule": "action = clip(output, -1, 1)"},
+                            "inputs": {**doc["inputs"], "rule": _INPUT_RULES[doc["inputs"].get("encoding", "full")]},
+                            "outputs": {**doc["outputs"],
+                                        "rule": _OUTPUT_RULES[doc["outputs"].get("decoding", "continuous")]},
                             "params": doc.get("params")}}
 
 

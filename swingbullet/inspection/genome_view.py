@@ -98,8 +98,8 @@ def _finish(kind: str, raw_nodes: list[dict[str, Any]], raw_conns: list[tuple[in
 
 def graph_of(doc: dict[str, Any]) -> Graph:
     """The network of a best.json document as a :class:`Graph`."""
-    in_names = list(doc["inputs"]["names"])
-    out_names = list(doc["outputs"]["names"])
+    in_names = list(doc["inputs"].get("network_names", doc["inputs"]["names"]))
+    out_names = list(doc["outputs"].get("network_names", doc["outputs"]["names"]))
     net = doc["network"]
     meta = {"model": doc["model"], "algo": doc["algo"]}
     if net["kind"] == "mlp":

@@ -87,7 +87,7 @@ def run(genome: Genome, world: Any, params: Params, hook: Callable[[int], None] 
     ref = run_episode(world, make_controller(ref_name, world), params.sim.duration)
     events = pump_events(rec, channels_for(world))
     policy = None
-    if genome.doc["network"]["kind"] in MEMORYLESS:
+    if genome.doc["network"]["kind"] in MEMORYLESS and getattr(controller, "memoryless", True):
         template = world.reset(theta0)
         policy = policy_grid(controller, template, *episode_ranges(rec))
     return Replay(genome, params, rec, ref, ref_name, events, policy)

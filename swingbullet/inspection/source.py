@@ -76,7 +76,8 @@ def check_document(doc: dict[str, Any], path: Path) -> None:
     """Refuse a best.json whose network or io description is incomplete or inconsistent."""
     try:
         net = doc["network"]
-        n_in, n_out = len(doc["inputs"]["names"]), len(doc["outputs"]["names"])
+        n_in = len(doc["inputs"].get("network_names", doc["inputs"]["names"]))
+        n_out = len(doc["outputs"].get("network_names", doc["outputs"]["names"]))
         _ = doc["model"], doc["algo"], doc["inputs"]["centre"], doc["inputs"]["scale"]
         if net["kind"] == "mlp":
             missing = [k for k in _MLP_KEYS if k not in net]

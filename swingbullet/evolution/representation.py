@@ -1,0 +1,201 @@
+"""What a GA network sees and what its outputs mean (``inputs`` and ``output`` of ``[GA]``).
+
+Inputs (``inputs``):
+
+- ``full``: the world's whole observation (swing angle and rate, every actuated
+  joint's position and rate), centred and scaled to order one
+  (:func:`.network.input_transform`).
+- ``seed``: the seed report's four sign-free inputs (its section 3.7):
+  ``|theta|``, ``|theta - theta_prev|`` (the change over one control step),
+  ``|theta_prev|`` and the running maximum of ``|theta|`` over the episode.
+  With ``seed_scale = radians`` they are in radians, as the seed fed them;
+  with ``seed_scale = unit`` the angles are divided by pi/2 and the step
+  change by pi * dt (dt the control step, so it reads |theta_dot| / pi), all of
+  order one. At the first step of an episode theta_prev = theta.
+
+Outputs (``output``):
+
+- ``continuous``: one output per actuated joint, clipped to [-1, 1], is the
+  joint's action (its target across the joint range).
+- ``binary``: the rider takes one of its two named postures (pendulum and
+  standing rider: stand / squat; seated rider: upright / lean), the decision
+  read from the network as ``binary_read = sign`` (one output: > 0 stands /
+  sits up, otherwise squats / leans back) or ``argmax`` (two outputs, the seed's
+  softmax pair: the larger one wins, output 0 = stand, ties go to output 0).
+
+The controller (:class:`RepresentedController`) is rebuilt from the ``inputs``
+and ``outputs`` blocks of best.json alone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import UserError
+
+INPUTS = ("full", "seed")
+SEED_SCALES = ("radians", "unit")
+OUTPUTS = ("continuous", "binary")
+BINARY_READS = ("sign", "argmax")
+SEED_INPUT_NAMES = ("abs_theta", "abs_dtheta_step", "abs_theta_prev", "max_abs_theta")
+_ANGLE_UNIT = math.pi / 2  # rad: an angle of 90 deg reads 1 with seed_scale = unit
+_RATE_UNIT = math.pi  # rad/s: a step change of pi * dt reads 1 with seed_scale = unit
+
+
+@dataclass(frozen=True)
+class Representation:
+    """The GA network's inputs and outputs (see the module docstring)."""
+    inputs: str = "full"
+    seed_scale: str = "unit"
+    output: str = "continuous"
+    binary_read: str = "sign"
+
+    def __post_init__(self) -> None:
+        for name, allowed in (("inputs", INPUTS), ("seed_scale", SEED_SCALES), ("output", OUTPUTS),
+                              ("binary_read", BINARY_READS)):
+            if getattr(self, name) not in allowed:
+                raise UserError(f"[GA] {name} must be one of {' | '.join(allowed)}, got {getattr(self, name)!r}")
+
+    def n_inputs(self, n_observations: int) -> int:
+        return len(SEED_INPUT_NAMES) if self.inputs == "seed" else n_observations
+
+    def n_outputs(self, n_actions: int) -> int:
+        if self.output == "continuous":
+            return n_actions
+        return 2 if self.binary_read == "argmax" else 1
+
+    @property
+    def decoding(self) -> str:
+        return "continuous" if self.output == "continuous" else f"binary_{self.binary_read}"
+
+
+FULL = Representation()
+
+
+def posture_pair(world: Any) -> tuple[str, str]:
+    """The rider's (high, low) named postures: stand / squat, or upright / lean for the seated rider."""
+    return ("upright", "lean") if world.model == "seated" else ("stand", "squat")
+
+
+def io_blocks(rep: Representation, world: Any, centre: np.ndarray, scale: np.ndarray) -> tuple[dict, dict]:
+    """best.json ``inputs`` and ``outputs`` blocks for a network of ``rep`` in ``world``.
+
+    ``names`` stay the world's observation / action names (what the controller
+    reads and writes); ``network_names`` name the network's own inputs / outputs.
+    """
+    inputs: dict[str, Any] = {"names": list(world.observation_names), "centre": list(map(float, centre)),
+                              "scale": list(map(float, scale)), "encoding": rep.inputs}
+    if rep.inputs == "seed":
+        inputs.update(network_names=list(SEED_INPUT_NAMES), seed_scale=rep.seed_scale,
+                      control_dt=float(world.control_dt))
+    else:
+        inputs["network_names"] = list(world.observation_names)
+    outputs: dict[str, Any] = {"names": list(world.action_names), "decoding": rep.decoding}
+    if rep.output == "binary":
+        high, low = posture_pair(world)
+        outputs["postures"] = {"names": [high, low],
+                               "actions": [world.action_for(world.posture(high)).tolist(),
+                                           world.action_for(world.posture(low)).tolist()]}
+        outputs["network_names"] = ([f"{high}_if_positive"] if rep.binary_read == "sign"
+                                    else [f"{high}_score", f"{low}_score"])
+    else:
+        outputs["network_names"] = list(world.action_names)
+    return inputs, outputs
+
+
+class SeedFeatures:
+    """The seed's four sign-free inputs from the observation (theta = obs[0], rad); keeps theta_prev and the max."""
+
+    memoryless = False
+
+    def __init__(self, seed_scale: str, control_dt: float) -> None:
+        unit = seed_scale == "unit"
+        self._scale = np.array([1 / _ANGLE_UNIT, 1 / (_RATE_UNIT * control_dt), 1 / _ANGLE_UNIT, 1 / _ANGLE_UNIT]) \
+            if unit else np.ones(4)
+        self.reset()
+
+    def reset(self) -> None:
+        self._prev: float | None = None
+        self._max = 0.0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        theta = float(obs[0])
+        prev = theta if self._prev is None else self._prev
+        self._max = max(self._max, abs(theta))
+        self._prev = theta
+        return np.array([abs(theta), abs(theta - prev), abs(prev), self._max]) * self._scale
+
+
+class ScaledObservation:
+    """(obs - centre) * scale: the full, memoryless input encoding."""
+
+    memoryless = True
+
+    def __init__(self, centre: Sequence[float], scale: Sequence[float]) -> None:
+        self._centre = np.asarray(centre, dtype=float)
+        self._scale = np.asarray(scale, dtype=float)
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return (np.asarray(obs, dtype=float) - self._centre) * self._scale
+
+
+def encoder_from(inputs: dict[str, Any]) -> SeedFeatures | ScaledObservation:
+    """The input encoder a best.json ``inputs`` block describes (no ``encoding``: full)."""
+    if inputs.get("encoding", "full") == "seed":
+        return SeedFeatures(inputs.get("seed_scale", "unit"), float(inputs["control_dt"]))
+    return ScaledObservation(inputs["centre"], inputs["scale"])
+
+
+class RepresentedController:
+    """Controller (``reset`` / ``act``) around a network with an input encoder and an output decoding.
+
+    ``decoding``: "continuous" (outputs clipped to [-1, 1] are the actions),
+    "binary_sign" or "binary_argmax" (the posture actions ``postures`` =
+    (high, low) chosen by the outputs).
+    """
+
+    def __init__(self, net: Any, encoder: SeedFeatures | ScaledObservation, n_actions: int,
+                 decoding: str = "continuous", postures: Sequence[Sequence[float]] | None = None,
+                 reset_fn: Callable[[], None] | None = None, list_input: bool = False) -> None:
+        self._net = net
+        self._enc = encoder
+        self._n = n_actions
+        self._decoding = decoding
+        self._reset_fn = reset_fn
+        self._list = list_input  # neat-python networks want a list
+        if decoding != "continuous":
+            if postures is None:
+                raise ValueError("a binary decoding needs the two posture actions")
+            self._high, self._low = (np.asarray(p, dtype=float) for p in postures)
+        self.memoryless = encoder.memoryless
+
+    def reset(self) -> None:
+        self._enc.reset()
+        if self._reset_fn is not None:
+            self._reset_fn()
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        x = self._enc(obs)
+        y = np.asarray(self._net.activate(x.tolist() if self._list else x), dtype=float)
+        y = np.nan_to_num(y, nan=0.0)
+        if self._decoding == "binary_sign":
+            return self._high if y[0] > 0.0 else self._low
+        if self._decoding == "binary_argmax":
+            return self._high if y[0] >= y[1] else self._low
+        return np.clip(y[: self._n], -1.0, 1.0)
+
+
+def controller_from_blocks(net: Any, inputs: dict[str, Any], outputs: dict[str, Any],
+                           list_input: bool = False) -> RepresentedController:
+    """The controller best.json's ``inputs`` / ``outputs`` blocks describe, around ``net``."""
+    decoding = outputs.get("decoding", "continuous")
+    postures = outputs["postures"]["actions"] if decoding != "continuous" else None
+    return RepresentedController(net, encoder_from(inputs), len(outputs["names"]), decoding, postures,
+                                 reset_fn=getattr(net, "reset", None), list_input=list_input)

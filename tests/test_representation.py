@@ -1,0 +1,133 @@
+"""The GA's representations: the seed's sign-free inputs, binary posture outputs, and runs that use them."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from swingbullet.controllers import BangBangController
+from swingbullet.episode import run_episode
+from swingbullet.errors import UserError
+from swingbullet.evolution.fitness import evaluate as score
+from swingbullet.evolution.ga import GAConfig
+from swingbullet.evolution.genome_io import controller_from_best, read_best
+from swingbullet.evolution.network import MLP, MLPSpec, input_transform
+from swingbullet.evolution.representation import (Representation, RepresentedController, SeedFeatures,
+                                                  controller_from_blocks, io_blocks)
+from swingbullet.params import load_params
+from swingbullet.recording import half_cycle_peaks
+from swingbullet.world import SwingWorld
+
+from evolution_helpers import evolve, stats, tiny_config
+
+SEED_BINARY = {"inputs": "seed", "seed_scale": "radians", "output": "binary", "binary_read": "argmax"}
+
+
+def test_seed_features_in_radians_and_unit():
+    f = SeedFeatures("radians", control_dt=0.1)
+    out = [f(np.array([th, 0.0])) for th in (0.2, -0.3, 0.1)]
+    np.testing.assert_allclose(out[0], [0.2, 0.0, 0.2, 0.2])
+    np.testing.assert_allclose(out[1], [0.3, 0.5, 0.2, 0.3])
+    np.testing.assert_allclose(out[2], [0.1, 0.4, 0.3, 0.3])
+    f.reset()
+    np.testing.assert_allclose(f(np.array([0.1, 0.0])), [0.1, 0.0, 0.1, 0.1])
+    u = SeedFeatures("unit", control_dt=0.1)
+    u(np.array([0.0, 0.0]))
+    np.testing.assert_allclose(u(np.array([math.pi / 4, 0.0])),
+                               [0.5, (math.pi / 4) / (math.pi * 0.1), 0.0, 0.5])
+
+
+class _Fixed:
+    def __init__(self, y):
+        self.y = np.asarray(y, dtype=float)
+
+    def activate(self, x):
+        return self.y
+
+
+def test_binary_decodings_pick_the_postures():
+    enc = SeedFeatures("unit", 1 / 60)
+    high, low = [-1.0, 0.0], [1.0, 0.0]
+    pick = lambda y, d: RepresentedController(_Fixed(y), enc, 2, d, (high, low)).act(np.zeros(6)).tolist()
+    assert pick([0.3], "binary_sign") == high and pick([-0.3], "binary_sign") == low
+    assert pick([0.0], "binary_sign") == low
+    assert pick([0.2, 0.1], "binary_argmax") == high and pick([0.1, 0.2], "binary_argmax") == low
+    assert pick([0.5, 0.5], "binary_argmax") == high  # ties: output 0 (stand)
+
+
+def test_ga_config_sizes_and_refusals():
+    assert GAConfig(hidden_layers=(3,), **SEED_BINARY).mlp(4, 1).sizes == (4, 3, 2)
+    assert GAConfig(hidden_layers=(3,), inputs="seed", output="binary").mlp(12, 5).sizes == (4, 3, 1)
+    assert GAConfig(hidden_layers=(3,)).mlp(12, 5).sizes == (12, 3, 5)
+    with pytest.raises(UserError, match=r"\[GA\] inputs must be one of full \| seed, got 'sed'"):
+        GAConfig(inputs="sed")
+    with pytest.raises(UserError, match="output must be one of"):
+        GAConfig(output="bang")
+
+
+@pytest.mark.parametrize("model", ["pendulum", "standing", "seated"])
+def test_binary_postures_are_the_riders_named_postures(model):
+    with SwingWorld(load_params(model, overrides={"sim.duration": 1.0})) as world:
+        world.reset(0.1)
+        centre, scale = input_transform(world)
+        ins, outs = io_blocks(Representation("seed", "unit", "binary", "sign"), world, centre, scale)
+        names = ("upright", "lean") if model == "seated" else ("stand", "squat")
+        assert outs["postures"]["names"] == list(names)
+        assert outs["postures"]["actions"][1] == world.action_for(world.posture(names[1])).tolist()
+        assert ins["names"] == list(world.observation_names) and len(ins["network_names"]) == 4
+
+
+def test_hand_built_seed_network_is_bang_bang():
+    """|theta| > |theta_prev| (rising) -> stand: with the seed's inputs that is one hidden unit, and it pumps
+    exactly like the bang-bang controller."""
+    params = load_params("pendulum", overrides={"sim.duration": 12.0})
+    with SwingWorld(params) as world:
+        world.reset(math.radians(10))
+        centre, scale = input_transform(world)
+        ins, outs = io_blocks(Representation("seed", "radians", "binary", "sign"), world, centre, scale)
+        spec = MLPSpec((4, 1, 1), "identity", "identity")
+        w = np.array([1e3, 0.0, -1e3, 0.0, 0.0, 1.0, 0.0])  # hidden = 1000 (|th| - |th_prev|); out = hidden
+        rec = run_episode(world, controller_from_blocks(MLP(spec, w), ins, outs), 12.0)
+        world.reset(math.radians(10))
+        ref = run_episode(world, BangBangController(world), 12.0)
+    amp, amp_ref = (math.degrees(np.max(np.abs(half_cycle_peaks(r.theta)))) for r in (rec, ref))
+    assert amp_ref > 30.0
+    assert amp == pytest.approx(amp_ref, abs=1.0)
+
+
+@pytest.fixture(scope="module")
+def seed_rep_cfg(tmp_path_factory):
+    return tiny_config(tmp_path_factory.mktemp("rep"), "ga_pendulum.ini", generations=2, **SEED_BINARY)
+
+
+def test_seed_representation_run_rebuilds_and_is_deterministic(seed_rep_cfg, tmp_path):
+    """best.json alone replays the rider to its evolved fitness; serial = 2 workers = stopped and resumed."""
+    text = seed_rep_cfg.read_text()
+    assert "inputs = seed" in text and "binary_read = argmax" in text
+    assert evolve("--config", str(seed_rep_cfg), "--workers", "1", "--seed", "4", "--out", str(tmp_path / "s")) == 0
+    doc = read_best(tmp_path / "s" / "best.json")
+    assert doc["inputs"]["encoding"] == "seed" and doc["outputs"]["decoding"] == "binary_argmax"
+    assert doc["network"]["sizes"][0] == 4 and doc["network"]["sizes"][-1] == 2
+    overrides = dict(doc["param_overrides"], **{"sim.duration": doc["episode_s"]})
+    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
+        world.reset(math.radians(doc["theta0_deg"]))
+        rec = run_episode(world, controller_from_best(doc), doc["episode_s"], energy=False)
+    assert score(doc["fitness"]["preset"], rec).total == doc["fitness"]["total"]
+    assert evolve("--config", str(seed_rep_cfg), "--workers", "2", "--seed", "4", "--out", str(tmp_path / "p")) == 0
+    assert stats(tmp_path / "p") == stats(tmp_path / "s")
+    out = tmp_path / "r"
+    assert evolve("--config", str(seed_rep_cfg), "--workers", "1", "--seed", "4", "--generations", "1",
+                  "--out", str(out)) == 0
+    assert evolve("--resume", "--workers", "1", "--generations", "2", "--out", str(out)) == 0
+    assert stats(out) == stats(tmp_path / "s")
+
+
+def test_inspect_and_replay_read_a_seed_representation_run(seed_rep_cfg, tmp_path):
+    from swingbullet.cli import main
+    out = tmp_path / "run"
+    assert evolve("--config", str(seed_rep_cfg), "--workers", "1", "--out", str(out)) == 0
+    assert main(["inspect", str(out)]) == 0
+    assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
+    assert main(["export", str(out), "--format", "json", "--out", str(tmp_path / "net.json")]) == 0

@@ -1,0 +1,60 @@
+"""How often does a *random* GA network pump the swing, per representation? (a cheap look at search difficulty)
+
+    python tools/random_genomes.py --genomes 200 --episode 20
+
+For each representation (inputs full | seed radians | seed unit, output
+continuous | binary sign | binary argmax) it draws ``--genomes`` random weight
+vectors of the GA config's network (initial-population distribution) and runs
+one pendulum episode each, printing the share that gained amplitude (> 1 deg),
+the share that reached 90 deg, and the share that chattered (> 100 length
+changes). Same seed, same table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import replace
+
+from swingbullet.evolution.evaluate import evaluate_task
+from swingbullet.evolution.ga import GeneticAlgorithm
+from swingbullet.evolution.run_config import default_config_path, load_run_config
+from swingbullet.evolution.runner import spec_for
+
+VARIANTS = (
+    ("full / continuous", dict(inputs="full", output="continuous")),
+    ("full / binary sign", dict(inputs="full", output="binary", binary_read="sign")),
+    ("seed radians / binary argmax", dict(inputs="seed", seed_scale="radians", output="binary", binary_read="argmax")),
+    ("seed radians / binary sign", dict(inputs="seed", seed_scale="radians", output="binary", binary_read="sign")),
+    ("seed unit / binary sign", dict(inputs="seed", seed_scale="unit", output="binary", binary_read="sign")),
+    ("seed unit / continuous", dict(inputs="seed", seed_scale="unit", output="continuous")),
+)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--genomes", type=int, default=200)
+    ap.add_argument("--episode", type=float, default=20.0, help="s")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    base = load_run_config(default_config_path("ga", "pendulum")).with_overrides(episode_s=args.episode)
+    print(f"{'representation':32s} {'gained':>8s} {'90 deg':>8s} {'chatter':>8s}  (of {args.genomes} random genomes)")
+    for label, kw in VARIANTS:
+        ga_cfg = replace(base.ga, population_size=args.genomes, **kw)
+        rc = replace(base, ga=ga_cfg)
+        spec_mlp = ga_cfg.mlp(4, 1)
+        spec = spec_for(rc, spec_mlp.as_dict())
+        pop = GeneticAlgorithm(ga_cfg, spec_mlp, args.seed).population
+        gained = top = chatter = 0
+        for k, w in pop.items():
+            _, r = evaluate_task(spec, k, w)
+            amp, pumps = r.info.get("theta_max_deg", math.nan), r.info.get("pumps", 0)
+            gained += amp > r.info.get("theta_init_deg", 10.0) + 1.0
+            top += amp >= 90.0
+            chatter += pumps > 100
+        n = len(pop)
+        print(f"{label:32s} {gained / n:8.1%} {top / n:8.1%} {chatter / n:8.1%}")
+
+
+if __name__ == "__main__":
+    main()
