@@ -16,19 +16,22 @@ import logging
 from pathlib import Path
 
 from ..errors import UserError
-from ..outputs import write_episode
+from .._display import check_display
+from ..outputs import EPISODE_FILES, check_results_dir, log_budget, results_dir, write_episode
+from ..rundir import write_with
 from ..progress import progress_bar
 from .inspect import add_trust_argument
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
+REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="run an evolved genome and analyse its pumping (phase, action map)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("path", metavar="PATH", help="best.json, a run directory, or (with --trust-pickle) a checkpoint")
-    add_world_arguments(p, model_required=False)
+    add_world_arguments(p, model_required=False, from_genome=True)
     add_trust_argument(p)
     p.set_defaults(func=run)
 
@@ -59,8 +62,9 @@ def run(args: argparse.Namespace) -> int:
     params = genome_params(args, genome)
     check_urdf(args.urdf)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)
+    if args.gui:
+        check_display()
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         rp_mod.check_fits(genome, world)
@@ -72,16 +76,18 @@ def run(args: argparse.Namespace) -> int:
         with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
             replay = rp_mod.run(genome, world, params, step_hook(bar, world, gif, args.gui))
         analysis = rp_mod.analyse(replay)
-        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis})
-        rp_mod.write_analysis(replay, out, analysis)
-        if gif is not None:
-            gif.save(out / "animation.gif")
+        with results_dir(out):
+            summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
+            rp_mod.write_analysis(replay, out, analysis)
+            if gif is not None:
+                write_with(out / "animation.gif", gif.save)
     finally:
         world.close()
     amp = analysis["amplitude"]
     log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
              genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],
              amp["reference_max_deg"], len(replay.events), out)
+    log_budget(summ)
     for kind, st in analysis["pump_phase"].items():
         log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],
                  st["angle_past_bottom_mean_deg"], st["angle_past_bottom_std_deg"], st["phase_mean_deg"],

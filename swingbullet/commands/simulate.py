@@ -9,25 +9,50 @@ from pathlib import Path
 
 from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
-from ..episode import run_episode
+from .._display import check_display
+from ..episode import check_episode_size, run_episode
 from ..errors import UserError
-from ..outputs import write_episode
+from ..outputs import check_results_dir, log_budget, results_dir, write_episode
+from ..rundir import write_with
 from ..params import MODELS, load_params, parse_override
 from ..progress import progress_bar
 
 log = logging.getLogger(__name__)
 
 
-def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True) -> None:
-    """Arguments shared by every command that builds a world (simulate, replay)."""
+def _model_default(key: str) -> str:
+    """The default of a dotted parameter across the models that have it, for --help ("30", or per model)."""
+    vals = {}
+    for m in MODELS:
+        try:
+            vals[m] = load_params(m).flat()[key]
+        except (KeyError, AttributeError, UserError):
+            continue
+    if len(set(map(str, vals.values()))) == 1:
+        return str(next(iter(vals.values())))
+    return ", ".join(f"{v} {m}" for m, v in vals.items())
+
+
+def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True, from_genome: bool = False) -> None:
+    """Arguments shared by every command that builds a world (simulate, replay).
+
+    ``from_genome``: the world's parameters default to a genome's evolution episode (replay), and
+    --help says so instead of the model defaults.
+    """
+    def default(key: str, genome_text: str) -> str:
+        return genome_text if from_genome else f"default {_model_default(key)}"
     p.add_argument("--model", choices=MODELS, required=model_required,
                    help="pendulum: the seed's variable-length pendulum; standing: stickman standing on the "
-                        "seat, hands on the rope; seated: seated rider")
+                        "seat, hands on the rope; seated: seated rider"
+                        + ("; default: the genome's model" if from_genome else ""))
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
-                   "(default chain; standing/seated only)")
-    p.add_argument("--links", type=int, metavar="N", help="number of chain links (default 2)")
-    p.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default 30)")
-    p.add_argument("--theta0", type=float, metavar="DEG", help="initial swing angle in degrees (default 10)")
+                   f"({default('swing.kind', 'default: as evolved')}; standing/seated only)")
+    p.add_argument("--links", type=int, metavar="N",
+                   help=f"number of chain links ({default('swing.links', 'default: as evolved')})")
+    p.add_argument("--duration", type=float, metavar="S",
+                   help="simulated seconds (" + default("sim.duration", "default: the genome's evolution episode") + ")")
+    p.add_argument("--theta0", type=float, metavar="DEG", help="initial swing angle in degrees "
+                   f"({default('sim.theta0_deg', 'default: the start angle the genome was evolved from')})")
     p.add_argument("--config", metavar="FILE.toml", help="TOML file of parameters, one table per section")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter by dotted name, e.g. swing.length=2.2 (repeatable; "
@@ -35,6 +60,7 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True)
     p.add_argument("--urdf", metavar="FILE", help="load this URDF instead of the one built from the "
                    "parameters (it must have the model's link and joint names)")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
+    p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     p.add_argument("--gif", action="store_true", help="also write animation.gif (TinyRenderer, headless)")
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
@@ -108,27 +134,31 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     check_urdf(args.urdf)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite)
+    if args.gui:
+        check_display()
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         controller = make_controller(args.controller, world, gui=args.gui)
         world.reset(math.radians(params.sim.theta0_deg))
+        steps = check_episode_size(world, params.sim.duration)
         gif = None
         if args.gif:
             from ..render import GifRecorder
             gif = GifRecorder(world)
-        steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
             rec = run_episode(world, controller, params.sim.duration, progress=step_hook(bar, world, gif, args.gui))
-        summ = write_episode(rec, out, {"controller": args.controller})
-        if gif is not None:
-            gif.save(out / "animation.gif")
+        from ..inspection.phase import channels_for, pump_events
+        with results_dir(out):
+            summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
+            if gif is not None:
+                write_with(out / "animation.gif", gif.save)
     finally:
         world.close()
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
+    log_budget(summ)
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)
