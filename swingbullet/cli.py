@@ -28,6 +28,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("model", "swingbullet.commands.model"),
     ("urdf", "swingbullet.commands.urdf"),
     ("evolve", "swingbullet.commands.evolve"),
+    ("sweep", "swingbullet.commands.sweep"),
     ("train", "swingbullet.commands.train"),
     ("validate", "swingbullet.commands.validate"),
     ("inspect", "swingbullet.commands.inspect"),

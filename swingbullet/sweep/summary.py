@@ -1,0 +1,210 @@
+"""A sweep's summary: ``sweep.csv``, ``table.md`` (the seed's Table 4) and ``sweep.png`` (its Figure 40).
+
+- ``sweep.csv``: one row per cell, seed and generation: the generation's best
+  fitness and its terms, amplitude (deg) and pumps (length changes over the
+  episode) of that genome, the best so far, and for eq. 70 / 71 the same
+  genome's fitness on the seed's angle scale (below).
+- ``table.md``: mean +- sd/sqrt(n) over seeds of the best fitness so far at the
+  final generation, per cell; when the grid crosses ``GA.elitist_enabled`` and
+  ``GA.random_enabled`` it is laid out as the seed's Table 4 (rows Base /
+  Elitist Selection / Random Individuals / Both, one column per value of the
+  other keys). A second table gives, per cell, the seeds that reached 90 deg,
+  the median number of length changes until the best genome first reached
+  90 deg (its episode replayed) and the seed-scale fitness.
+- ``sweep.png``: mean best fitness so far per generation with sd/sqrt(n) error
+  bars, one line per cell.
+
+The seed measured the swing angle as arctan(2x/y) (x, y the bob's offsets from
+the pivot), which reads a true angle theta as arctan(2 tan theta): 9.46 deg
+reads 18.43 deg, 90 deg reads 90 deg. Its eq. 71 ceiling was therefore
+(90 - 18.43)^2 / sqrt(n) = 5122 / sqrt(n) against ours (90 - 10)^2 / sqrt(n) =
+6400 / sqrt(n). ``seed_scale_fitness`` re-scores a genome's amplitude, start
+angle and pumps that way.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..rundir import write_atomic
+from .run import SweepPlan
+
+TARGET_DEG = 90.0  # deg: the amplitude the seed's runs aimed at (pi/2)
+
+
+def seed_angle_deg(theta_deg: float) -> float:
+    """A true swing angle as the seed's arctan(2x/y) read it, deg (90 stays 90)."""
+    t = math.radians(min(abs(theta_deg), 90.0))
+    return 90.0 if t >= math.pi / 2 else math.degrees(math.atan(2.0 * math.tan(t)))
+
+
+def seed_scale_fitness(preset: str, theta_max_deg: float, theta_init_deg: float, pumps: float) -> float:
+    """eq. 70 / 71 on the seed's angle scale (NaN for other presets)."""
+    if preset not in ("eq70", "eq71"):
+        return math.nan
+    if pumps <= 0:
+        return 0.0
+    gain = min(seed_angle_deg(theta_max_deg), 90.0) - seed_angle_deg(theta_init_deg)
+    return gain / pumps if preset == "eq70" else math.copysign(gain * gain, gain) / math.sqrt(pumps)
+
+
+def _read_stats(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _num(row: dict[str, str], key: str) -> float:
+    try:
+        return float(row.get(key, "nan") or "nan")
+    except ValueError:
+        return math.nan
+
+
+def collect(plan: SweepPlan, preset: str) -> list[dict[str, Any]]:
+    """sweep.csv rows of every run that has a stats.csv (finished or not)."""
+    rows: list[dict[str, Any]] = []
+    for cell, _, _ in plan.cells:
+        for seed in plan.seeds:
+            stats = plan.run_dir(cell, seed) / "stats.csv"
+            if not stats.is_file():
+                continue
+            best_so_far = -math.inf
+            for r in _read_stats(stats):
+                f = _num(r, "best_fitness")
+                best_so_far = max(best_so_far, f)
+                row: dict[str, Any] = {"cell": cell.name, **{k.split(".", 1)[1]: v for k, v in cell.overrides},
+                                       "seed": seed, "generation": int(r["generation"]), "best_fitness": f,
+                                       "best_so_far": best_so_far}
+                for k, v in r.items():
+                    if k.startswith("best_") and k not in ("best_fitness", "best_genome"):
+                        row[k] = _num(r, k)
+                row["seed_scale_fitness"] = seed_scale_fitness(
+                    preset, _num(r, "best_theta_max_deg"), _num(r, "best_theta_init_deg"), _num(r, "best_pumps"))
+                rows.append(row)
+    return rows
+
+
+def pumps_to_target(run_dir: Path, target_deg: float = TARGET_DEG) -> float:
+    """Length changes until the run's best genome first reaches ``target_deg`` (its episode replayed); NaN if never."""
+    from ..episode import run_episode
+    from ..evolution.genome_io import controller_from_best, read_best
+    from ..params import load_params
+    from ..recording import count_pumps
+    from ..world import SwingWorld
+    path = run_dir / "best.json"
+    if not path.is_file():
+        return math.nan
+    doc = read_best(path)
+    overrides = dict(doc.get("param_overrides", {}), **{"sim.duration": doc["episode_s"]})
+    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
+        world.reset(math.radians(doc["theta0_deg"]))
+        rec = run_episode(world, controller_from_best(doc), doc["episode_s"], energy=False)
+    hit = np.nonzero(np.abs(np.degrees(rec.theta)) >= target_deg)[0]
+    if hit.size == 0:
+        return math.nan
+    return float(count_pumps(rec.action[: hit[0] + 1]))
+
+
+def _final(rows: list[dict[str, Any]], generations: int) -> dict[tuple[str, int], dict[str, Any]]:
+    last: dict[tuple[str, int], dict[str, Any]] = {}
+    for r in rows:
+        if r["generation"] == generations - 1:
+            last[(r["cell"], r["seed"])] = r
+    return last
+
+
+def _mean_se(x: list[float]) -> str:
+    a = np.asarray([v for v in x if math.isfinite(v)], dtype=float)
+    if a.size == 0:
+        return "-"
+    se = a.std(ddof=1) / math.sqrt(a.size) if a.size > 1 else math.nan
+    return f"{a.mean():.1f} ± {se:.1f}" if math.isfinite(se) else f"{a.mean():.1f}"
+
+
+_METHOD = {("false", "false"): "Base", ("true", "false"): "Elitist Selection",
+           ("false", "true"): "Random Individuals", ("true", "true"): "Both"}
+
+
+def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str, int], float]) -> str:
+    last = _final(rows, plan.generations)
+    per_cell = {c.name: [last[(c.name, s)]["best_so_far"] for s in plan.seeds if (c.name, s) in last]
+                for c, _, _ in plan.cells}
+    out = [f"Best fitness so far at generation {plan.generations} (the last), mean ± sd/sqrt(n) over seeds "
+           f"{plan.seeds[0]}..{plan.seeds[-1]} ({plan.algo.upper()}, {plan.model}).", ""]
+    keys = [k for k, _ in plan.grid]
+    ek, rk = "GA.elitist_enabled", "GA.random_enabled"
+    if ek in keys and rk in keys:
+        others = [k for k in keys if k not in (ek, rk)]
+        cols = sorted({tuple(dict(c.overrides)[k] for k in others) for c, _, _ in plan.cells},
+                      key=lambda t: [plan.grid[keys.index(k)][1].index(v) for k, v in zip(others, t)])
+        head = [", ".join(f"{k.split('.', 1)[1]}={v}" for k, v in zip(others, col)) or "final fitness"
+                for col in cols]
+        out += ["| method | " + " | ".join(head) + " |", "| --- |" + " --- |" * len(cols)]
+        for (e, r), label in _METHOD.items():
+            cells = []
+            for col in cols:
+                want = {ek: e, rk: r, **dict(zip(others, col))}
+                match = [c.name for c, _, _ in plan.cells if all(dict(c.overrides).get(k) == v
+                                                                 for k, v in want.items())]
+                cells.append(_mean_se(per_cell[match[0]]) + f" (n={len(per_cell[match[0]])})" if match else "-")
+            out.append(f"| {label} | " + " | ".join(cells) + " |")
+        out.append("")
+    out += ["| cell | n | best so far | seed-scale fitness | reached 90 deg | median length changes to 90 deg |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    for c, _, _ in plan.cells:
+        seeds = [s for s in plan.seeds if (c.name, s) in last]
+        ss = [last[(c.name, s)]["seed_scale_fitness"] for s in seeds]
+        hits = [reach.get((c.name, s), math.nan) for s in seeds]
+        hit = [h for h in hits if math.isfinite(h)]
+        med = f"{float(np.median(hit)):g}" if hit else "-"
+        out.append(f"| {c.label} | {len(seeds)} | {_mean_se(per_cell[c.name])} | {_mean_se(ss)} | "
+                   f"{len(hit)} of {len(seeds)} | {med} |")
+    return "\n".join(out) + "\n"
+
+
+def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for c, _, _ in plan.cells:
+        by_gen: dict[int, list[float]] = {}
+        for r in rows:
+            if r["cell"] == c.name:
+                by_gen.setdefault(r["generation"], []).append(r["best_so_far"])
+        if not by_gen:
+            continue
+        g = sorted(by_gen)
+        m = np.array([np.mean(by_gen[k]) for k in g])
+        se = np.array([np.std(by_gen[k], ddof=1) / math.sqrt(len(by_gen[k])) if len(by_gen[k]) > 1 else 0.0
+                       for k in g])
+        ax.errorbar(np.array(g) + 1, m, yerr=se, capsize=2, marker="o", ms=3, label=c.label)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
+    ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seeds per cell")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+
+
+def write_summary(plan: SweepPlan, preset: str, replay: bool = True) -> dict[str, Any]:
+    """Write sweep.csv, table.md and sweep.png from the run directories as they are now."""
+    from ..evolution.reporting import write_csv
+    rows = collect(plan, preset)
+    write_csv(plan.out / "sweep.csv", rows)
+    last = _final(rows, plan.generations)
+    reach = {key: pumps_to_target(plan.run_dir(next(c for c, _, _ in plan.cells if c.name == key[0]), key[1]))
+             for key in last} if replay else {}
+    table = table_md(plan, rows, reach)
+    write_atomic(plan.out / "table.md", table)
+    plot(plan, rows, plan.out / "sweep.png")
+    return {"rows": len(rows), "finished_runs": len(last), "table": table}

@@ -1,0 +1,115 @@
+"""swingbullet sweep: grid x seeds as ordinary run directories, resumable, Table 4 / Figure 40, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from swingbullet.cli import main
+from swingbullet.evolution.runner import Callbacks  # noqa: F401  (the runner the sweep builds on)
+
+from evolution_helpers import tiny_config
+
+TINY = ["--set", "GA.population_size=6", "--set", "GA.hidden_layers=4", "--set", "swingbullet.episode=3",
+        "--generations", "2", "--workers", "1"]
+GRID = ["--grid", "GA.random_enabled=true,false", "--grid", "GA.elitist_enabled=true,false"]
+
+
+def sweep(*argv: str) -> int:
+    return main(["sweep", "--algo", "ga", "--model", "pendulum", *argv])
+
+
+@pytest.fixture(scope="module")
+def done(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep") / "s"
+    assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(out)) == 0
+    return out
+
+
+def test_every_cell_seed_is_a_run_and_the_summary_is_written(done):
+    runs = sorted(p.relative_to(done / "runs").as_posix() for p in (done / "runs").glob("*/seed-*"))
+    assert len(runs) == 8 and "random_enabled-true_elitist_enabled-false/seed-2" in runs
+    rows = list(csv.DictReader(open(done / "sweep.csv")))
+    assert len(rows) == 8 * 2 and {"cell", "seed", "generation", "best_fitness", "best_so_far",
+                                   "best_theta_max_deg", "best_pumps", "seed_scale_fitness"} <= set(rows[0])
+    table = (done / "table.md").read_text()
+    for method in ("Base", "Elitist Selection", "Random Individuals", "Both"):
+        assert f"| {method} |" in table
+    assert (done / "sweep.png").stat().st_size > 1000
+    doc = json.loads((done / "sweep.json").read_text())
+    assert doc["seeds"] == [1, 2] and len(doc["cells"]) == 4
+    run = done / "runs" / "random_enabled-false_elitist_enabled-true"
+    cfg = (run / "seed-1" / "config.ini").read_text()
+    assert "random_enabled = false" in cfg and "elitist_enabled = true" in cfg and "population_size = 6" in cfg
+    assert main(["inspect", str(run / "seed-1")]) == 0
+
+
+def test_resume_skips_finished_and_finishes_a_killed_run(done, tmp_path, monkeypatch):
+    """Kill the sweep inside its third run; --resume gives the same sweep.csv as the uninterrupted sweep."""
+    out = tmp_path / "k"
+    import swingbullet.sweep.run as sr
+    real = sr.evolve
+    calls = {"n": 0}
+
+    def killing(rc, opts, generations=None):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            cb = Callbacks(generation_end=lambda row: (_ for _ in ()).throw(KeyboardInterrupt()))
+            return real(rc, opts, cb=cb, generations=generations)
+        return real(rc, opts, generations=generations)
+
+    monkeypatch.setattr(sr, "evolve", killing)
+    assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(out)) == 130
+    monkeypatch.setattr(sr, "evolve", real)
+    assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(out), "--resume") == 0
+    assert (out / "sweep.csv").read_text() == (done / "sweep.csv").read_text()
+
+
+def test_bad_input_one_line_exit_2_nothing_destroyed(done, tmp_path, capsys):
+    before = sorted(p.name for p in done.iterdir())
+    cases = [
+        (["--grid", "GA.crossover_methd=uniform,average"], "unknown grid key 'GA.crossover_methd'"),
+        (["--grid", "GAA.crossover_method=uniform"], "no [GAA] section"),
+        (["--grid", "GA.crossover_method=uniform,mean"], "crossover_method must be one of"),
+        (["--grid", "GA.population_size=many"], "population_size"),
+        ([], "the grid is empty"),
+        (["--grid", "GA.crossover_method"], "expected SECTION.key=VALUE"),
+    ]
+    for extra, msg in cases:
+        out = tmp_path / "new"
+        assert sweep(*extra, "--seeds", "1", *TINY, "--out", str(out)) == 2, extra
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and msg in err[0], (extra, err)
+        assert not out.exists()
+    # a directory holding another sweep (same command without --resume, or another grid with --resume)
+    assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(done)) == 2
+    assert "add --resume" in capsys.readouterr().err
+    assert sweep("--grid", "GA.crossover_method=uniform,average", "--seeds", "2", *TINY, "--out", str(done),
+                 "--resume") == 2
+    assert "holds another sweep" in capsys.readouterr().err
+    run_dir = done / "runs" / "random_enabled-true_elitist_enabled-true" / "seed-1"
+    assert sweep(*GRID, "--seeds", "1", *TINY, "--out", str(run_dir)) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert sorted(p.name for p in done.iterdir()) == before
+
+
+def test_unreachable_cluster(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    out = tmp_path / "c"
+    argv = [*GRID, "--seeds", "1", *TINY[:-2], "--cluster", "tcp://127.0.0.1:1", "--out", str(out)]
+    assert sweep(*argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot reach the Dask scheduler" in err[0]
+    assert not out.exists()
+
+
+def test_neat_sweep(tmp_path):
+    cfg = tiny_config(tmp_path, generations=2)
+    out = tmp_path / "n"
+    assert main(["sweep", "--config", str(cfg), "--grid", "NEAT.pop_size=6,8", "--seeds", "1", "--workers", "1",
+                 "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert {r["pop_size"] for r in rows} == {"6", "8"}
+    assert "pop_size=8" in (out / "table.md").read_text()
