@@ -44,6 +44,7 @@ from .species_control import SpeciesControl, adjust_spawn_exact
 
 NEAT_SECTIONS = ("NEAT", "DefaultGenome", "DefaultReproduction", "DefaultSpeciesSet", "DefaultStagnation")
 NETWORKS = ("feedforward", "recurrent")
+MAX_POP = 100_000  # genomes per generation
 
 # neat modules that did ``from random import ...``: the names they bound.
 _FROM_IMPORTS = {neat.attributes: ("choice", "gauss", "random", "uniform", "randint"),
@@ -125,6 +126,8 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
             raise UserError(f"{where}: {msg}") from None
     finally:
         os.unlink(tmp)
+    if not 2 <= config.pop_size <= MAX_POP:
+        raise UserError(f"{where}: [NEAT] pop_size must be between 2 and {MAX_POP}, got {config.pop_size}")
     known = {p.name for p in config.genome_config._params}
     unknown = [k for k in parser["DefaultGenome"] if k not in known]
     if unknown:
