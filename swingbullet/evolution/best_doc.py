@@ -111,14 +111,44 @@ def validate_best(doc: Any, where: str) -> dict[str, Any]:
     out_names = c.list_(c.get(outputs, "names", "outputs"), "outputs.names", MAX_IO)
     for i, nm in enumerate(out_names):
         c.str_(nm, f"outputs.names[{i}]")
+    n_in, n_out = _check_representation(c, inputs, outputs, len(names), len(out_names))
     net = c.obj(c.get(doc, "network", ""), "network")
     if algo == "ga":
-        _check_mlp(c, net, len(names), len(out_names))
+        _check_mlp(c, net, n_in, n_out)
     else:
-        _check_neat(c, net, len(names), len(out_names))
+        _check_neat(c, net, n_in, n_out)
         cfg = c.obj(c.get(doc, "config", ""), "config")
         c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT)
     return doc
+
+
+def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, Any], n_obs: int,
+                          n_act: int) -> tuple[int, int]:
+    """The GA representation fields (evolution/representation.py); returns the network's input / output counts."""
+    from .representation import SEED_INPUT_NAMES, SEED_SCALES
+    enc = c.str_(inputs.get("encoding", "full"), "inputs.encoding", ("full", "seed"))
+    dec = c.str_(outputs.get("decoding", "continuous"), "outputs.decoding",
+                 ("continuous", "binary_sign", "binary_argmax"))
+    n_in, n_out = n_obs, n_act
+    if enc == "seed":
+        c.str_(c.get(inputs, "seed_scale", "inputs"), "inputs.seed_scale", SEED_SCALES)
+        if not c.num(c.get(inputs, "control_dt", "inputs"), "inputs.control_dt") > 0:
+            raise c.fail("inputs.control_dt", "must be positive")
+        n_in = len(SEED_INPUT_NAMES)
+    if dec != "continuous":
+        postures = c.obj(c.get(outputs, "postures", "outputs"), "outputs.postures")
+        acts = c.list_(c.get(postures, "actions", "outputs.postures"), "outputs.postures.actions", 2)
+        if len(acts) != 2:
+            raise c.fail("outputs.postures.actions", "must hold two posture actions")
+        for i, a in enumerate(acts):
+            c.numbers(a, f"outputs.postures.actions[{i}]", n_act)
+        n_out = 1 if dec == "binary_sign" else 2
+    for block, field_, n in ((inputs, "inputs", n_in), (outputs, "outputs", n_out)):
+        if "network_names" in block:
+            nn = c.list_(block["network_names"], f"{field_}.network_names", MAX_IO)
+            if len(nn) != n:
+                raise c.fail(f"{field_}.network_names", f"must name the network's {n} {field_}, has {len(nn)}")
+    return n_in, n_out
 
 
 def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
