@@ -124,8 +124,9 @@ def test_snapshot_does_not_advance_neat_counters(neat_cfg):
         [str(clone.population[k]) for k in sorted(clone.population)]
 
 
-def test_ga_workers_and_resume_match_serial(tmp_path):
-    cfg = tiny_config(tmp_path, "ga_pendulum.ini", generations=3)
+@pytest.mark.parametrize("rep", [{}, {"inputs": "full", "output": "continuous"}], ids=["shipped", "full"])
+def test_ga_workers_and_resume_match_serial(tmp_path, rep):
+    cfg = tiny_config(tmp_path, "ga_pendulum.ini", generations=3, **rep)
     assert evolve("--config", str(cfg), "--workers", "1", "--seed", "3", "--out", str(tmp_path / "s")) == 0
     assert evolve("--config", str(cfg), "--workers", "2", "--seed", "3", "--out", str(tmp_path / "p")) == 0
     assert stats(tmp_path / "s") == stats(tmp_path / "p")
