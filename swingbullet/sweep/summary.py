@@ -185,7 +185,9 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
         se = np.array([np.std(by_gen[k], ddof=1) / math.sqrt(len(by_gen[k])) if len(by_gen[k]) > 1 else 0.0
                        for k in g])
         ax.errorbar(np.array(g) + 1, m, yerr=se, capsize=2, marker="o", ms=3, label=c.label)
-    ax.set_xlabel("generation")
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("generation (1 = the random start)")
     ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
     ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seeds per cell")
     ax.legend(fontsize=7, loc="lower right")
