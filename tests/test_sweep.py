@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 import json
 
 import pytest
@@ -113,3 +114,14 @@ def test_neat_sweep(tmp_path):
     rows = list(csv.DictReader(open(out / "sweep.csv")))
     assert {r["pop_size"] for r in rows} == {"6", "8"}
     assert "pop_size=8" in (out / "table.md").read_text()
+
+
+def test_seed_angle_scale():
+    """arctan(2x/y) reads 9.46 deg as 18.43 deg and 90 as 90: the seed's eq. 71 ceiling is 5122/sqrt(n)."""
+    from swingbullet.sweep.summary import seed_angle_deg, seed_scale_fitness
+    assert seed_angle_deg(9.46) == pytest.approx(18.43, abs=0.01)
+    assert seed_angle_deg(90.0) == 90.0 and seed_angle_deg(0.0) == 0.0
+    assert seed_scale_fitness("eq71", 90.0, 9.46, 1) == pytest.approx(5122, rel=1e-3)
+    assert seed_scale_fitness("eq71", 90.0, 9.46, 4) == pytest.approx(5122 / 2, rel=1e-3)
+    assert seed_scale_fitness("eq71", 50.0, 10.0, 0) == 0.0
+    assert math.isnan(seed_scale_fitness("effort", 50.0, 10.0, 3))
