@@ -74,18 +74,21 @@ def collect(plan: SweepPlan, preset: str) -> list[dict[str, Any]]:
             stats = plan.run_dir(cell, seed) / "stats.csv"
             if not stats.is_file():
                 continue
-            best_so_far = -math.inf
+            best_so_far, best_ss = -math.inf, math.nan
             for r in _read_stats(stats):
                 f = _num(r, "best_fitness")
-                best_so_far = max(best_so_far, f)
+                ss = seed_scale_fitness(preset, _num(r, "best_theta_max_deg"), _num(r, "best_theta_init_deg"),
+                                        _num(r, "best_pumps"))
+                if f > best_so_far:
+                    best_so_far, best_ss = f, ss
                 row: dict[str, Any] = {"cell": cell.name, **{k.split(".", 1)[1]: v for k, v in cell.overrides},
                                        "seed": seed, "generation": int(r["generation"]), "best_fitness": f,
                                        "best_so_far": best_so_far}
                 for k, v in r.items():
                     if k.startswith("best_") and k not in ("best_fitness", "best_genome"):
                         row[k] = _num(r, k)
-                row["seed_scale_fitness"] = seed_scale_fitness(
-                    preset, _num(r, "best_theta_max_deg"), _num(r, "best_theta_init_deg"), _num(r, "best_pumps"))
+                row["seed_scale_fitness"] = ss
+                row["seed_scale_best_so_far"] = best_ss
                 rows.append(row)
     return rows
 
@@ -155,11 +158,11 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
                 cells.append(_mean_se(per_cell[match[0]]) + f" (n={len(per_cell[match[0]])})" if match else "-")
             out.append(f"| {label} | " + " | ".join(cells) + " |")
         out.append("")
-    out += ["| cell | n | best so far | seed-scale fitness | reached 90 deg | median length changes to 90 deg |",
+    out += ["| cell | n | best so far | same genome, seed's scale | reached 90 deg | median length changes to 90 deg |",
             "| --- | --- | --- | --- | --- | --- |"]
     for c, _, _ in plan.cells:
         seeds = [s for s in plan.seeds if (c.name, s) in last]
-        ss = [last[(c.name, s)]["seed_scale_fitness"] for s in seeds]
+        ss = [last[(c.name, s)]["seed_scale_best_so_far"] for s in seeds]
         hits = [reach.get((c.name, s), math.nan) for s in seeds]
         hit = [h for h in hits if math.isfinite(h)]
         med = f"{float(np.median(hit)):g}" if hit else "-"
