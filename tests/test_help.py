@@ -45,4 +45,4 @@ def test_defaults_in_help_are_the_ones_used():
     assert f"simulated seconds (default {d.pop()})" in sim
     assert f"initial swing angle in degrees (default {t.pop()})" in sim
     rep = " ".join(helps["replay"].split())
-    assert "default 30" not in rep and "(default: the genome's evolution episode)" in rep
+    assert "simulated seconds (default 30" not in rep and "(default: the genome's evolution episode)" in rep

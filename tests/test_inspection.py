@@ -212,6 +212,26 @@ def test_compare_neat_against_ga(runs, bangbang_genome, tmp_path, capsys):
         assert (out / name).stat().st_size > 1000
 
 
+def test_compare_and_replay_videos(runs, bangbang_genome, tmp_path):
+    """compare --video: the riders side by side (two per row); replay --video: the genome's episode."""
+    import imageio.v2 as imageio
+    clip = tmp_path / "side.mp4"
+    assert main(["compare", str(runs["neat"]), str(bangbang_genome), "--duration", "2", "--out",
+                 str(tmp_path / "cmp"), "--video", str(clip), "--video-size", "320x180", "--video-fps", "10"]) == 0
+    with imageio.get_reader(clip) as r:
+        frames = [f for f in r]  # list(r) asks len(), which is inf for ffmpeg
+        assert r.get_meta_data()["fps"] == 10.0
+    assert len(frames) == 20 and frames[0].shape == (180, 640, 3)
+    left, right = frames[-1][:, :320].astype(int), frames[-1][:, 320:].astype(int)
+    assert left.std() > 20 and right.std() > 20 and np.abs(left - right).mean() > 1.0  # two different riders
+    gif = tmp_path / "rp" / "replay.gif"
+    assert main(["replay", str(bangbang_genome), "--duration", "1", "--out", str(tmp_path / "rp"),
+                 "--video", str(gif), "--video-fps", "10"]) == 0
+    from PIL import Image
+    with Image.open(gif) as im:
+        assert im.n_frames == 10 and im.info["duration"] == 100
+
+
 # --------------------------------------------------------------------------- export
 
 @pytest.mark.parametrize("algo", ["neat", "ga"])

@@ -4,7 +4,8 @@ Replays each genome (its own model and evolution episode; --duration and
 --theta0 apply to all) and prints one row per genome: fitness, size, amplitude
 against the bang-bang rider, pump angle and phase, work and effort. Writes
 compare.csv, compare.json, amplitude.png (amplitude against time, overlaid)
-and fitness.png (fitness against generation from each run's stats.csv).
+and fitness.png (fitness against generation from each run's stats.csv); with
+--video FILE a clip of the riders side by side.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from .inspect import add_trust_argument
+from .video_args import add_video_arguments, clips_from_args
 
 log = logging.getLogger(__name__)
 
@@ -28,6 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                                                "(default: each genome's evolution episode)")
     p.add_argument("--theta0", type=float, metavar="DEG", help="start angle for every genome, deg")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for compare.csv/json and the plots")
+    add_video_arguments(p, gif=False, what="the riders side by side (two per row)")
     add_trust_argument(p)
     p.set_defaults(func=run)
 
@@ -42,13 +45,18 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
+    clips = clips_from_args(args)
     genomes = [load_genome(p, trust_pickle=args.trust_pickle) for p in args.paths]
-    results = compare(genomes, args.duration, args.theta0)
+    results = compare(genomes, args.duration, args.theta0, clips[0].fps if clips else None)
     out.mkdir(parents=True, exist_ok=True)
     rows = [r["row"] for r in results]
     write_atomic(out / "compare.csv", rows_csv(rows))
     write_json_atomic(out / "compare.json", {"rows": rows, "genomes": {r["label"]: r["analysis"] for r in results}})
     plot_comparison(results, out)
     sys.stdout.write(format_table(rows))
+    if clips:
+        from ..video import render_clip
+        clips[0].path.parent.mkdir(parents=True, exist_ok=True)
+        render_clip(clips[0].path, [(r["frames"], r["label"]) for r in results], clips[0].fps, clips[0].size)
     log.info("wrote compare.csv, compare.json, amplitude.png, fitness.png to %s", out)
     return 0

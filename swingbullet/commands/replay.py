@@ -1,7 +1,7 @@
 """``swingbullet replay PATH --out DIR``: run an evolved genome in its world and analyse how it pumps.
 
 Writes what ``simulate`` writes (trajectory.csv, summary.json, angle.png,
-energy.png, animation.gif with --gif) plus pump_phase.png and pump_events.csv
+energy.png, a video with --video or --gif) plus pump_phase.png and pump_events.csv
 (swing angle and phase at each stand-up and squat, or lean and leg swing),
 action_map.png (each joint against swing angle and rate) and amplitude.png
 (amplitude per half cycle against the bang-bang rider from the same start).
@@ -19,6 +19,7 @@ from ..errors import UserError
 from ..outputs import write_episode
 from ..progress import progress_bar
 from .inspect import add_trust_argument
+from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
@@ -29,6 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("path", metavar="PATH", help="best.json, a run directory, or (with --trust-pickle) a checkpoint")
     add_world_arguments(p, model_required=False, from_genome=True)
+    add_video_arguments(p, what="the genome's episode")
     add_trust_argument(p)
     p.set_defaults(func=run)
 
@@ -61,23 +63,20 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
+    clips = clips_from_args(args, out)
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         rp_mod.check_fits(genome, world)
-        gif = None
-        if args.gif:
-            from ..render import GifRecorder
-            gif = GifRecorder(world)
+        logs = frame_logs(world, clips)
         steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
-            replay = rp_mod.run(genome, world, params, step_hook(bar, world, gif, args.gui))
+            replay = rp_mod.run(genome, world, params, step_hook(bar, world, hook_all(logs), args.gui))
         analysis = rp_mod.analyse(replay)
         summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
         rp_mod.write_analysis(replay, out, analysis)
-        if gif is not None:
-            gif.save(out / "animation.gif")
     finally:
         world.close()
+    write_clips(clips, logs, genome.label)
     amp = analysis["amplitude"]
     log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
              genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],

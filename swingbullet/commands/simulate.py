@@ -14,6 +14,7 @@ from ..errors import UserError
 from ..outputs import write_episode
 from ..params import MODELS, load_params, parse_override
 from ..progress import progress_bar
+from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
 
 log = logging.getLogger(__name__)
 
@@ -58,7 +59,6 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     p.add_argument("--urdf", metavar="FILE", help="load this URDF instead of the one built from the "
                    "parameters (it must have the model's link and joint names)")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
-    p.add_argument("--gif", action="store_true", help="also write animation.gif (TinyRenderer, headless)")
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
 
@@ -100,12 +100,12 @@ def check_urdf(path: str | None) -> None:
         raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
 
 
-def step_hook(bar, world, gif, gui: bool):
-    """Per-control-step callback: advance the progress bar, grab GIF frames, pace a GUI run."""
+def step_hook(bar, world, frames, gui: bool):
+    """Per-control-step callback: advance the progress bar, keep video frames, pace a GUI run."""
     def hook(n: int) -> None:
         bar.update(n)
-        if gif is not None:
-            gif(n)
+        if frames is not None:
+            frames(n)
         if gui:
             import time
             time.sleep(world.control_dt)
@@ -116,8 +116,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="run a model with a controller and write trajectory, summary, plots",
                        description="Run one swing model with one controller in PyBullet (headless DIRECT "
                                    "mode unless --gui) and write trajectory.csv, summary.json, angle.png, "
-                                   "energy.png (and animation.gif with --gif) to DIR.")
+                                   "energy.png to DIR, and with --video a video of the run (MP4 or GIF).")
     add_world_arguments(p)
+    add_video_arguments(p)
     p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
                    help="none: hold the start posture; heuristic: the seed's makeDecision (standing) or "
                         "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
@@ -133,23 +134,21 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
+    clips = clips_from_args(args, out)
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         controller = make_controller(args.controller, world, gui=args.gui)
         world.reset(math.radians(params.sim.theta0_deg))
-        gif = None
-        if args.gif:
-            from ..render import GifRecorder
-            gif = GifRecorder(world)
+        logs = frame_logs(world, clips)
         steps = int(round(params.sim.duration / world.control_dt))
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
-            rec = run_episode(world, controller, params.sim.duration, progress=step_hook(bar, world, gif, args.gui))
+            rec = run_episode(world, controller, params.sim.duration,
+                              progress=step_hook(bar, world, hook_all(logs), args.gui))
         from ..inspection.phase import channels_for, pump_events
         summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
-        if gif is not None:
-            gif.save(out / "animation.gif")
     finally:
         world.close()
+    write_clips(clips, logs, f"{params.model} / {args.controller}")
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])

@@ -34,8 +34,11 @@ def _unique_labels(genomes: list[Genome]) -> list[str]:
 
 
 def compare(genomes: list[Genome], duration_s: float | None = None,
-            theta0_deg: float | None = None) -> list[dict[str, Any]]:
-    """One entry per genome: ``row`` (COLUMNS), ``analysis`` (as replay's summary) and the replay itself."""
+            theta0_deg: float | None = None, video_fps: float | None = None) -> list[dict[str, Any]]:
+    """One entry per genome: ``row`` (COLUMNS), ``analysis`` (as replay's summary) and the replay itself.
+
+    ``video_fps``: also keep video frames of each genome's episode (entry ``frames``, a render.FrameLog).
+    """
     from ..world import SwingWorld
     out = []
     for genome, label in zip(genomes, _unique_labels(genomes)):
@@ -45,11 +48,16 @@ def compare(genomes: list[Genome], duration_s: float | None = None,
         if theta0_deg is not None:
             over["sim.theta0_deg"] = str(theta0_deg)
         params = load_params(genome.doc["model"], overrides=over)
+        frames = None
         with SwingWorld(params) as world:
             rp.check_fits(genome, world)
-            replay = rp.run(genome, world, params)
+            if video_fps is not None:
+                from ..render import FrameLog
+                frames = FrameLog(world, video_fps)
+            replay = rp.run(genome, world, params, frames)
         analysis = rp.analyse(replay)
-        out.append({"label": label, "row": _row(label, genome, analysis), "analysis": analysis, "replay": replay})
+        out.append({"label": label, "row": _row(label, genome, analysis), "analysis": analysis, "replay": replay,
+                    "frames": frames})
         log.info("compared %s", label)
     return out
 
