@@ -9,9 +9,10 @@ from pathlib import Path
 
 from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
-from ..episode import run_episode
+from .._display import check_display
+from ..episode import check_episode_size, run_episode
 from ..errors import UserError
-from ..outputs import write_episode
+from ..outputs import check_results_dir, log_budget, results_dir, write_episode
 from ..params import MODELS, load_params, parse_override
 from ..progress import progress_bar
 from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
@@ -59,6 +60,7 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     p.add_argument("--urdf", metavar="FILE", help="load this URDF instead of the one built from the "
                    "parameters (it must have the model's link and joint names)")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
+    p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
 
@@ -132,26 +134,29 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     check_urdf(args.urdf)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file: give a directory")
+    check_results_dir(out, args.overwrite)
+    if args.gui:
+        check_display()
     clips = clips_from_args(args, out)
     world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
     try:
         controller = make_controller(args.controller, world, gui=args.gui)
         world.reset(math.radians(params.sim.theta0_deg))
         logs = frame_logs(world, clips)
-        steps = int(round(params.sim.duration / world.control_dt))
+        steps = check_episode_size(world, params.sim.duration)
         with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
             rec = run_episode(world, controller, params.sim.duration,
                               progress=step_hook(bar, world, hook_all(logs), args.gui))
         from ..inspection.phase import channels_for, pump_events
-        summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
+        with results_dir(out):
+            summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
     finally:
         world.close()
     write_clips(clips, logs, f"{params.model} / {args.controller}")
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
+    log_budget(summ)
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)

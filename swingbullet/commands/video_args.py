@@ -39,9 +39,11 @@ def clips_from_args(args: argparse.Namespace, out: Path | None = None) -> list[C
         raise UserError("--video-size and --video-fps need --video FILE (or --gif)")
     clips = []
     if args.video:
+        from ..rundir import check_file_writable
         path, fps = check_video_path(args.video, args.video_fps)
         if path.parent.exists() and not path.parent.is_dir():
             raise UserError(f"--video {path}: {path.parent} is a file, not a directory")
+        check_file_writable(path, "--video", getattr(args, "overwrite", False))
         clips.append(Clip(path, fps, size))
     if getattr(args, "gif", False) and out is not None:
         path, fps = check_video_path(out / "animation.gif", args.video_fps if not args.video else None)
