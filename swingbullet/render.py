@@ -341,3 +341,26 @@ class Scene:
             self.client.disconnect()
         except pb.error:  # already closed
             pass
+
+
+class Camera:
+    """Pictures of a live world on demand: ``grab()`` appends the current one to ``frames``.
+
+    For callers that want a frame now rather than a clip afterwards (Gymnasium's ``render()``).
+    """
+
+    def __init__(self, world: SwingWorld, width: int = 320, height: int = 240) -> None:
+        self.world = world
+        self._log = FrameLog(world)
+        self._scene = Scene(world, width, height)
+        self.frames: list[np.ndarray] = []
+
+    def grab(self) -> None:
+        self._log.grab(self.world.time)
+        self.frames.append(self._scene.draw(self._log.frames.pop()))
+
+    def close(self) -> None:
+        self._scene.close()
+
+
+GifRecorder = Camera  # the name swingbullet.envs uses
