@@ -68,6 +68,23 @@ def plot_angle(rec: Recording, path: str | Path, events: Sequence[Any] | None = 
     without them, the switches of the first action channel are marked.
     """
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True, layout="constrained")
+    _draw_angle(rec, ax1, ax2, events)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def figure_recording(rec: Recording, events: Sequence[Any] | None = None) -> Any:
+    """One matplotlib Figure of an episode (for notebooks): angle and events, joints, energy budget."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(10, 9.5), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(3, 1, sharex=True)
+    _draw_angle(rec, ax1, ax2, events)
+    _draw_energy(rec, ax3)
+    ax2.set_xlabel("")
+    return fig
+
+
+def _draw_angle(rec: Recording, ax1: Any, ax2: Any, events: Sequence[Any] | None) -> None:
     deg = np.degrees(rec.theta)
     ax1.plot(rec.t, deg, lw=1.0, color="tab:blue", label="swing angle")
     ax1.axhline(0, color="0.7", lw=0.5)
@@ -101,8 +118,6 @@ def plot_angle(rec: Recording, path: str | Path, events: Sequence[Any] | None = 
     ax2.set_title("actuated joints (the rider's posture)", fontsize=10)
     if rec.joint_names:
         ax2.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
 
 
 def _cumulative(x: np.ndarray) -> np.ndarray:
@@ -140,6 +155,12 @@ def energy_budget(rec: Recording) -> dict[str, tuple[np.ndarray, str, str]]:
 def plot_energy(rec: Recording, path: str | Path) -> None:
     """energy.png: the energy budget (see the module docstring), J, against time."""
     fig, ax = plt.subplots(figsize=(10, 4.8), layout="constrained")
+    _draw_energy(rec, ax)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def _draw_energy(rec: Recording, ax: Any) -> None:
     terms = energy_budget(rec)
     for name, (y, label, colour) in terms.items():
         style = {"gained": dict(lw=2.0), "residual": dict(lw=1.0, ls=":")}.get(name, dict(lw=1.2, ls="--"))
@@ -153,5 +174,3 @@ def plot_energy(rec: Recording, path: str | Path) -> None:
               title_fontsize=8)
     ax.text(1.01, 0.0, f"E(0) = {e0:.1f} J: kinetic +\ngravitational energy with\nzero at the ground (z = 0),"
             f"\nnot at the resting swing", transform=ax.transAxes, fontsize=8, va="bottom", color="0.3")
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)

@@ -89,26 +89,53 @@ class Recording:
         w = self.work.sum(axis=1).cumsum() + self.friction_work.cumsum()
         return self.energy - self.energy[0] - w
 
-    def write_csv(self, path: str | Path) -> None:
-        """Write ``trajectory.csv``: one row per control step, SI units in the header."""
-        cols = ["t_s", "theta_rad", "theta_dot_rad_s", "energy_J", "com_radius_m", "friction_work_J"]
-        for name, unit in zip(self.joint_names, self.joint_units):
+    def columns(self) -> dict[str, np.ndarray]:
+        """trajectory.csv's columns by name, SI units in the names (t_s, theta_rad, ..., per joint)."""
+        cols: dict[str, np.ndarray] = {"t_s": self.t, "theta_rad": self.theta, "theta_dot_rad_s": self.theta_dot,
+                                       "energy_J": self.energy, "com_radius_m": self.com_radius,
+                                       "friction_work_J": self.friction_work}
+        for j, (name, unit) in enumerate(zip(self.joint_names, self.joint_units)):
             rate = "m_s" if unit == "m" else "rad_s"
             eff = "N" if unit == "m" else "Nm"
-            cols += [f"{name}_q_{unit}", f"{name}_qd_{rate}", f"{name}_target_{unit}",
-                     f"{name}_tau_{eff}", f"{name}_work_J"]
-        data = [self.t, self.theta, self.theta_dot, self.energy, self.com_radius, self.friction_work]
-        for j in range(len(self.joint_names)):
-            data += [self.q[:, j], self.qd[:, j], self.target[:, j], self.tau[:, j], self.work[:, j]]
+            cols.update({f"{name}_q_{unit}": self.q[:, j], f"{name}_qd_{rate}": self.qd[:, j],
+                         f"{name}_target_{unit}": self.target[:, j], f"{name}_tau_{eff}": self.tau[:, j],
+                         f"{name}_work_J": self.work[:, j]})
         if self.hand_gap.size:
-            cols.append("hand_gap_m")
-            data.append(self.hand_gap)
-        arr = np.column_stack(data) if data else np.zeros((0, 0))
+            cols["hand_gap_m"] = self.hand_gap
+        return cols
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write ``trajectory.csv``: one row per control step, SI units in the header."""
+        cols = self.columns()
+        arr = np.column_stack(list(cols.values())) if cols else np.zeros((0, 0))
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(cols)
+            w.writerow(list(cols))
             for row in arr:
                 w.writerow([f"{v:.9g}" for v in row])
+
+    def to_dataframe(self):
+        """The columns of trajectory.csv as a pandas DataFrame (needs pandas; ``columns()`` does not)."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("Recording.to_dataframe() needs pandas: pip install pandas, or use "
+                              "Recording.columns() (a dict of numpy arrays)") from None
+        return pandas.DataFrame(self.columns())
+
+    def summary(self) -> dict[str, Any]:
+        """Amplitude, peaks, pumps, energy and work (what summary.json starts with)."""
+        return summary(self)
+
+    def plot(self, events: Any = None):
+        """A matplotlib Figure: swing angle with pump events, joint positions, energy budget."""
+        from .plots import figure_recording
+        return figure_recording(self, events)
+
+    def __repr__(self) -> str:
+        s = summary(self)
+        return (f"Recording({s['model']!r}, {self.meta.get('controller', '?')}, {s['duration_s']:.2f} s, "
+                f"{len(self.t)} rows, max amplitude {s['max_amplitude_deg']:.2f} deg, status {self.status!r})")
 
 
 def half_cycle_peaks(theta: np.ndarray, hysteresis: float = math.radians(0.5)) -> np.ndarray:

@@ -80,12 +80,17 @@ def plot_fitness(path: Path, rows: list[dict[str, Any]], title: str, preset: str
     Percentiles stay inside the population's range, so a band never crosses a bound the fitness
     cannot (eq. 71 is >= 0). Rows from before the percentile columns existed get the mean only.
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    fig = fitness_figure(rows, title, preset)
+    _save(fig, path)
+
+
+def fitness_figure(rows: list[dict[str, Any]], title: str, preset: str | None = None) -> Any:
+    """The figure of :func:`plot_fitness` (a matplotlib Figure, not drawn on any screen)."""
+    from matplotlib.figure import Figure
     g = np.array([r["generation"] for r in rows])
     col = lambda k: np.array([float(r.get(k, math.nan)) for r in rows])  # noqa: E731
-    fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
+    fig = Figure(figsize=(9, 4.8), layout="constrained")
+    ax = fig.subplots()
     if all("p10_fitness" in r for r in rows):
         ax.fill_between(g, col("p10_fitness"), col("p90_fitness"), color="tab:blue", alpha=0.15,
                         label="10th-90th percentile")
@@ -99,8 +104,7 @@ def plot_fitness(path: Path, rows: list[dict[str, Any]], title: str, preset: str
     sub = f"\nfitness {PRESET_TEXT.get(preset, preset)}" if preset else ""
     ax.set_title(f"fitness of the population per generation: {title}{sub}", fontsize=10)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    _save(fig, path)
-    plt.close(fig)
+    return fig
 
 
 def _species_colours(n: int) -> list[Any]:
