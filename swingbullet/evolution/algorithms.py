@@ -82,7 +82,9 @@ class NEATAlgorithm:
         self.config = load_neat_config(rc.neat_text or "", where=rc.path)
         check_io(self.config, len(io["inputs"]), len(io["outputs"]), rc.model, rc.path, tuple(io["inputs"]),
                  tuple(io["outputs"]))
-        self.alg = NeatAlgorithm.from_state(self.config, state["neat"]) if state else NeatAlgorithm(self.config, seed)
+        control = rc.species_control
+        self.alg = (NeatAlgorithm.from_state(self.config, state["neat"], control) if state
+                    else NeatAlgorithm(self.config, seed, control))
 
     @property
     def generation(self) -> int:

@@ -67,14 +67,16 @@ def _model_io(rc: RunConfig) -> dict[str, Any]:
     from ..episode import check_episode_size
     from ..world import SwingWorld
     from .network import input_transform
+    from .representation import FULL, io_blocks
     overrides: dict[str, Any] = dict(rc.param_overrides)
     overrides["sim.duration"] = rc.episode_s
     params = load_params(rc.model, overrides=overrides)
     with SwingWorld(params) as world:
         check_episode_size(world, rc.episode_s)
         centre, scale = input_transform(world)
+        blocks = io_blocks(rc.ga.representation if rc.ga else FULL, world, centre, scale)
         return {"inputs": list(world.observation_names), "outputs": list(world.action_names),
-                "centre": centre.tolist(), "scale": scale.tolist(), "params": params.as_dict(),
+                "blocks": blocks, "params": params.as_dict(),
                 "theta0_deg": rc.theta0_deg if rc.theta0_deg is not None else params.sim.theta0_deg}
 
 
@@ -112,7 +114,8 @@ def _check_new(out: Path) -> None:
 def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
     return EvalSpec(algo=rc.algo, model=rc.model, param_overrides=tuple(sorted(rc.param_overrides.items())),
                     episode_s=rc.episode_s, theta0_deg=rc.theta0_deg, fitness=rc.fitness,
-                    weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp)
+                    weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp,
+                    representation=asdict(rc.ga.representation) if rc.ga else None)
 
 
 class _Start:
@@ -271,8 +274,7 @@ def _best_record(rc: RunConfig, io: dict[str, Any], seed: int, gen: int, key: in
                        "weights": asdict(rc.weights)},
            "episode_s": rc.episode_s, "theta0_deg": io["theta0_deg"], "param_overrides": rc.param_overrides,
            "params": io["params"],
-           "inputs": {"names": io["inputs"], "centre": io["centre"], "scale": io["scale"]},
-           "outputs": {"names": io["outputs"]},
+           "inputs": io["blocks"][0], "outputs": io["blocks"][1],
            "network": network, "config": {"file": rc.path, "text": rc.text}}
     return {"fitness": res.fitness, "generation": gen, "key": key, "doc": doc, "pickled": pickled}
 
