@@ -35,6 +35,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("replay", "swingbullet.commands.replay"),
     ("compare", "swingbullet.commands.compare"),
     ("export", "swingbullet.commands.export"),
+    ("reproduce", "swingbullet.commands.reproduce"),
     ("pareto", "swingbullet.commands.pareto"),
 )
 

@@ -1,0 +1,130 @@
+"""``swingbullet reproduce``: regenerate the README's tables and figures and set them beside the README's numbers.
+
+Items (``--only``): ``validation`` (the validation table, whose ``energy_*`` rows are the
+energy table's balance column), ``controllers`` (the built-in controllers' table), ``evolution``
+(the default evolution run's result) and ``models`` (every scipy model's figures, from
+``swingbullet model``). Each item runs the same command a user would, in-process, into
+``OUT/<item>/``; ``OUT/report.md`` holds the numbers and images with the README's beside them.
+``quick`` shortens every run (seconds instead of minutes): its numbers show that everything is
+produced, not the README's values.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+from pathlib import Path
+from typing import Any, Callable
+
+log = logging.getLogger(__name__)
+
+ITEMS = ("validation", "controllers", "evolution", "models")
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+# (label, model, controller, extra args, README row text to find the reached amplitude in)
+CONTROLLERS = (
+    ("pendulum / bangbang, 20 s", "pendulum", "bangbang", [], 20.0, "| pendulum | `bangbang`"),
+    ("standing chain / heuristic, 30 s", "standing", "heuristic", [], 30.0, "| standing, chain | `heuristic`"),
+    ("standing rod / heuristic, 30 s", "standing", "heuristic", ["--swing", "rod"], 30.0,
+     "| standing, rod | `heuristic`"),
+    ("seated chain / heuristic, 30 s", "seated", "heuristic", [], 30.0, "| seated, chain |"),
+)
+QUICK_S = 3.0  # s: every simulated episode in quick mode
+
+
+def _main(argv: list[str]) -> int:
+    from .cli import main
+    return main(argv)
+
+
+def readme_text() -> str:
+    return README.read_text() if README.is_file() else ""
+
+
+def readme_validation(text: str) -> dict[str, str]:
+    """The README's validation table: check name -> measured value (as printed)."""
+    out = {}
+    block = re.search(r"```\ncheck\s+measured.*?\n(.*?)```", text, flags=re.S)
+    for line in (block.group(1).splitlines() if block else []):
+        parts = line.split()
+        if len(parts) >= 2:
+            out[parts[0]] = parts[1]
+    return out
+
+
+def readme_reached(text: str, row_start: str) -> str:
+    line = next((ln for ln in text.splitlines() if ln.startswith(row_start)), "")
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    return cells[-1] if cells and line else "-"
+
+
+def run_validation(out: Path, quick: bool, text: str) -> list[str]:
+    path = out / "validation.json"
+    rc = _main(["validate", "--json", str(path), "--plots", str(out / "plots")] + (["--quick"] if quick else []))
+    rows = json.loads(path.read_text())["rows"]
+    ref = readme_validation(text)
+    lines = ["| check | measured | reference | pass | README measured |", "| --- | --- | --- | --- | --- |"]
+    for r in rows:
+        lines.append(f"| {r['name']} | {r['measured']:.6g} | {r['reference']:.6g} | "
+                     f"{'PASS' if r['passed'] else 'FAIL'} | {ref.get(r['name'], '-')} |")
+    images = sorted((out / "plots").glob("*.png"))
+    return [f"exit code {rc} (`swingbullet validate{' --quick' if quick else ''}`)", "", *lines, ""] + \
+        [f"![{p.stem}]({p.relative_to(out.parent)})" for p in images[:12]]
+
+
+def run_controllers(out: Path, quick: bool, text: str) -> list[str]:
+    lines = ["| run | max amplitude, deg | README |", "| --- | --- | --- |"]
+    for label, model, ctrl, extra, dur, row in CONTROLLERS:
+        d = out / f"{model}-{ctrl}{'-' + extra[-1] if extra else ''}"
+        dur = QUICK_S if quick else dur
+        _main(["simulate", "--model", model, "--controller", ctrl, "--duration", str(dur), "--out", str(d),
+               "--overwrite", *extra])
+        summ = json.loads((d / "summary.json").read_text())
+        lines.append(f"| {label if not quick else label.rsplit(',', 1)[0] + f', {dur:g} s'} | "
+                     f"{summ['max_amplitude_deg']:.2f} | {readme_reached(text, row)} |")
+    return lines + ["", f"![standing angle]({(out / 'standing-heuristic' / 'angle.png').relative_to(out.parent)})"]
+
+
+def run_evolution(out: Path, quick: bool, text: str) -> list[str]:
+    from . import api
+    run = api.evolve(out / "run", generations=2 if quick else None, population=30 if quick else None,
+                     episode=QUICK_S if quick else None, workers=1 if quick else None)
+    found = re.search(r"eq\. 71 = ([0-9.]+)", text)
+    return [f"best fitness {run.best_fitness:.6g} (eq71) in generation {run.best.get('generation')}; "
+            f"README: {found.group(1) if found else '-'}", "",
+            f"![fitness]({(out / 'run' / 'fitness.png').relative_to(out.parent)})"]
+
+
+def run_models(out: Path, quick: bool, text: str) -> list[str]:
+    from .models import MODELS
+    lines = []
+    for name in MODELS:
+        d = out / name
+        rc = _main(["model", name, "--out", str(d), "--overwrite"])
+        pngs = sorted(d.glob("*.png"))
+        lines.append(f"### {name} (exit code {rc})")
+        lines += [f"![{name} {p.stem}]({p.relative_to(out.parent)})" for p in pngs] + [""]
+    return lines
+
+
+RUNNERS: dict[str, Callable[[Path, bool, str], list[str]]] = {
+    "validation": run_validation, "controllers": run_controllers, "evolution": run_evolution, "models": run_models,
+}
+
+
+def reproduce(out: Path, only: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
+    """Run the items into ``out`` and write ``out/report.md``; returns {item: report lines}."""
+    text = readme_text()
+    out.mkdir(parents=True, exist_ok=True)
+    sections: dict[str, list[str]] = {}
+    for item in only or ITEMS:
+        log.info("reproduce: %s%s", item, " (quick)" if quick else "")
+        d = out / item
+        d.mkdir(parents=True, exist_ok=True)
+        sections[item] = RUNNERS[item](d, quick, text)
+    md = ["# swingbullet reproduce" + (" --quick (shortened runs: not the README's numbers)" if quick else ""), ""]
+    for item, lines in sections.items():
+        md += [f"## {item}", "", *lines, ""]
+    (out / "report.md").write_text("\n".join(md) + "\n")
+    return sections
