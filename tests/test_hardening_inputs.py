@@ -46,6 +46,8 @@ def _copy(run: Path, tmp: Path) -> Path:
 
 
 SIM = ["simulate", "--model", "pendulum"]
+SWEEP = ["sweep", "--algo", "ga", "--grid", "GA.crossover_method=uniform,average", "--seeds", "1",
+         "--generations", "1"]
 # (id, argv with {out} for a new directory, text the line must contain)
 NEW_DIR_CASES = [
     ("duration-1e308", SIM + ["--duration", "1e308"], "sim.duration must be at most"),
@@ -62,6 +64,10 @@ NEW_DIR_CASES = [
     ("evolve-workers-0", ["evolve", "--workers", "0"], "--workers must be at least 1"),
     ("evolve-cluster-scheme", ["evolve", "--cluster", "foo://bar"], "Dask scheduler"),
     ("evolve-generations-0", ["evolve", "--generations", "0"], "--generations"),
+    ("sweep-episode-1e308", SWEEP + ["--set", "swingbullet.episode=1e308"], "episode length"),
+    ("sweep-population-0", SWEEP + ["--grid", "GA.population_size=0,4"], "population_size must be between 2"),
+    ("sweep-cluster-scheme", SWEEP + ["--cluster", "foo://bar"], "address scheme"),
+    ("sweep-seeds-0", SWEEP[:-4] + ["--seeds", "0"], "--seeds must be at least 1"),
     ("train-steps-0", ["train", "--steps", "0"], "--steps"),
     ("train-workers-0", ["train", "--workers", "0"], "--workers"),
 ]
