@@ -86,16 +86,18 @@ def test_total_is_sum_of_terms(preset, pendulum, standing, seated):
             assert math.isfinite(r.total)
 
 
+# eq70/71 count length changes, so they apply only to riders with a length joint (the seed's
+# pendulum presets): the seated rider is not paired with them.
+SHAKE_CASES = [(model, preset) for model in ("pendulum", "standing", "seated") for preset in sorted(PRESETS)
+               if not (model == "seated" and preset in ("eq70", "eq71"))]
+
+
 @pytest.mark.parametrize("weights", [None, ALL_TERMS], ids=["default", "all-terms"])
-@pytest.mark.parametrize("preset", sorted(PRESETS))
-@pytest.mark.parametrize("model", ["pendulum", "standing", "seated"])
+@pytest.mark.parametrize(("model", "preset"), SHAKE_CASES)
 def test_shaking_never_beats_a_real_pumper(preset, model, weights, pendulum, standing, seated):
     """Chatter cannot pay: switching every control step (full range, or between the two pumping
     postures) scores below the heuristic / bang-bang pumper, which switches twice per half cycle."""
     recs = {"pendulum": pendulum, "standing": standing, "seated": seated}[model]
-    if preset in ("eq70", "eq71") and model == "seated":
-        pytest.skip("eq70/71 count length changes: the seated rider has no length joint (the seed's pendulum "
-                    "presets)")
     pump = evaluate(preset, recs["pump"], weights).total
     hold = evaluate(preset, recs["hold"], weights).total
     # measured: in 15 s from rest the seated heuristic's eq. 72 effort outweighs its amplitude; there the
