@@ -23,6 +23,7 @@ from typing import Any
 
 from ..errors import UserError
 from ..params import MODELS, parse_override
+from ..resources import data_dir
 from .fitness import PRESETS, FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
@@ -36,8 +37,8 @@ _RUN_KEYS = ("model", "fitness", "episode", "theta0_deg", "generations", "networ
 
 
 def config_dir() -> Path:
-    """``neat_configs/`` at the top of the project (beside the package)."""
-    return Path(__file__).resolve().parents[2] / "neat_configs"
+    """The shipped evolution configs (``neat_configs/``, package data of an installed wheel)."""
+    return data_dir("neat_configs")
 
 
 def default_config_path(algo: str, model: str, network: str = "feedforward") -> Path:
