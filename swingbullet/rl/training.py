@@ -252,7 +252,9 @@ class Trainer:
         write_json(self.out / "run.json", doc)
 
     def run(self, resume: bool) -> dict[str, Any]:
+        import torch as th
         from .algos import build, load
+        th.set_num_threads(1)  # small networks: more threads only contend with the simulation
         cfg = self.cfg
         self.eval_env = make_env(cfg.model, cfg.env_kwargs())
         steps_per_episode = self.eval_env.max_steps * cfg.workers
