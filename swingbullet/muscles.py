@@ -1,0 +1,246 @@
+"""Implicit muscles: the joint servos run inside PyBullet, Python runs once per control step.
+
+``sim.muscles = bullet`` (default). Each actuated joint is a PyBullet
+POSITION_CONTROL motor, which Bullet solves as a velocity constraint with a
+force cap at every physics step (btMultiBodyJointMotor): it asks for the joint
+rate
+
+    v* = v_ref + (q_ref - q) / tau          (first-order servo, time constant tau s)
+
+and gets it with whatever torque |T| <= T_max that takes, computed implicitly
+with the whole body's inertia. So the muscle is stable at any physics step
+below tau (``MAX_STEP_OVER_TAU``), approaches its target exponentially
+(slowing before it instead of slamming into it), holds a posture without
+the ringing of a stiff explicit PD, and saturates at its torque cap. q_ref
+moves toward the commanded target at no more than the muscle's speed (the
+same rate limit as ``sim.muscles = python``); targets sit inside the joint
+range. The control step's physics steps run inside one ``stepSimulation``
+(``numSubSteps``): measured bit-identical to calling it once per physics step,
+except that Bullet caps the motor impulse at force x control step, so the cap
+sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last
+physics step's impulse / control step, i.e. the torque / substeps (both
+corrected here).
+
+Work. PyBullet reports only the last physics step's torque T_n, and Python
+sees the state only at the ends of the control step. The work of the step is
+taken as
+
+    W = T_n * (q_end - q_start + (v_start - v_end) * dt / 2),
+
+which is the exact trapezoid sum_i T (v_i + v_{i+1}) / 2 dt over the physics
+steps (semi-implicit Euler: q_{i+1} = q_i + v_{i+1} dt) when the torque is
+constant over the control step (a saturated muscle, or a held posture). How
+exact it is overall is measured by the energy-balance checks of
+``swingbullet validate`` (``energy_*``) and by ``tools/bench.py --work-error``
+against the per-physics-step sum. The seed's explicit PD stays as
+``sim.muscles = python`` (swingbullet.world) for validation and comparison.
+
+Source of the servo law: the velocity-constraint motor of Featherstone
+multibodies in Bullet (Coumans, Bullet Physics SDK, btMultiBodyJointMotor);
+a first-order position servo with a torque limit is the "rate-limited PD with
+a torque limit" joint-level muscle of e.g. Anderson & Pandy 2001 (J. Biomech.
+Eng. 123, 381) simplified to one time constant.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._bullet import BulletClient, pb
+from .errors import UserError
+
+MODELS = ("bullet", "python")
+MAX_STEP_OVER_TAU = 0.5  # physics step / servo time constant above which the servo is refused (stable < 1)
+
+
+def check_rate(physics_hz: float, tau: float, what: str) -> None:
+    """UserError when the physics step is too coarse for a servo of time constant ``tau`` s."""
+    if tau <= 0:
+        raise UserError(f"{what} must be > 0 s, got {tau:g}")
+    if 1.0 / physics_hz > MAX_STEP_OVER_TAU * tau:
+        need = 1.0 / (MAX_STEP_OVER_TAU * tau)
+        raise UserError(f"sim.physics_hz = {physics_hz:g} is too coarse for the implicit muscles ({what} = "
+                        f"{tau:g} s needs a physics step under {MAX_STEP_OVER_TAU:g} tau): raise sim.physics_hz "
+                        f"to at least {math.ceil(need):g}, or {what}, or use sim.muscles = python")
+
+
+class ImplicitMuscles:
+    """The muscles of one world: targets -> PyBullet motors, Python once per control step.
+
+    Arrays are in the world's actuated-joint order. ``read`` lists the joints whose
+    state is read after each step (actuated first, then the pivot and friction
+    joints, as ``SwingWorld``); ``fric`` gives (position in ``read``, cap N m) of
+    the dry-friction velocity motors. ``exact_work`` (``sim.work_rule = physics``):
+    one ``stepSimulation`` per physics step with the work summed per physics step
+    (the same motion, measured bit-identical); otherwise one per control step
+    (``numSubSteps``) with the control-step work rule above.
+    """
+
+    def __init__(self, client: BulletClient, body: int, jidx: list[int], read: list[int], cap: np.ndarray,
+                 tau: np.ndarray, speed: np.ndarray, accel: np.ndarray, substeps: int, dt: float,
+                 pd_mask: np.ndarray, limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int,
+                 viscous: float, exact_work: bool = True) -> None:
+        self._c = client
+        self._body = body
+        self._jidx = list(jidx)
+        self._read = list(read)
+        n = self._n = len(jidx)
+        self._sub = int(substeps)
+        self._dt = float(dt)
+        self._T = self._dt * self._sub
+        # Bullet positionGain: 1 - exp(-dt/tau) makes the discrete servo decay exactly as exp(-t/tau) at every
+        # physics step (dt/tau, the Euler gain, makes it ~dt/(2 tau) faster: 5 % at 240 Hz, tau = 0.04 s)
+        self._gain = [float(-math.expm1(-self._dt / float(t))) for t in tau]
+        self._vmax = [float(v) for v in speed]  # rad/s (m/s): muscle speed
+        self._amax = [float(a) for a in accel]  # rad/s^2 (m/s^2): how fast the muscle speeds up / slows down
+        pd = [bool(x) for x in pd_mask]
+        lp = [bool(x) for x in limp]
+        self._kind = [0 if pd[k] else (2 if lp[k] else 1) for k in range(n)]  # 0 servo, 1 torque, 2 limp
+        self._servo_k = [k for k in range(n) if self._kind[k] == 0]
+        self._servo = [self._jidx[k] for k in self._servo_k]
+        self._torque_k = [k for k in range(n) if self._kind[k] == 1]
+        self._torque = [self._jidx[k] for k in self._torque_k]
+        self._limp_j = [self._jidx[k] for k in range(n) if self._kind[k] == 2]
+        self._fric = list(fric)
+        self._pivot_pos = pivot_pos
+        self._viscous = float(viscous)
+        self.exact_work = bool(exact_work)
+        self._div = 1 if self.exact_work else self._sub  # Bullet caps the motor impulse at force x its time step
+        self._servo_cap = [float(cap[k]) / self._div for k in self._servo_k]
+        self._servo_gain = [self._gain[k] for k in self._servo_k]
+        self._ones = [1.0] * len(self._servo_k)
+        self.ref = [0.0] * n
+        self.ref_rate = [0.0] * n
+        self.states = None  # joint states of ``read`` after the last step
+
+    def configure(self) -> None:
+        """Physics engine time step(s) and the ragdoll's motors off."""
+        if self.exact_work:
+            self._c.setPhysicsEngineParameter(fixedTimeStep=self._dt, numSubSteps=0)
+        else:
+            self._c.setPhysicsEngineParameter(fixedTimeStep=self._T, numSubSteps=self._sub)
+        if self._limp_j:
+            self._c.setJointMotorControlArray(self._body, self._limp_j, pb.VELOCITY_CONTROL,
+                                              targetVelocities=[0.0] * len(self._limp_j),
+                                              forces=[0.0] * len(self._limp_j))
+
+    def send_friction(self) -> None:
+        for k, tau_f in self._fric:
+            self._c.setJointMotorControl2(self._body, self._read[k], pb.VELOCITY_CONTROL, targetVelocity=0.0,
+                                          force=tau_f / self._div)
+
+    def reset(self, target: np.ndarray) -> None:
+        """Start a new episode holding ``target`` (the reference jumps there, at rest)."""
+        self.ref = [float(x) for x in target]
+        self.ref_rate = [0.0] * self._n
+        self._send(self.ref, self.ref_rate, [0.0] * self._n)
+        self.send_friction()
+        self.states = self._c.getJointStates(self._body, self._read)
+
+    def _send(self, pos: list[float], vel: list[float], direct: list[float]) -> None:
+        c, b = self._c, self._body
+        if self._servo:
+            k = self._servo_k
+            c.setJointMotorControlArray(b, self._servo, pb.POSITION_CONTROL,
+                                        targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
+                                        forces=self._servo_cap, positionGains=self._servo_gain,
+                                        velocityGains=self._ones)
+        if self._torque:
+            c.setJointMotorControlArray(b, self._torque, pb.TORQUE_CONTROL, forces=[direct[i] for i in self._torque_k])
+
+    def _advance_reference(self, target: list[float]) -> list[float]:
+        """The reference's move over this control step toward ``target``: a trapezoidal speed profile.
+
+        Speed at most ``speed``, changing by at most ``accel`` x control step, and never faster than
+        the speed from which it can still stop at the target braking at ``accel`` (discrete: from
+        speed v it travels v^2 / (2 accel) + v T / 2 while braking), so the reference slows down before
+        the target and stops there. Plain floats: several times faster than numpy for 1-5 joints.
+        """
+        T = self._T
+        out = [0.0] * self._n
+        for k in range(self._n):
+            e = target[k] - self.ref[k]
+            v0 = self.ref_rate[k]
+            a, vmax = self._amax[k], self._vmax[k]
+            vs = min(vmax, a * (math.sqrt(0.25 * T * T + 2.0 * abs(e) / a) - 0.5 * T))
+            vs = vs if e >= 0 else -vs
+            dv = a * T
+            v1 = v0 + dv if vs > v0 + dv else (v0 - dv if vs < v0 - dv else vs)
+            dr = 0.5 * (v0 + v1) * T
+            if abs(dr) >= abs(e):  # reaches or passes the target in this step: end there, at rest
+                dr, v1 = e, 0.0
+            out[k] = dr
+            self.ref_rate[k] = v1
+        return out
+
+    def step(self, target: np.ndarray, direct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N).
+
+        Returns (mean torque per joint, work per joint J, integral of torque^2 dt,
+        friction work J), as ``SwingWorld.step``.
+        """
+        c, b, n, T = self._c, self._body, self._n, self._T
+        dr = self._advance_reference(target.tolist())
+        ref = self.ref
+        # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
+        direct_l = direct.tolist()
+        self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
+        self.ref = [ref[k] + dr[k] for k in range(n)]
+        if self.exact_work:
+            return self._step_exact(direct_l)
+        return self._step_control(direct_l)
+
+    def _step_control(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        c, b, n, sub, dt, T = self._c, self._body, self._n, self._sub, self._dt, self._T
+        before = self.states
+        tv = 0.0
+        if self._viscous > 0:  # explicit at the control step: -c v of the step's start
+            tv = -self._viscous * before[self._pivot_pos][1]
+            c.setJointMotorControl2(b, self._read[self._pivot_pos], pb.TORQUE_CONTROL, force=tv)
+        c.stepSimulation()
+        after = self.states = c.getJointStates(b, self._read)
+
+        def w(k: int, t: float) -> float:
+            s0, s1 = before[k], after[k]
+            return t * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
+        kind = self._kind
+        tau = [after[k][3] * sub if kind[k] == 0 else (direct[k] if kind[k] == 1 else 0.0) for k in range(n)]
+        work = [w(k, tau[k]) for k in range(n)]
+        fwork = sum(w(k, after[k][3] * sub) for k, _ in self._fric) + (w(self._pivot_pos, tv) if tv else 0.0)
+        tau_a = np.array(tau)
+        return tau_a, np.array(work), tau_a * tau_a * T, fwork
+
+    def _step_exact(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid)."""
+        c, b, n, dt = self._c, self._body, self._n, self._dt
+        read, kind = self._read, self._kind
+        tau_sum, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
+        fwork = 0.0
+        torque, forces = self._torque, [direct[i] for i in self._torque_k]
+        visc, pk = self._viscous, self._pivot_pos
+        fric = [k for k, _ in self._fric]
+        before = self.states
+        half_dt = 0.5 * dt
+        for i in range(self._sub):
+            if i > 0 and torque:  # TORQUE_CONTROL lasts one stepSimulation
+                c.setJointMotorControlArray(b, torque, pb.TORQUE_CONTROL, forces=forces)
+            if visc > 0:
+                tv = -visc * before[pk][1]
+                c.setJointMotorControl2(b, read[pk], pb.TORQUE_CONTROL, force=tv)
+            c.stepSimulation()
+            after = c.getJointStates(b, read)
+            for k in range(n):
+                kd = kind[k]
+                t = after[k][3] if kd == 0 else (direct[k] if kd == 1 else 0.0)
+                tau_sum[k] += t
+                tau_sq[k] += t * t * dt
+                work[k] += t * (before[k][1] + after[k][1]) * half_dt
+            for k in fric:
+                fwork += after[k][3] * (before[k][1] + after[k][1]) * half_dt
+            if visc > 0:
+                fwork += tv * (before[pk][1] + after[pk][1]) * half_dt
+            before = after
+        self.states = before
+        return np.array(tau_sum) / self._sub, np.array(work), np.array(tau_sq), fwork
