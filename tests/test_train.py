@@ -34,8 +34,11 @@ def test_dqn_run_writes_its_outputs(dqn_run):
     assert doc["hyperparameters"]["gamma"] == 0.97 and doc["hyperparameters"]["hidden"] == [100]
     rows = _rows(dqn_run / "learning.csv")
     assert len(rows) == 16 and rows[-1]["steps"] == "1920"  # 120-step episodes
+    header = list(rows[0])
+    terms = header[header.index("return") + 1:header.index("amplitude_deg")]
+    assert {"amplitude", "model_effort", "metabolic"} <= set(terms)
     for r in rows:  # the return is the sum of the preset's terms
-        total = sum(float(r[k]) for k in ("amplitude", "model_effort", "metabolic"))
+        total = sum(float(r[k]) for k in terms)
         assert float(r["return"]) == pytest.approx(total, rel=1e-8, abs=1e-9)
     assert list(dqn_run.glob("checkpoints/step_*.zip"))
 
