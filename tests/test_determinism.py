@@ -39,7 +39,6 @@ def test_workers_match_serial(neat_cfg, serial_neat, tmp_path):
 
 
 def test_dask_local_cluster_matches_serial(neat_cfg, serial_neat, tmp_path):
-    pytest.importorskip("distributed")
     assert evolve("--config", str(neat_cfg), "--cluster", "local:2", "--seed", "7",
                   "--out", str(tmp_path / "d")) == 0
     assert stats(tmp_path / "d") == serial_neat

@@ -216,3 +216,17 @@ def test_best_json_network_is_bit_identical(neat_run):
         obs = rng.normal(0.0, 2.0, n_in)
         expected = np.clip(np.array(original.activate(((obs - centre) * scale).tolist())), -1, 1)
         assert np.array_equal(rebuilt.act(obs), expected)
+
+
+def test_cluster_without_dask_is_one_line(tmp_path, monkeypatch, capsys):
+    """Dask is the [dask] extra: --cluster without it says how to install it, exit 2, nothing written."""
+    import importlib.util
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a, **k: None if name == "distributed" else real(name, *a, **k))
+    cfg = tiny_config(tmp_path)
+    out = tmp_path / "run"
+    assert evolve("--config", str(cfg), "--cluster", "local:2", "--out", str(out)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "swingbullet[dask]" in err[0]
+    assert not out.exists()

@@ -81,6 +81,8 @@ class _Cluster:
         self._cluster = None
         if not address:
             return
+        from ..evolution.evaluate import require_dask
+        require_dask()
         if address.startswith("local:"):
             from distributed import LocalCluster
             try:

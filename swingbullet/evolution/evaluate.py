@@ -249,6 +249,14 @@ class PoolEvaluator(Evaluator):
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
+def require_dask() -> None:
+    """Refuse ``--cluster`` in one line when Dask is not installed (it is the ``[dask]`` extra)."""
+    import importlib.util
+    if importlib.util.find_spec("distributed") is None:
+        raise UserError("--cluster needs Dask, which is not installed: pip install 'swingbullet[dask]' "
+                        "(or pip install distributed)")
+
+
 class DaskEvaluator(Evaluator):
     """``--cluster tcp://host:port`` (a running scheduler) or ``--cluster local:K`` (a local cluster).
 
@@ -260,10 +268,8 @@ class DaskEvaluator(Evaluator):
 
     def __init__(self, spec: EvalSpec, address: str) -> None:
         super().__init__(spec)
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:  # pragma: no cover - distributed is a dependency
-            raise UserError("--cluster needs the dask 'distributed' package: pip install distributed") from None
+        require_dask()
+        from distributed import Client, LocalCluster
         self._cluster = None
         if address.startswith("local:"):
             try:
