@@ -70,6 +70,8 @@ NEW_DIR_CASES = [
     ("sweep-seeds-0", SWEEP[:-4] + ["--seeds", "0"], "--seeds must be at least 1"),
     ("train-steps-0", ["train", "--steps", "0"], "--steps"),
     ("train-workers-0", ["train", "--workers", "0"], "--workers"),
+    ("train-theta0-400", ["train", "--theta0", "400"], "theta0_deg must be at most 180"),
+    ("sweep-workers-0", SWEEP + ["--workers", "0"], "--workers must be at least 1"),
 ]
 
 

@@ -56,6 +56,8 @@ def _plan(args: argparse.Namespace):
     from ..sweep.run import SweepPlan
     if args.seeds < 1:
         raise UserError(f"--seeds must be at least 1, got {args.seeds}")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")
     base = args.config or default_config_path(args.algo or "ga", args.model or "pendulum")
     rc0 = load_run_config(base)
     for name in ("algo", "model"):

@@ -135,6 +135,10 @@ def check(cfg: TrainConfig) -> TrainConfig:
         v = getattr(cfg, name)
         if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
             raise UserError(f"{name} must be a number, got {v!r}")
+    if cfg.theta0_deg is not None and abs(cfg.theta0_deg) > 180:
+        raise UserError(f"theta0_deg must be at most 180 in magnitude (deg), got {cfg.theta0_deg}")
+    if not 0 <= cfg.theta0_noise_deg <= 180:
+        raise UserError(f"theta0_noise_deg must be between 0 and 180 (deg), got {cfg.theta0_noise_deg}")
     if cfg.episode_s is not None and cfg.episode_s <= 0:
         raise UserError(f"episode_s must be positive, got {cfg.episode_s}")
     if not cfg.reward_scale > 0:
