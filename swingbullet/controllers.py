@@ -3,24 +3,23 @@
 A controller sees the world's observation vector (``SwingWorld.observation_names``:
 theta, theta_dot, then each actuated joint's position and rate) and returns one
 action in [-1, 1] per actuated joint (``SwingWorld.action_names``). Evolved
-networks (``swingbullet.evolution``) plug into the same interface.
+networks (``swingbullet.evolution``) plug into the same interface. The rider-
+specific heuristics live with their riders (:mod:`swingbullet.riders`), which
+name the controllers they offer; here are the ones every rider shares.
 """
 
 from __future__ import annotations
 
-import math
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from .errors import UserError
-from .world import SwingWorld
+
+if TYPE_CHECKING:  # hints only: the world imports the riders, which import these controllers
+    from .world import SwingWorld
 
 NAMES = ("none", "heuristic", "bangbang", "keyboard")
-_AT_REST = 1e-3  # rad and rad/s: below both the swing counts as at rest
-_DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
-_DEAD_BAND_RATE = 1.0  # rad/s: with _DEAD_BAND, the least |theta * theta_dot| that counts as falling
-_SQUAT_FRACTION = 0.9  # seed makeDecision: squat once |theta| passes this share of the last peak
 
 
 class Controller(Protocol):
@@ -45,9 +44,11 @@ class HoldController:
 
 
 class TwoPostureController:
-    """Switches between two postures: ``high`` (stand / sit up) and ``low`` (squat / lean back)."""
+    """Switches between the rider's two postures (``rider.postures``): high (stand / sit up) and low
+    (squat / lean back)."""
 
-    def __init__(self, world: SwingWorld, high: str, low: str) -> None:
+    def __init__(self, world: SwingWorld) -> None:
+        high, low = world.rider.postures
         self._high = world.action_for(world.posture(high))
         self._low = world.action_for(world.posture(low))
         self.reset()
@@ -66,59 +67,9 @@ class BangBangController(TwoPostureController):
     Time-optimal for the variable-length pendulum (Piccoli & Kulkarni 2005).
     """
 
-    def __init__(self, world: SwingWorld) -> None:
-        super().__init__(world, "stand", "squat")
-
     def act(self, obs: np.ndarray) -> np.ndarray:
         theta, theta_dot = obs[0], obs[1]
         return self._out(not theta * theta_dot > 0)
-
-
-class StandingHeuristic(TwoPostureController):
-    """``heuristic`` (standing): the seed's makeDecision.
-
-    Stand when the swing passes the vertical; squat near the turning point, i.e.
-    once |theta| reaches 90 % of the previous peak or the swing starts to fall.
-    """
-
-    def __init__(self, world: SwingWorld) -> None:
-        super().__init__(world, "stand", "squat")
-
-    def reset(self) -> None:
-        super().reset()
-        self._last_peak = 0.0
-        self._peak = 0.0
-        self._side = 0
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        theta, theta_dot = obs[0], obs[1]
-        side = 1 if theta > _DEAD_BAND else (-1 if theta < -_DEAD_BAND else 0)
-        if side != 0 and side != self._side:  # passed the vertical: stand up
-            self._side = side
-            self._last_peak, self._peak = self._peak, 0.0
-            return self._out(False)
-        self._peak = max(self._peak, abs(theta))
-        falling = theta * theta_dot < -_DEAD_BAND * _DEAD_BAND_RATE
-        near_top = self._last_peak > 0 and abs(theta) >= _SQUAT_FRACTION * self._last_peak
-        if falling or near_top:
-            return self._out(True)
-        return self._out(self._low_now)
-
-
-class SeatedHeuristic(TwoPostureController):
-    """``heuristic`` (seated): lean back and extend the legs going forward, sit up and tuck going back.
-
-    From rest it leans back first, which sets the swing moving.
-    """
-
-    def __init__(self, world: SwingWorld) -> None:
-        super().__init__(world, "upright", "lean")
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        theta, theta_dot = obs[0], obs[1]
-        if abs(theta) < _AT_REST and abs(theta_dot) < _AT_REST:
-            return self._out(True)
-        return self._out(theta_dot > 0)
 
 
 class KeyboardController:
@@ -132,7 +83,7 @@ class KeyboardController:
 
     def __init__(self, world: SwingWorld) -> None:
         self._world = world
-        names = ("stand", "squat") if world.model != "seated" else ("upright", "lean")
+        names = world.rider.postures
         self._high = world.action_for(world.posture(names[0]))
         self._low = world.action_for(world.posture(names[1]))
         self._hip = world.joint_names.index("hip") if "hip" in world.joint_names else None
@@ -170,20 +121,10 @@ def make_controller(name: str, world: SwingWorld, gui: bool = False) -> Controll
     """Build the controller ``name`` for ``world``; raises UserError when it does not fit."""
     if name == "none":
         return HoldController(world)
-    if name == "bangbang":
-        if world.model == "seated":
-            raise UserError("bangbang changes the rider's length; for the seated model use --controller heuristic")
-        return BangBangController(world)
-    if name == "heuristic":
-        if world.model == "pendulum":
-            return BangBangController(world)
-        if world.model == "standing":
-            return StandingHeuristic(world)
-        return SeatedHeuristic(world)
     if name == "keyboard":
         if not gui:
             raise UserError("the keyboard controller needs a window: add --gui")
         return KeyboardController(world)
-    raise UserError(f"unknown controller {name!r}: choose one of {', '.join(NAMES)}")
-
-
+    if name not in NAMES:
+        raise UserError(f"unknown controller {name!r}: choose one of {', '.join(NAMES)}")
+    return world.rider.make_controller(name, world)

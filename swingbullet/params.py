@@ -1,7 +1,9 @@
 """Simulation parameters: TOML file -> dataclasses -> world constructor.
 
 Every parameter has a dotted name ``section.field`` (``swing.length``), a unit
-and a default. ``load_params`` builds the parameter set of one model from an
+and a default. A rider (:mod:`swingbullet.riders`) names its sections: the
+shared ones here (``sim``, ``swing``) and its own, defined in its module with
+:func:`param`. ``load_params`` builds the parameter set of one rider from an
 optional TOML file and ``KEY=VALUE`` overrides, refusing unknown keys and
 impossible values with a :class:`~swingbullet.errors.UserError`.
 """
@@ -17,10 +19,7 @@ from typing import Any
 
 from .errors import UserError
 
-MODELS = ("pendulum", "standing", "seated")
-
-
-def _p(default: Any, unit: str, doc: str, *, positive: bool = False,
+def param(default: Any, unit: str, doc: str, *, positive: bool = False,
        nonneg: bool = False, choices: tuple[str, ...] | None = None) -> Any:
     """A dataclass field carrying its unit, description and validity rule."""
     return field(default=default, metadata={
@@ -31,15 +30,15 @@ def _p(default: Any, unit: str, doc: str, *, positive: bool = False,
 @dataclass(frozen=True)
 class SimParams:
     """Time stepping and start state."""
-    physics_hz: float = _p(240.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
-    control_hz: float = _p(60.0, "Hz", "controller rate; physics_hz / control_hz must be a whole number", positive=True)
-    duration: float = _p(30.0, "s", "episode length", positive=True)
-    theta0_deg: float = _p(10.0, "deg", "initial swing angle (pivot-to-seat line from vertical)")
-    solver_iterations: int = _p(100, "-", "constraint solver iterations per step", positive=True)
-    control_mode: str = _p("target", "-", "target: actions are joint targets for a PD law; torque: actions are torques",
+    physics_hz: float = param(240.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
+    control_hz: float = param(60.0, "Hz", "controller rate; physics_hz / control_hz must be a whole number", positive=True)
+    duration: float = param(30.0, "s", "episode length", positive=True)
+    theta0_deg: float = param(10.0, "deg", "initial swing angle (pivot-to-seat line from vertical)")
+    solver_iterations: int = param(100, "-", "constraint solver iterations per step", positive=True)
+    control_mode: str = param("target", "-", "target: actions are joint targets for a PD law; torque: actions are torques",
                            choices=("target", "torque"))
-    ragdoll: bool = _p(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
-    limits: bool = _p(True, "-", "seed constrainJointAngles: enforce anatomical joint limits")
+    ragdoll: bool = param(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
+    limits: bool = param(True, "-", "seed constrainJointAngles: enforce anatomical joint limits")
 
     @property
     def substeps(self) -> int:
@@ -51,111 +50,27 @@ class SimParams:
 class HumanoidSimParams(SimParams):
     """Time stepping for the humanoids: 960 Hz physics, since at 240 Hz a limb driven by its
     full torque runs up to 12 deg into a joint stop inside the hand loop (1.2 deg at 960 Hz)."""
-    physics_hz: float = _p(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
+    physics_hz: float = param(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True)
 
 
 @dataclass(frozen=True)
 class SwingParams:
     """The swing: one rigid rod or a chain of rigid links, pivot at the top."""
-    kind: str = _p("chain", "-", "rod (one rigid link) or chain (links rigid links)", choices=("rod", "chain"))
-    links: int = _p(2, "-", "number of chain links (chain only); with hands on the rope the lowest link ends at the grip",
+    kind: str = param("chain", "-", "rod (one rigid link) or chain (links rigid links)", choices=("rod", "chain"))
+    links: int = param(2, "-", "number of chain links (chain only); with hands on the rope the lowest link ends at the grip",
                     positive=True)
-    length: float = _p(2.2, "m", "pivot to seat length (playground 1.9-2.6 m)", positive=True)
-    rope_mass: float = _p(2.0, "kg", "total mass of the rod or chain, spread evenly along it", positive=True)
-    seat_mass: float = _p(2.0, "kg", "mass of the seat", positive=True)
-    seat_width: float = _p(0.45, "m", "seat depth along the direction of swinging", positive=True)
-    pivot_height: float = _p(2.7, "m", "height of the pivot above the ground", positive=True)
-    pivot_viscous: float = _p(0.0, "N m s/rad", "viscous pivot friction coefficient", nonneg=True)
-    pivot_coulomb: float = _p(0.0, "N m", "dry (Coulomb) pivot friction torque", nonneg=True)
-
-
-@dataclass(frozen=True)
-class PendulumParams:
-    """The seed's variable-length pendulum (ML1, section 3.4)."""
-    l_stand: float = _p(2.5, "m", "pivot-to-bob length when standing (short)", positive=True)
-    l_squat: float = _p(3.5, "m", "pivot-to-bob length when squatting (long)", positive=True)
-    mass: float = _p(70.0, "kg", "bob mass", positive=True)
-    rope_mass: float = _p(0.01, "kg", "mass of the rope link (kept small: an ideal massless rope)", positive=True)
-    length_kp: float = _p(20000.0, "N/m", "PD stiffness of the length muscle", nonneg=True)
-    length_kd: float = _p(2000.0, "N s/m", "PD damping of the length muscle", nonneg=True)
-    length_overdrive: float = _p(0.25, "m", "PD target beyond each length stop, so the muscle holds the bob "
-                                 "against the stop instead of bouncing on its own spring", nonneg=True)
-    length_force: float = _p(5000.0, "N", "force cap of the length muscle", positive=True)
-    flywheel: bool = _p(False, "-", "add the seed's rotating disk with a torque motor")
-    flywheel_mass: float = _p(10.0, "kg", "flywheel disk mass", positive=True)
-    flywheel_radius: float = _p(0.2, "m", "flywheel disk radius", positive=True)
-    flywheel_torque: float = _p(50.0, "N m", "flywheel motor torque cap", positive=True)
-    pivot_viscous: float = _p(0.0, "N m s/rad", "viscous pivot friction coefficient", nonneg=True)
-    pivot_coulomb: float = _p(0.0, "N m", "dry (Coulomb) pivot friction torque", nonneg=True)
-
-
-@dataclass(frozen=True)
-class StandingParams:
-    """Standing stickman (seed tables 1 and 2), scaled to height and mass."""
-    height: float = _p(1.75, "m", "rider height (sets all segment lengths, seed table 1)", positive=True)
-    mass: float = _p(70.0, "kg", "rider mass (sets all segment masses, seed table 1)", positive=True)
-    grip_height: float = _p(1.9, "m", "height of the hands on the rope above the seat", positive=True)
-    kp: float = _p(3000.0, "N m/rad", "PD stiffness of ankle, knee and hip (target mode)", nonneg=True)
-    kd: float = _p(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
-    max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
-                              "tracks the moving target", positive=True)
-    ankle_torque: float = _p(300.0, "N m", "ankle torque cap (both feet)", positive=True)
-    knee_torque: float = _p(600.0, "N m", "knee torque cap (both legs)", positive=True)
-    hip_torque: float = _p(600.0, "N m", "hip torque cap (both legs)", positive=True)
-    shoulder_torque: float = _p(150.0, "N m", "shoulder torque cap", positive=True)
-    elbow_torque: float = _p(150.0, "N m", "elbow torque cap", positive=True)
-    arm_kp: float = _p(500.0, "N m/rad", "PD stiffness of shoulder and elbow: compliant, since with the hands "
-                       "on the rope the legs already fix the loop's 3 degrees of freedom", nonneg=True)
-    arm_kd: float = _p(2.0, "N m s/rad", "PD damping of shoulder and elbow", nonneg=True)
-    joint_friction: float = _p(0.0, "N m", "dry friction torque in every body joint", nonneg=True)
-    ankle_min_deg: float = _p(-20.0, "deg", "ankle limit: plantarflexion (shank tilted back)")
-    ankle_max_deg: float = _p(45.0, "deg", "ankle limit: dorsiflexion (shank tilted forward)")
-    knee_min_deg: float = _p(-15.0, "deg", "knee limit: extension (table 2)")
-    knee_max_deg: float = _p(130.0, "deg", "knee limit: flexion (table 2)")
-    hip_min_deg: float = _p(-30.0, "deg", "hip limit: extension (table 2)")
-    hip_max_deg: float = _p(120.0, "deg", "hip limit: flexion (table 2, 110-130)")
-    shoulder_min_deg: float = _p(-60.0, "deg", "shoulder limit: extension (table 2)")
-    shoulder_max_deg: float = _p(180.0, "deg", "shoulder limit: flexion (table 2)")
-    elbow_min_deg: float = _p(0.0, "deg", "elbow limit: full extension (table 2)")
-    elbow_max_deg: float = _p(150.0, "deg", "elbow limit: flexion (table 2)")
-    squat_knee_deg: float = _p(80.0, "deg", "knee flexion of the squat posture (heuristic, action scale)")
-
-
-@dataclass(frozen=True)
-class SeatedParams:
-    """Seated rider (seed table 5, Plagenhoef proportions)."""
-    height: float = _p(1.75, "m", "rider height (sets segment lengths, table 5)", positive=True)
-    mass: float = _p(70.0, "kg", "rider mass (sets segment masses, table 5)", positive=True)
-    arms: bool = _p(False, "-", "arms gripping the chain (closes a loop through the hands)")
-    kp: float = _p(3000.0, "N m/rad", "PD stiffness of every body motor (target mode)", nonneg=True)
-    kd: float = _p(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)", nonneg=True)
-    max_speed_deg: float = _p(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
-                              "tracks the moving target", positive=True)
-    hip_torque: float = _p(300.0, "N m", "hip torque cap", positive=True)
-    knee_torque: float = _p(150.0, "N m", "knee torque cap", positive=True)
-    shoulder_torque: float = _p(100.0, "N m", "shoulder torque cap (arms only)", positive=True)
-    elbow_torque: float = _p(100.0, "N m", "elbow torque cap (arms only)", positive=True)
-    joint_friction: float = _p(0.0, "N m", "dry friction torque in every body joint", nonneg=True)
-    hip_min_deg: float = _p(-70.0, "deg", "hip limit: trunk leaned back from upright")
-    hip_max_deg: float = _p(30.0, "deg", "hip limit: trunk leaned forward from upright")
-    knee_min_deg: float = _p(0.0, "deg", "knee limit: leg straight out (extension)")
-    knee_max_deg: float = _p(130.0, "deg", "knee limit: flexion (shank tucked under the seat)")
-    shoulder_min_deg: float = _p(-60.0, "deg", "shoulder limit: extension")
-    shoulder_max_deg: float = _p(180.0, "deg", "shoulder limit: flexion")
-    elbow_min_deg: float = _p(0.0, "deg", "elbow limit: extension")
-    elbow_max_deg: float = _p(150.0, "deg", "elbow limit: flexion")
-
-
-SECTIONS: dict[str, dict[str, type]] = {
-    "pendulum": {"sim": SimParams, "pendulum": PendulumParams},
-    "standing": {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams},
-    "seated": {"sim": HumanoidSimParams, "swing": SwingParams, "seated": SeatedParams},
-}
+    length: float = param(2.2, "m", "pivot to seat length (playground 1.9-2.6 m)", positive=True)
+    rope_mass: float = param(2.0, "kg", "total mass of the rod or chain, spread evenly along it", positive=True)
+    seat_mass: float = param(2.0, "kg", "mass of the seat", positive=True)
+    seat_width: float = param(0.45, "m", "seat depth along the direction of swinging", positive=True)
+    pivot_height: float = param(2.7, "m", "height of the pivot above the ground", positive=True)
+    pivot_viscous: float = param(0.0, "N m s/rad", "viscous pivot friction coefficient", nonneg=True)
+    pivot_coulomb: float = param(0.0, "N m", "dry (Coulomb) pivot friction torque", nonneg=True)
 
 
 @dataclass(frozen=True)
 class Params:
-    """The full parameter set of one model: ``model`` plus one dataclass per section."""
+    """The full parameter set of one rider: ``model`` (the rider's name) plus one dataclass per section."""
     model: str
     sections: dict[str, Any]
 
@@ -174,19 +89,18 @@ class Params:
         return {f"{s}.{k}": v for s, d in self.as_dict().items() for k, v in d.items()}
 
 
+def _sections(model: str) -> dict[str, type]:
+    from .riders import get_rider
+    return get_rider(model).sections
+
+
 def describe(model: str) -> list[tuple[str, Any, str, str]]:
     """Rows ``(dotted name, default, unit, description)`` of every parameter of ``model``."""
-    _check_model(model)
     rows = []
-    for sname, cls in SECTIONS[model].items():
+    for sname, cls in _sections(model).items():
         for f in dataclasses.fields(cls):
             rows.append((f"{sname}.{f.name}", f.default, f.metadata["unit"], f.metadata["doc"]))
     return rows
-
-
-def _check_model(model: str) -> None:
-    if model not in SECTIONS:
-        raise UserError(f"unknown model {model!r}: choose one of {', '.join(MODELS)}")
 
 
 def coerce_value(value: Any, ftype: type, name: str) -> Any:
@@ -241,8 +155,8 @@ def load_params(model: str, config: str | Path | None = None,
     maps dotted names to values (strings from the command line are converted).
     Raises :class:`UserError` on unknown keys, wrong types or impossible values.
     """
-    _check_model(model)
-    values: dict[str, dict[str, Any]] = {s: {} for s in SECTIONS[model]}
+    sections_of = _sections(model)
+    values: dict[str, dict[str, Any]] = {s: {} for s in sections_of}
     if config is not None:
         path = Path(config)
         if not path.is_file():
@@ -266,7 +180,7 @@ def load_params(model: str, config: str | Path | None = None,
                             f"see `swingbullet params --model {model}`")
         values[sname][key] = (val, dotted)
     sections = {}
-    for sname, cls in SECTIONS[model].items():
+    for sname, cls in sections_of.items():
         fields = {f.name: f for f in dataclasses.fields(cls)}
         kwargs = {}
         for key, (val, dotted) in values[sname].items():
@@ -290,7 +204,7 @@ def load_params(model: str, config: str | Path | None = None,
 
 
 def _check_consistency(params: Params) -> None:
-    """Cross-field rules: limit order, whole control period, geometry."""
+    """Cross-field rules: whole control period, limit order, then the rider's own (geometry)."""
     sim = params.sim
     ratio = sim.physics_hz / sim.control_hz
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -306,16 +220,5 @@ def _check_consistency(params: Params) -> None:
                 if hi is not None and lo > hi:
                     raise UserError(f"joint limit {sname}.{stem}: lower {lo:g} deg > upper {hi:g} deg; "
                                     f"set {sname}.{stem}_min_deg below {sname}.{stem}_max_deg")
-    if params.model == "pendulum":
-        p = params.pendulum
-        if p.l_squat <= p.l_stand:
-            raise UserError(f"pendulum.l_squat ({p.l_squat:g} m) must be longer than pendulum.l_stand "
-                            f"({p.l_stand:g} m): squatting lowers the centre of mass")
-    else:
-        sw = params.swing
-        if sw.length >= sw.pivot_height:
-            raise UserError(f"swing.length ({sw.length:g} m) must be shorter than swing.pivot_height "
-                            f"({sw.pivot_height:g} m) so the seat clears the ground")
-        if params.model == "standing" and params.standing.grip_height >= sw.length:
-            raise UserError(f"standing.grip_height ({params.standing.grip_height:g} m) must be below the "
-                            f"pivot: less than swing.length ({sw.length:g} m)")
+    from .riders import get_rider
+    get_rider(params.model).check(params)

@@ -292,11 +292,3 @@ def build_seated(params: Params) -> ModelGeometry:
         extra["grip_height"] = grip_height
         extra["shoulder_z"] = 0.8 * seg["trunk"].length
     return ModelGeometry(u.text(), ropes, "seat", links, joints, grip, seg, extra)
-
-
-BUILDERS = {"pendulum": build_pendulum, "standing": build_standing, "seated": build_seated}
-
-
-def build(params: Params) -> ModelGeometry:
-    """The URDF and geometry of ``params.model``."""
-    return BUILDERS[params.model](params)

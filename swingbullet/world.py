@@ -3,38 +3,36 @@
 Only this module touches PyBullet indices and tuples; everything else asks it
 by name (``swing_angle()``, ``joint_names``). One
 ``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live
-side by side in one process. Measured PyBullet 3.2.7 traps are handled here
-(see ../shared/DESIGN.md section 4): inertia from the URDF, default motors and
-link damping off, split impulse off so joint limits hold under torque control,
-links looked up by name, commanded torques logged by us.
+side by side in one process. Measured PyBullet 3.2.7 traps are handled in the
+physics layer: inertia from the URDF, default motors and link damping off, links
+looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
+under torque control, commanded torques logged by us (:mod:`.pd_muscles`).
+Everything that differs between swing models comes from the world's rider
+(:mod:`.riders`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ._bullet import BulletClient, connect, pb, quiet_native_output
-
+from ._bullet import BulletClient, connect, pb
+from .bullet_body import BulletBody
 from .constants import G
-from .errors import SimulationBlowup, UserError
+from .errors import SimulationBlowup
 from .params import Params
-from .posture import solve_seated_arms, solve_standing
-from .urdf_builder import ModelGeometry, build
+from .pd_muscles import MuscleLayout, PDMuscles
+from .riders import Rider, get_rider
+from .urdf_builder import ModelGeometry
+from .urdf_cache import urdf_file
 
 log = logging.getLogger(__name__)
 
-_GRIP_MAX_FORCE = 1e6  # N, hand-on-rope constraint strength (effectively unbreakable)
 _GRIP_BREAK = 0.05  # m, a hand further than this from its grip point means the loop came apart
-_LIMIT_FORCE = 1e7  # N or N m: joint stops that hold whatever a muscle does
-_MAX_JOINT_SPEED = 1e4  # rad/s or m/s: PyBullet's default cap (100) silently clamps a flywheel
 _STATE_LIMIT = 1e4  # rad/s or m/s: a joint rate beyond this is a blow-up
 
 
@@ -47,18 +45,6 @@ class JointInfo:
     max_effort: float  # N m (or N)
     unit: str  # "rad" or "m"
     torque_only: bool  # driven by torque even in target mode (the flywheel)
-
-
-def _joint_caps(params: Params) -> dict[str, float]:
-    m = params.model
-    if m == "pendulum":
-        return {"length": params.pendulum.length_force, "flywheel": params.pendulum.flywheel_torque}
-    if m == "standing":
-        s = params.standing
-        return {"ankle": s.ankle_torque, "knee": s.knee_torque, "hip": s.hip_torque,
-                "shoulder": s.shoulder_torque, "elbow": s.elbow_torque}
-    s = params.seated
-    return {"hip": s.hip_torque, "knee": s.knee_torque, "shoulder": s.shoulder_torque, "elbow": s.elbow_torque}
 
 
 class SwingWorld:
@@ -74,224 +60,85 @@ class SwingWorld:
     def __init__(self, params: Params, gui: bool = False, urdf_path: str | Path | None = None) -> None:
         self.params = params
         self.model = params.model
+        self.rider: Rider = get_rider(params.model)
         sim = params.sim
         self.dt = 1.0 / sim.physics_hz
         self.substeps = sim.substeps
         self.control_dt = self.dt * self.substeps
-        self.geometry: ModelGeometry = build(params)
+        self.geometry: ModelGeometry = self.rider.build(params)
         self._client = connect(gui)
         c = self._client
         c.resetSimulation()
         c.setGravity(0, 0, -G)
         c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=0, useSplitImpulse=0,
                                     numSolverIterations=sim.solver_iterations, deterministicOverlappingPairs=1)
-        self.pivot_height = params.swing.pivot_height if self.model != "pendulum" else params.pendulum.l_squat + 1.0
-        path = Path(urdf_path) if urdf_path is not None else self._write_urdf()
+        self.pivot_height = self.rider.pivot_height(params)
+        path = Path(urdf_path) if urdf_path is not None else urdf_file(self.geometry.urdf, self.model)
         self.urdf_path = path
-        try:
-            with quiet_native_output():
-                self.body = c.loadURDF(str(path), basePosition=[0, 0, self.pivot_height], useFixedBase=True,
-                                       flags=pb.URDF_USE_INERTIA_FROM_FILE)
-        except pb.error:
-            raise UserError(f"URDF {path} could not be loaded by PyBullet: check that it exists and is valid "
-                            f"URDF") from None
-        self._index_names()
-        self._configure_dynamics()
+        self._body = BulletBody(c, path, self.pivot_height, self.geometry, self.model)
+        self.body = self._body.id
+        self._joint_index, self._link_index = self._body.joint_index, self._body.link_index
+        self._links, self._mass, self._inertia = self._body.links, self._body.mass, self._body.inertia
+        self._rider_mask = self._body.rider_mask
+        self.rider_mass = float(self._mass[self._rider_mask].sum())
+        self.total_mass = float(self._mass.sum())
         self._setup_joints()
-        self._grip_constraint = None
-        if self.geometry.grip is not None:
-            self._add_grip()
+        self._grip_constraint = self._body.grip_constraint
         self.reset(math.radians(sim.theta0_deg))
         self._saved = None
 
     # ------------------------------------------------------------------ set-up
-    def _write_urdf(self) -> Path:
-        """The shipped file in urdf/ when it matches these parameters, else a cached build."""
-        text = self.geometry.urdf
-        shipped = Path(__file__).resolve().parents[1] / "urdf"
-        if shipped.is_dir():
-            for f in sorted(shipped.glob("*.urdf")):
-                if f.read_text() == text:
-                    return f
-        digest = hashlib.sha1(text.encode()).hexdigest()[:16]
-        cache = Path(os.environ.get("SWINGBULLET_CACHE", Path(tempfile.gettempdir()) / "swingbullet-urdf"))
-        cache.mkdir(parents=True, exist_ok=True)
-        path = cache / f"{self.model}-{digest}.urdf"
-        if not path.exists():
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(text)
-            os.replace(tmp, path)
-        return path
-
-    def _index_names(self) -> None:
-        c = self._client
-        self._joint_index: dict[str, int] = {}
-        self._link_index: dict[str, int] = {"pivot": -1}
-        for j in range(c.getNumJoints(self.body)):
-            info = c.getJointInfo(self.body, j)
-            self._joint_index[info[1].decode()] = j
-            self._link_index[info[12].decode()] = j
-        needed_links = self.geometry.rope_links + [self.geometry.seat_link] + self.geometry.rider_links
-        needed_joints = self.geometry.body_joints
-        for name in needed_links:
-            if name not in self._link_index:
-                raise UserError(f"URDF {self.urdf_path} has no link named {name!r}, which the {self.model} "
-                                f"model needs")
-        for name in needed_joints:
-            if name not in self._joint_index:
-                raise UserError(f"URDF {self.urdf_path} has no joint named {name!r}, which the {self.model} "
-                                f"model needs")
-        self._links = [j for j in range(c.getNumJoints(self.body))]
-        self._mass = np.array([c.getDynamicsInfo(self.body, j)[0] for j in self._links])
-        self._inertia = np.array([c.getDynamicsInfo(self.body, j)[2] for j in self._links])
-        rider = set(self.geometry.rider_links)
-        self._rider_mask = np.array([self._link_name(j) in rider for j in self._links])
-        self.rider_mass = float(self._mass[self._rider_mask].sum())
-        self.total_mass = float(self._mass.sum())
-        self._seat = self._link_index[self.geometry.seat_link]
-
-    def _link_name(self, j: int) -> str:
-        for n, i in self._link_index.items():
-            if i == j:
-                return n
-        raise KeyError(j)
-
-    def _configure_dynamics(self) -> None:
-        c = self._client
-        for j in [-1] + self._links:
-            c.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
-        for j in self._links:
-            # The default joint-limit impulse cap lets a fast limb run 0.3 m or 20 deg into its stop.
-            c.changeDynamics(self.body, j, jointLimitForce=_LIMIT_FORCE)
-            c.changeDynamics(self.body, j, maxJointVelocity=_MAX_JOINT_SPEED)
-        n = c.getNumJoints(self.body)
-        # Default velocity motors off (otherwise every joint is a brake).
-        c.setJointMotorControlArray(self.body, list(range(n)), pb.VELOCITY_CONTROL,
-                                    targetVelocities=[0.0] * n, forces=[0.0] * n)
-
     def _setup_joints(self) -> None:
-        c = self._client
         p = self.params
-        caps = _joint_caps(p)
+        rider = self.rider
+        caps = rider.joint_caps(p)
+        torque_only = rider.torque_only(p)
         self.joints: list[JointInfo] = []
         for name in [n for n in self.geometry.body_joints if n in caps]:
-            info = c.getJointInfo(self.body, self._joint_index[name])
-            lo, hi = float(info[8]), float(info[9])
-            if lo > hi:  # no limit in the file (continuous): use the configured range for actions
-                lo, hi = self._configured_range(name)
-            unit = "m" if info[2] == pb.JOINT_PRISMATIC else "rad"
-            self.joints.append(JointInfo(name, lo, hi, caps[name], unit, name == "flywheel"))
+            lo, hi = self.joint_range(name)
+            unit = "m" if self._body.joint_limits(name)[2] else "rad"
+            self.joints.append(JointInfo(name, lo, hi, caps[name], unit, name in torque_only))
         self.joint_names = tuple(j.name for j in self.joints)
         self._jidx = [self._joint_index[n] for n in self.joint_names]
-        self._lo = np.array([j.lower for j in self.joints])
-        self._hi = np.array([j.upper for j in self.joints])
-        self._cap = np.array([j.max_effort for j in self.joints])
-        # PD targets span the joint range; the pendulum's length targets reach past its stops.
-        od = p.pendulum.length_overdrive if self.model == "pendulum" else 0.0
-        over = np.array([od if j.unit == "m" else 0.0 for j in self.joints])
-        self._tlo, self._thi = self._lo - over, self._hi + over
+        lo_a = np.array([j.lower for j in self.joints])
+        hi_a = np.array([j.upper for j in self.joints])
+        gains = rider.gains(p, self.joint_names)
+        # PD targets span the joint range (the pendulum's length targets reach past its stops).
+        over = np.array(gains.overdrive, dtype=float)
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
-        if self.model == "pendulum":
-            kp, kd = p.pendulum.length_kp, p.pendulum.length_kd
-            visc, coul, body_fric = p.pendulum.pivot_viscous, p.pendulum.pivot_coulomb, 0.0
-        else:
-            s = p.standing if self.model == "standing" else p.seated
-            kp, kd = s.kp, s.kd
-            visc, coul, body_fric = p.swing.pivot_viscous, p.swing.pivot_coulomb, s.joint_friction
-        speed = math.inf if self.model == "pendulum" else math.radians(s.max_speed_deg)
-        self._ref_step = np.full(len(self.joints), speed * self.dt)  # rad per physics step
-        self._kp = np.full(len(self.joints), kp)
-        self._kd = np.full(len(self.joints), kd)
-        if self.model == "standing":
-            arm = np.array([j.name in ("shoulder", "elbow") for j in self.joints])
-            self._kp[arm], self._kd[arm] = s.arm_kp, s.arm_kd
-        # Ragdoll (seed ragdollEnabled): every body motor off; the pendulum's length muscle stays on.
-        self._limp = bool(p.sim.ragdoll)
-        self._limp_mask = np.array([self.model != "pendulum" for _ in self.joints])
+        # Ragdoll (seed ragdollEnabled): the rider's limp muscles off.
+        limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
         self._pivot = self._joint_index["pivot"]
-        self._viscous = visc
-        limp = [self._limp and bool(m) for m in self._limp_mask]
-        self._loop_constants = (self._kp.tolist(), self._kd.tolist(), self._cap.tolist(),
-                                self._ref_step.tolist(),
-                                [not (bool(t) or lp) for t, lp in zip(self._torque_mask, limp)], limp)
+        fr = rider.friction(p)
         # Dry friction: a velocity motor with target 0 and the friction torque as its cap.
-        fric_joints = [(self._pivot, coul)] if coul > 0 else []
-        if body_fric > 0:
-            fric_joints += [(self._joint_index[n], body_fric) for n in self.geometry.body_joints]
-        self._fric = fric_joints
+        fric_joints = [(self._pivot, fr.pivot_coulomb)] if fr.pivot_coulomb > 0 else []
+        if fr.joint > 0:
+            fric_joints += [(self._joint_index[n], fr.joint) for n in self.geometry.body_joints]
         # Joints whose state the hot loop reads: actuated, then the pivot, then friction joints.
-        read = self._jidx + [self._pivot] + [j for j, _ in fric_joints]
-        self._read = list(dict.fromkeys(read))
-        pos = {j: k for k, j in enumerate(self._read)}
-        self._pivot_pos = pos[self._pivot]
-        self._fric_pos = [pos[j] for j, _ in fric_joints]
+        read = list(dict.fromkeys(self._jidx + [self._pivot] + [j for j, _ in fric_joints]))
+        pos = {j: k for k, j in enumerate(read)}
+        self._read = read
+        layout = MuscleLayout(
+            jidx=self._jidx, read=read, pivot=self._pivot, pivot_pos=pos[self._pivot], fric=fric_joints,
+            fric_pos=[pos[j] for j, _ in fric_joints], viscous=fr.pivot_viscous, kp=[float(x) for x in gains.kp],
+            kd=[float(x) for x in gains.kd], cap=[j.max_effort for j in self.joints],
+            ref_step=[s * self.dt for s in gains.max_speed],
+            pd_joint=[not (bool(t) or lp) for t, lp in zip(self._torque_mask, limp)], limp=limp,
+            tlo=lo_a - over, thi=hi_a + over)
+        self._muscles = PDMuscles(self._client, self.body, layout, self.substeps, self.dt)
         self.observation_names = ("theta", "theta_dot") + tuple(f"{n}_q" for n in self.joint_names) + \
             tuple(f"{n}_qd" for n in self.joint_names)
         self.action_names = self.joint_names
 
-    def _configured_range(self, name: str) -> tuple[float, float]:
-        if self.model == "pendulum":  # the flywheel: torque-driven, no range
-            return -math.pi, math.pi
-        s = self.params.standing if self.model == "standing" else self.params.seated
-        return math.radians(getattr(s, f"{name}_min_deg")), math.radians(getattr(s, f"{name}_max_deg"))
-
-    def _add_grip(self) -> None:
-        c = self._client
-        hand_link, hand_pt, rope_link, rope_pt = self.geometry.grip
-        hi, ri = self._link_index[hand_link], self._link_index[rope_link]
-        # Constraint pivots are in each link's centre-of-mass frame.
-        hand_com = np.array(c.getDynamicsInfo(self.body, hi)[3])
-        rope_com = np.array(c.getDynamicsInfo(self.body, ri)[3])
-        self._grip_points = (hi, np.array(hand_pt), ri, np.array(rope_pt))
-        self._grip_constraint = c.createConstraint(
-            self.body, hi, self.body, ri, pb.JOINT_POINT2POINT, [0, 0, 0],
-            (np.array(hand_pt) - hand_com).tolist(), (np.array(rope_pt) - rope_com).tolist())
-        c.changeConstraint(self._grip_constraint, maxForce=_GRIP_MAX_FORCE)
-
     # ------------------------------------------------------------- postures
     def posture(self, name: str) -> dict[str, float]:
-        """Named body posture as joint angles (rad): ``stand``/``squat`` (standing), ``upright``/``lean`` (seated).
+        """The rider's named posture (``rider.postures``) as joint positions, rad (m)."""
+        return self.rider.posture(self, name)
 
-        Standing postures close the hand loop with the centre of mass over the feet.
-        """
-        if self.model == "standing":
-            s = self.params.standing
-            lim = {n: self._range_of(n) for n in ("ankle", "shoulder", "elbow")}
-            knee, hip = (0.0, 0.0) if name == "stand" else (math.radians(s.squat_knee_deg),
-                                                            math.radians(0.7 * s.squat_knee_deg))
-            try:
-                return solve_standing(self.geometry.segments, s.grip_height, knee, hip, lim)
-            except ValueError as exc:
-                raise UserError(f"{exc}: change standing.grip_height or standing.squat_knee_deg") from None
-        if self.model == "seated":
-            s = self.params.seated
-            lean = math.radians(s.hip_min_deg) * 0.8
-            if name == "upright":
-                q = {"hip": 0.0, "knee": math.radians(90.0)}
-            else:  # lean back, legs out
-                q = {"hip": lean, "knee": math.radians(s.knee_min_deg) + 0.1}
-            if s.arms:
-                ex = self.geometry.extra
-                lim = {n: self._range_of(n) for n in ("shoulder", "elbow")}
-                # With the hands on the rope the lean is as deep as the arms allow.
-                for frac in np.linspace(1.0, 0.0, 21):
-                    try:
-                        q["hip"] = frac * lean if name != "upright" else 0.0
-                        q.update(solve_seated_arms(self.geometry.segments, ex["grip_height"], q["hip"],
-                                                   (ex["hip_x"], ex["hip_z"]), ex["shoulder_z"], lim))
-                        break
-                    except ValueError as exc:
-                        err = exc
-                else:
-                    raise UserError(f"{err}: change seated.height or swing.length") from None
-            return q
-        p = self.params.pendulum
-        return {"length": p.l_stand if name == "stand" else p.l_squat, "flywheel": 0.0}
-
-    def _range_of(self, name: str) -> tuple[float, float]:
-        info = self._client.getJointInfo(self.body, self._joint_index[name])
-        lo, hi = float(info[8]), float(info[9])
-        return (lo, hi) if lo <= hi else self._configured_range(name)
+    def joint_range(self, name: str) -> tuple[float, float]:
+        """(lower, upper) of a body joint: its URDF limits, or the rider's configured range, rad (m)."""
+        lo, hi, _ = self._body.joint_limits(name)
+        return (lo, hi) if lo <= hi else self.rider.configured_range(self.params, name)
 
     def action_for(self, q: dict[str, float]) -> np.ndarray:
         """The target-mode action that asks for joint positions ``q`` (missing joints: mid-range)."""
@@ -307,15 +154,13 @@ class SwingWorld:
         c = self._client
         for j in range(c.getNumJoints(self.body)):
             c.resetJointState(self.body, j, 0.0, 0.0)
-        start = self.posture("stand" if self.model in ("standing", "pendulum") else "upright")
+        start = self.posture(self.rider.start_posture)
         for name, val in start.items():
             if name in self._joint_index:
                 c.resetJointState(self.body, self._joint_index[name], val, 0.0)
         c.resetJointState(self.body, self._pivot, theta0, theta_dot0)
         self._start_action = self.action_for(start)
-        self._apply_action(self._start_action)
-        self._ref = self._target.copy()
-        self._send_friction()
+        self._muscles.hold(self._start_action)
         self._step_count = 0
         return self.observation()
 
@@ -326,9 +171,7 @@ class SwingWorld:
     def restore(self) -> None:
         """Return to the saved state and re-send motor targets (PyBullet forgets them)."""
         self._client.restoreState(self._saved)
-        self._apply_action(self._start_action)
-        self._ref = self._target.copy()
-        self._send_friction()
+        self._muscles.hold(self._start_action)
         self._step_count = 0
 
     def close(self) -> None:
@@ -353,92 +196,23 @@ class SwingWorld:
         return self._start_action.copy()
 
     # ------------------------------------------------------------- control
-    def _apply_action(self, action: np.ndarray) -> None:
-        """Turn an action into PD targets (target mode) or torque commands (torque mode)."""
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        self._target = self._tlo + (a + 1.0) * 0.5 * (self._thi - self._tlo)
-        self._direct = a * self._cap  # torque-mode command, N m (N)
-
-    def _send_friction(self) -> None:
-        for j, tau_f in self._fric:
-            self._client.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, targetVelocity=0.0, force=tau_f)
-
     def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Advance one control step (``substeps`` physics steps) with ``action``.
 
-        Every physics step the PD law turns targets into torques from the state
-        after the previous step, applied with TORQUE_CONTROL (so the commanded
-        torque is the applied torque, and is logged). Returns (mean torque per
-        joint over the step, work per joint, integral of torque^2 dt, friction
-        work), in N m (N), J, N^2 m^2 s, J. Work is tau * (v_before + v_after) / 2 * dt
-        per physics step, which matches the energy change (DESIGN.md section 4).
+        Returns (mean torque per joint, work per joint, integral of torque^2 dt,
+        friction work), in N m (N), J, N^2 m^2 s, J (:meth:`.PDMuscles.step`).
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
-        c = self._client
-        self._apply_action(action)
-        nj = len(self._jidx)
-        dt = self.dt
-        body, read, jidx = self.body, self._read, self._jidx
-        fric = self._fric_pos
-        visc, pivot_k, pivot = self._viscous, self._pivot_pos, self._pivot
-        # Plain Python floats: for 1-5 joints this loop is several times faster than numpy.
-        kp, kd, cap, rstep, pd_joint, limp = self._loop_constants
-        target = self._target.tolist()
-        direct = [0.0 if limp[k] else float(self._direct[k]) for k in range(nj)]
-        ref = self._ref.tolist()
-        inv_dt = 1.0 / dt
-        states = c.getJointStates(body, read)
-        q = [s[0] for s in states[:nj]]
-        v_before = [s[1] for s in states]
-        tau_sum = [0.0] * nj
-        work = [0.0] * nj
-        tau_sq = [0.0] * nj
-        fwork = 0.0
-        torque_mode = pb.TORQUE_CONTROL
-        tau = [0.0] * nj
-        joints = range(nj)
-        for _ in range(self.substeps):
-            for k in joints:
-                if pd_joint[k]:
-                    r0 = ref[k]
-                    dr = target[k] - r0
-                    lim = rstep[k]
-                    dr = lim if dr > lim else (-lim if dr < -lim else dr)
-                    ref[k] = r0 + dr
-                    t = kp[k] * (ref[k] - q[k]) + kd[k] * (dr * inv_dt - v_before[k])
-                else:
-                    t = direct[k]
-                m = cap[k]
-                tau[k] = m if t > m else (-m if t < -m else t)
-            c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau)
-            if visc > 0:
-                tv = -visc * v_before[pivot_k]
-                c.setJointMotorControl2(body, pivot, torque_mode, force=tv)
-            c.stepSimulation()
-            states = c.getJointStates(body, read)
-            v_after = [s[1] for s in states]
-            for k in joints:
-                t = tau[k]
-                work[k] += t * 0.5 * (v_before[k] + v_after[k]) * dt
-                tau_sum[k] += t
-                tau_sq[k] += t * t * dt
-                q[k] = states[k][0]
-            if visc > 0:
-                fwork += tv * 0.5 * (v_before[pivot_k] + v_after[pivot_k]) * dt
-            for k in fric:
-                fwork += states[k][3] * 0.5 * (v_before[k] + v_after[k]) * dt
-            v_before = v_after
-        self._ref = np.array(ref)
-        tau_sum_a = np.array(tau_sum)
-        work_a, tau_sq_a = np.array(work), np.array(tau_sq)
+        self._muscles.set_action(action)
+        out = self._muscles.step()
         self._step_count += self.substeps
-        if not all(abs(v) < _STATE_LIMIT for v in v_before):  # also False for NaN
+        if not all(abs(v) < _STATE_LIMIT for v in self._muscles.last_rates):  # also False for NaN
             raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
             gap = self.hand_gap()
             if not gap < _GRIP_BREAK:
                 raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
-        return tau_sum_a / self.substeps, work_a, tau_sq_a, fwork
+        return out
 
     # ---------------------------------------------------------- read-outs
     def joint_positions(self) -> np.ndarray:
@@ -460,21 +234,21 @@ class SwingWorld:
     @property
     def target(self) -> np.ndarray:
         """Current PD targets (nan for torque-driven joints)."""
-        t = self._target.copy()
+        t = self._muscles.target.copy()
         t[self._torque_mask] = np.nan
         return t
 
     def swing_angle(self) -> tuple[float, float]:
         """(theta rad in (-pi, pi], theta_dot rad/s): the swing angle, + forward.
 
-        Pendulum: the rope angle. Standing and seated: the angle from vertical of
+        ``rider.swing_angle_from_com`` (the humanoids): the angle from vertical of
         the line from the pivot to the centre of mass of the whole swing (rope,
         seat and rider). Unlike the seat's own angle, it does not jump when the
         rider's joint torques kick the seat, so turning points and zero crossings
-        are clean.
+        are clean. Otherwise (the pendulum): the pivot joint's (rope) angle.
         """
         c = self._client
-        if self.model == "pendulum":
+        if not self.rider.swing_angle_from_com:
             s = c.getJointState(self.body, self._pivot)
             return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
@@ -540,15 +314,7 @@ class SwingWorld:
 
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
-        if self._grip_constraint is None:
-            return 0.0
-        hi, hp, ri, rp = self._grip_points
-        c = self._client
-        hs = c.getLinkState(self.body, hi, computeForwardKinematics=1)
-        rs = c.getLinkState(self.body, ri, computeForwardKinematics=1)
-        ph = np.array(hs[4]) + np.array(c.getMatrixFromQuaternion(hs[5])).reshape(3, 3) @ hp
-        pr = np.array(rs[4]) + np.array(c.getMatrixFromQuaternion(rs[5])).reshape(3, 3) @ rp
-        return float(np.linalg.norm(ph - pr))
+        return self._body.hand_gap()
 
     def inertia_about_com(self) -> tuple[float, float, np.ndarray]:
         """Rider mass (kg), moment of inertia about its COM about y (kg m^2), COM (x, z) world, m."""

@@ -74,7 +74,7 @@ def _bad(tmp_path, capsys, args, needle):
     (["--model", "pendulum", "--param", "pendulum.l_squat=2"], "must be longer"),
     (["--model", "pendulum", "--config", "/nonexistent/c.toml"], "not found"),
     (["--model", "pendulum", "--urdf", "/nonexistent/m.urdf"], "not found"),
-    (["--model", "pendulum", "--swing", "rod"], "pendulum has its own"),
+    (["--model", "pendulum", "--swing", "rod"], "pendulum model has no swing"),
     (["--model", "seated", "--controller", "keyboard"], "--gui"),
     (["--model", "seated", "--controller", "bangbang"], "heuristic"),
     (["--model", "seated", "--param", "nodot"], "KEY=VALUE"),
@@ -142,10 +142,10 @@ def test_shipped_urdfs_match_builder():
     """urdf/ holds the default-parameter files; they must not drift from the builder."""
     from pathlib import Path
     from swingbullet.params import load_params
-    from swingbullet.urdf_builder import build
+    from swingbullet.riders import get_rider
     root = Path(__file__).resolve().parents[1] / "urdf"
     cases = {"pendulum.urdf": ("pendulum", {}), "pendulum_flywheel.urdf": ("pendulum", {"pendulum.flywheel": "true"}),
              "standing_chain2.urdf": ("standing", {}), "standing_rod.urdf": ("standing", {"swing.kind": "rod"}),
              "seated_chain2.urdf": ("seated", {}), "seated_arms_chain2.urdf": ("seated", {"seated.arms": "true"})}
     for name, (model, over) in cases.items():
-        assert (root / name).read_text() == build(load_params(model, overrides=over)).urdf, name
+        assert (root / name).read_text() == get_rider(model).build(load_params(model, overrides=over)).urdf, name

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from swingbullet.controllers import BangBangController, HoldController, StandingHeuristic
+from swingbullet.controllers import BangBangController, HoldController
+from swingbullet.riders.standing import StandingHeuristic
 from swingbullet.episode import run_episode
 from swingbullet.errors import UserError
 from swingbullet.evolution.fitness import PRESETS, FitnessWeights, evaluate, get_preset, smoothed_angle

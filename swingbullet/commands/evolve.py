@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
-from ..params import MODELS, parse_override
+from ..params import parse_override
+from ..riders import model_help, rider_names
 from ..progress import progress_bar
 from ..evolution.fitness import PRESETS
 from ..evolution.neat_run import NETWORKS
@@ -28,7 +29,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGOS, help="neat (topology + weights) or ga (fixed MLP); default neat, "
                    "or the algorithm of --config")
-    p.add_argument("--model", choices=MODELS, help="default pendulum, or the model of --config")
+    p.add_argument("--model", choices=rider_names(), help=model_help("the rider (default pendulum, or the model of --config)"))
     p.add_argument("--config", type=Path, help="INI file (default neat_configs/<algo>_<model>.ini)")
     p.add_argument("--network", choices=NETWORKS, help="NEAT network kind (picks the _recurrent config)")
     p.add_argument("--fitness", help=f"fitness preset: {', '.join(PRESETS)}")

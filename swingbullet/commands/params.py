@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..params import MODELS, describe
+from ..params import describe
+from ..riders import model_help, rider_names
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("params", help="list a model's parameters (dotted names, defaults, units)",
                        description="List every parameter of a model: its dotted name (for --param and "
                                    "TOML files), default, unit and meaning.")
-    p.add_argument("--model", choices=MODELS, required=True)
+    p.add_argument("--model", choices=rider_names(), required=True, help=model_help())
     p.add_argument("--toml", action="store_true", help="print the defaults as a TOML config file")
     p.set_defaults(func=run)
 

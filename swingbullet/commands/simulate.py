@@ -12,7 +12,8 @@ from ..controllers import make_controller
 from ..episode import run_episode
 from ..errors import UserError
 from ..outputs import write_episode
-from ..params import MODELS, load_params, parse_override
+from ..params import load_params, parse_override
+from ..riders import RIDERS, get_rider, model_help, rider_names
 from ..progress import progress_bar
 
 log = logging.getLogger(__name__)
@@ -20,9 +21,7 @@ log = logging.getLogger(__name__)
 
 def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True) -> None:
     """Arguments shared by every command that builds a world (simulate, replay)."""
-    p.add_argument("--model", choices=MODELS, required=model_required,
-                   help="pendulum: the seed's variable-length pendulum; standing: stickman standing on the "
-                        "seat, hands on the rope; seated: seated rider")
+    p.add_argument("--model", choices=rider_names(), required=model_required, help=model_help())
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
                    "(default chain; standing/seated only)")
     p.add_argument("--links", type=int, metavar="N", help="number of chain links (default 2)")
@@ -44,9 +43,10 @@ def params_from_args(args: argparse.Namespace, model: str | None = None):
     model = model or args.model
     overrides: dict[str, str] = {}
     if args.swing is not None or args.links is not None:
-        if model == "pendulum":
-            raise UserError("--swing and --links apply to the standing and seated models; the pendulum has "
-                            "its own variable-length rope")
+        if "swing" not in get_rider(model).sections:
+            on_swing = [n for n, r in RIDERS.items() if "swing" in r.sections]
+            raise UserError(f"--swing and --links apply to the riders on a swing ({', '.join(on_swing)}); the "
+                            f"{model} model has no swing.* parameters")
         if args.swing is not None:
             overrides["swing.kind"] = args.swing
         if args.links is not None:

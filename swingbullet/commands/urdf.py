@@ -6,15 +6,15 @@ import argparse
 import os
 from pathlib import Path
 
-from ..params import MODELS, load_params, parse_override
-from ..urdf_builder import build
+from ..params import load_params, parse_override
+from ..riders import get_rider, model_help, rider_names
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("urdf", help="write a model's URDF file (open it in any URDF viewer)",
                        description="Write the URDF that `simulate` would load for these parameters. "
                                    "The files in urdf/ are these with default parameters.")
-    p.add_argument("--model", choices=MODELS, required=True)
+    p.add_argument("--model", choices=rider_names(), required=True, help=model_help())
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--config", metavar="FILE.toml")
     p.add_argument("--out", required=True, metavar="FILE.urdf")
@@ -23,7 +23,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     overrides = dict(parse_override(t) for t in args.param)
-    geometry = build(load_params(args.model, args.config, overrides))
+    geometry = get_rider(args.model).build(load_params(args.model, args.config, overrides))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")

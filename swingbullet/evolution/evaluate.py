@@ -72,6 +72,7 @@ class _Context:
 
     def __init__(self, spec: EvalSpec) -> None:
         from ..params import load_params
+        from ..riders import get_rider
         from ..world import SwingWorld
         from .fitness import NEEDS_COM, FitnessWeights, get_preset
         from .network import MLPSpec, input_transform
@@ -86,7 +87,7 @@ class _Context:
         self.centre, self.scale = input_transform(self.world)
         self.n_actions = len(self.world.action_names)
         self.preset = get_preset(spec.fitness)
-        self.needs_com = spec.fitness in NEEDS_COM and spec.model != "pendulum"
+        self.needs_com = spec.fitness in NEEDS_COM and get_rider(spec.model).effort_needs_com
         self.weights = FitnessWeights(**spec.weights)
         self.neat_config = None
         self.mlp = None

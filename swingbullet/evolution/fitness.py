@@ -19,8 +19,8 @@ eq70          (theta_max - theta_init) / n, degrees, n = pumps (length changes)
 eq71          (theta_max - theta_init)^2 / sqrt(n)   (the seed's final choice)
 eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddot^2 (eq. 72)
 eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
-effort        A theta_max^2 - W_model * model effort (eq. 19 standing, 61 seated,
-              positive work for the pendulum) - W_work * metabolic energy (J,
+effort        A theta_max^2 - W_model * the rider's model effort (eq. 19 standing,
+              61 seated, positive work for the pendulum) - W_work * metabolic energy (J,
               swingbullet.effort.metabolic_energy: W+/0.15 + |W-|/1.2)
 ============  ==========================================================
 """
@@ -147,27 +147,15 @@ def eq74(rec: Recording, w: FitnessWeights) -> FitnessResult:
 
 
 def model_effort(rec: Recording) -> float:
-    """The modelling group's effort of the episode, J.
+    """The modelling group's effort of the episode, J: the recorded rider's effort model.
 
-    standing: eq. 19 (thigh = hip joint, arm = shoulder joint, radii half the
-    segment lengths, feet at the seat); seated: eq. 61 with the legs (shank at
-    the knee) and the body (trunk at the hip); pendulum: positive mechanical work.
-    Needs ``rec.com_radius`` (record with energy=True) for the standing model.
+    standing: eq. 19; seated: eq. 61; pendulum: positive mechanical work
+    (:meth:`swingbullet.riders.Rider.model_effort`). Needs ``rec.com_radius``
+    (record with energy=True) for a rider with ``effort_needs_com``. A recording
+    of a rider that is not registered is refused (UserError).
     """
-    model = rec.meta.get("model")
-    seg = rec.meta.get("segments", {})
-    if model == "standing":
-        return effort.standing_effort(
-            rec, mass=rec.meta["rider_mass_kg"], thigh_radius=0.5 * seg["thigh"]["length_m"],
-            arm_radius=0.5 * seg["upper_arm"]["length_m"],
-            seat_distance=rec.meta["parameters"]["swing"]["length"]).total
-    if model == "seated":
-        limbs = [effort.Limb("legs", "knee", seg["shank"]["mass_kg"], 0.5 * seg["shank"]["length_m"],
-                             offset=-math.pi / 2),  # knee at 90 deg: shank hangs along the rope
-                 effort.Limb("body", "hip", seg["trunk"]["mass_kg"], 0.5 * seg["trunk"]["length_m"],
-                             offset=math.pi)]  # hip at 0: trunk upright, opposite the rope
-        return effort.seated_effort(rec, limbs).total
-    return effort.mechanical_work(rec).terms["positive"]
+    from ..riders import get_rider
+    return get_rider(rec.meta.get("model")).model_effort(rec)
 
 
 def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:

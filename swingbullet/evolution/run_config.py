@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
-from ..params import MODELS, parse_override
+from ..params import parse_override
+from ..riders import RIDERS
 from .fitness import PRESETS, FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
@@ -68,8 +69,8 @@ class RunConfig:
 
 def _validate(rc: RunConfig) -> None:
     get_preset(rc.fitness)
-    if rc.model not in MODELS:
-        raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(MODELS)}")
+    if rc.model not in RIDERS:
+        raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(RIDERS)}")
     if not rc.episode_s > 0:
         raise UserError(f"episode length must be positive, got {rc.episode_s}")
     if rc.generations < 1:
@@ -108,7 +109,7 @@ def load_run_config(path: str | Path) -> RunConfig:
         if key not in _RUN_KEYS:
             raise UserError(f"{where}: unknown key {key!r} in [swingbullet] (known: {', '.join(_RUN_KEYS)})")
     if "model" not in run:
-        raise UserError(f"{where}: [swingbullet] needs model = {' | '.join(MODELS)}")
+        raise UserError(f"{where}: [swingbullet] needs model = {' | '.join(RIDERS)}")
     try:
         episode = float(run.get("episode", "20"))
         generations = int(run.get("generations", "30"))

@@ -2,7 +2,8 @@
 
 A *channel* is one way of pumping, measured on the action: the projection of
 the action onto the line from a low posture to a high one (0 at the low
-posture, 1 at the high one):
+posture, 1 at the high one). Each rider names its channels
+(:meth:`swingbullet.riders.Rider.pump_channels`):
 
 - pendulum and standing: one channel, squat (0) -> stand (1) (pendulum: the
   length joint only; standing: every joint the two postures differ in);
@@ -39,29 +40,11 @@ from typing import Any
 import numpy as np
 
 from ..recording import Recording
+from ..riders import Channel
 
 HYSTERESIS = 0.1  # half-width of the Schmitt trigger around 1/2 of the posture line (dimensionless)
 _MIN_FIT_EVENTS = 4  # fewer events than this: no Gaussian fit (sample statistics only)
 _DEFAULT_OMEGA = 2.0  # rad/s: used for the phase when the swing never crossed the bottom twice
-
-
-@dataclass(frozen=True)
-class Channel:
-    """One pumping movement: ``low`` and ``high`` posture actions, over the joints in ``mask``."""
-    name: str
-    up: str  # event name when the action moves to the high posture ("stand")
-    down: str  # event name when it moves to the low posture ("squat")
-    low: np.ndarray
-    high: np.ndarray
-    mask: np.ndarray  # bool per action component
-
-    def level(self, action: np.ndarray) -> np.ndarray:
-        """(T,) position of each action on the low -> high line (0 low, 1 high)."""
-        d = np.where(self.mask, self.high - self.low, 0.0)
-        dd = float(d @ d)
-        if dd == 0.0:
-            return np.zeros(len(action))
-        return (np.asarray(action, dtype=float) - self.low) @ d / dd
 
 
 @dataclass(frozen=True)
@@ -76,22 +59,8 @@ class PumpEvent:
 
 
 def channels_for(world: Any) -> list[Channel]:
-    """The pumping channels of a world's model (see the module docstring)."""
-    names = list(world.action_names)
-    if world.model == "seated":
-        hi, lo = world.action_for(world.posture("upright")), world.action_for(world.posture("lean"))
-        out = []
-        for joint, up, down in (("hip", "sit up", "lean back"), ("knee", "tuck", "legs out")):
-            if joint in names:
-                mask = np.array([n == joint for n in names])
-                out.append(Channel(joint, up, down, lo, hi, mask))
-        return out
-    hi, lo = world.action_for(world.posture("stand")), world.action_for(world.posture("squat"))
-    if world.model == "pendulum":
-        mask = np.array([n == "length" for n in names])
-    else:
-        mask = np.abs(hi - lo) > 1e-9
-    return [Channel("stand/squat", "stand", "squat", lo, hi, mask)]
+    """The pumping channels of a world's rider (``rider.pump_channels``; see the module docstring)."""
+    return world.rider.pump_channels(world)
 
 
 def swing_omega(rec: Recording) -> float:

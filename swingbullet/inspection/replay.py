@@ -3,9 +3,9 @@
 :func:`prepare` checks that the genome fits the world (same model, same
 observation and action names) before anything is written; :func:`run`
 records the genome's episode and, from the same start in the same world, the
-reference rider's (bang-bang, time-optimal for the variable-length pendulum;
-the seated model has no length to switch, so its reference is the lean-and-
-tuck heuristic); :func:`analyse` turns both into the numbers of summary.json.
+reference rider's (``Rider.reference_controller``: bang-bang, time-optimal for
+the variable-length pendulum; the seated model has no length to switch, so its
+reference is the lean-and-tuck heuristic); :func:`analyse` turns both into the numbers of summary.json.
 """
 
 from __future__ import annotations
@@ -33,11 +33,6 @@ from .source import Genome
 log = logging.getLogger(__name__)
 
 MEMORYLESS = ("feedforward", "mlp")  # network kinds whose action depends on the observation only
-
-
-def reference_name(model: str) -> str:
-    """The controller the genome is measured against: bangbang, or heuristic for the seated model."""
-    return "heuristic" if model == "seated" else "bangbang"
 
 
 def check_fits(genome: Genome, world: Any) -> None:
@@ -82,7 +77,7 @@ def run(genome: Genome, world: Any, params: Params, hook: Callable[[int], None] 
     controller = controller_from_best(genome.doc)
     world.reset(theta0)
     rec = run_episode(world, controller, params.sim.duration, progress=hook)
-    ref_name = reference_name(world.model)
+    ref_name = world.rider.reference_controller
     world.reset(theta0)
     ref = run_episode(world, make_controller(ref_name, world), params.sim.duration)
     events = pump_events(rec, channels_for(world))

@@ -36,6 +36,7 @@ ENERGY_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
     "energy_seated_chain": ("seated", {"swing.kind": "chain", "swing.links": "2"}),
     "energy_seated_arms": ("seated", {"swing.kind": "chain", "seated.arms": "true"}),
 }
+RAW_DRIFT_CHECKS = {"energy_pendulum"}  # no muscle holds a posture against the swing: raw drift is the check
 
 CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
 RIGID_TOL = 0.05  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula: the posture change
@@ -93,7 +94,7 @@ def check_energy(name: str, quick: bool) -> CheckResult:
     work = float(rec.work.sum())
     notes = f"{duration:.0f} s from {ENERGY_THETA0_DEG:g} deg, swing energy {e_swing:.2f} J, share of it"
     rows = []
-    if model == "pendulum":
+    if name in RAW_DRIFT_CHECKS:
         rows.append(row(name, raw, 0.0, ENERGY_TOL, "-", kind="share", error=raw, notes="raw drift; " + notes))
     else:
         rows.append(row(name, bal, 0.0, ENERGY_TOL, "-", kind="share", error=bal,

@@ -1,0 +1,187 @@
+"""The ``Rider`` interface: everything that differs between swing models lives in one rider.
+
+A rider (dm_control's domain, Gymnasium's registered environment) says:
+
+- its parameter sections (``sections``: name -> dataclass of :mod:`swingbullet.params`
+  fields) and its cross-field rules (:meth:`Rider.check`);
+- its body (:meth:`Rider.build`: parameters -> URDF text and the link / joint
+  names the world needs) and where the pivot is (:meth:`Rider.pivot_height`);
+- its muscles: torque caps, PD gains, muscle speed, which joints are torque-only,
+  friction (:meth:`Rider.joint_caps`, :meth:`Rider.gains`, :meth:`Rider.friction`);
+- its named postures and the start posture (:meth:`Rider.posture`, ``postures``,
+  ``start_posture``);
+- its controllers (``controllers``: CLI name -> factory) and the reference rider
+  that ``replay`` measures a genome against (``reference_controller``);
+- the pump channels ``replay`` analyses (:meth:`Rider.pump_channels`);
+- its effort model for the ``effort`` fitness (:meth:`Rider.model_effort`).
+
+The world, evolution and inspection ask the rider; none of them tests its name.
+A new rider subclasses :class:`Rider` and calls :func:`swingbullet.riders.register`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from ..errors import UserError
+
+if TYPE_CHECKING:  # only for type hints: the world imports the riders
+    from ..params import Params
+    from ..recording import Recording
+    from ..urdf_builder import ModelGeometry
+    from ..world import SwingWorld
+
+
+@dataclass(frozen=True)
+class MuscleGains:
+    """Per actuated joint (in the order asked for): the PD muscle's constants.
+
+    kp: N m/rad (N/m); kd: N m s/rad (N s/m); max_speed: fastest the PD target
+    moves, rad/s (m/s; inf = jumps); overdrive: how far the PD target range
+    reaches past each stop, rad (m); limp: whether ``sim.ragdoll`` turns the
+    joint's muscle off.
+    """
+    kp: tuple[float, ...]
+    kd: tuple[float, ...]
+    max_speed: tuple[float, ...]
+    overdrive: tuple[float, ...]
+    limp: tuple[bool, ...]
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Friction of the swing: pivot viscous (N m s/rad) and dry (N m), dry in every body joint (N m)."""
+    pivot_viscous: float = 0.0
+    pivot_coulomb: float = 0.0
+    joint: float = 0.0
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One pumping movement: ``low`` and ``high`` posture actions, over the joints in ``mask``."""
+    name: str
+    up: str  # event name when the action moves to the high posture ("stand")
+    down: str  # event name when it moves to the low posture ("squat")
+    low: np.ndarray
+    high: np.ndarray
+    mask: np.ndarray  # bool per action component
+
+    def level(self, action: np.ndarray) -> np.ndarray:
+        """(T,) position of each action on the low -> high line (0 low, 1 high)."""
+        d = np.where(self.mask, self.high - self.low, 0.0)
+        dd = float(d @ d)
+        if dd == 0.0:
+            return np.zeros(len(action))
+        return (np.asarray(action, dtype=float) - self.low) @ d / dd
+
+
+ControllerFactory = Callable[["SwingWorld"], Any]
+
+
+class Rider:
+    """Base class of every rider; subclasses set the class attributes and override the methods."""
+
+    name: str = ""
+    description: str = ""  # one line for --help
+    sections: dict[str, type] = {}  # parameter section -> dataclass (the "sim" section is required)
+    postures: tuple[str, str] = ("high", "low")  # (high: stand / sit up, low: squat / lean back)
+    start_posture: str = "high"
+    reference_controller: str = "heuristic"  # the rider ``replay`` compares a genome with
+    swing_angle_from_com: bool = True  # theta: pivot-to-COM line of the whole swing (False: the pivot joint)
+    effort_needs_com: bool = True  # model_effort reads rec.com_radius / energy (record with energy=True)
+    controller_hints: dict[str, str] = {}  # controller name -> why this rider has none of that name
+
+    # ---------------------------------------------------------------- parameters
+    def check(self, params: "Params") -> None:
+        """Cross-field rules of this rider's parameters; raise UserError with one clear line."""
+
+    # ---------------------------------------------------------------- body
+    def build(self, params: "Params") -> "ModelGeometry":
+        """The URDF text and the link / joint names the world needs."""
+        raise NotImplementedError
+
+    def pivot_height(self, params: "Params") -> float:
+        """Height of the pivot above the ground, m."""
+        return float(params.swing.pivot_height)
+
+    # ---------------------------------------------------------------- muscles
+    def joint_caps(self, params: "Params") -> dict[str, float]:
+        """Actuated joint -> torque (N m) or force (N) cap; the actuated joints, in URDF order."""
+        raise NotImplementedError
+
+    def torque_only(self, params: "Params") -> frozenset[str]:
+        """Joints driven by torque even in target mode (no range to aim at)."""
+        return frozenset()
+
+    def gains(self, params: "Params", joints: tuple[str, ...]) -> MuscleGains:
+        """PD constants of the actuated ``joints``."""
+        raise NotImplementedError
+
+    def friction(self, params: "Params") -> Friction:
+        return Friction()
+
+    def configured_range(self, params: "Params", joint: str) -> tuple[float, float]:
+        """(lower, upper) of a joint whose URDF has no limit (``sim.limits=false``), rad."""
+        sec = params.sections[self.name]
+        return math.radians(getattr(sec, f"{joint}_min_deg")), math.radians(getattr(sec, f"{joint}_max_deg"))
+
+    # ---------------------------------------------------------------- postures
+    def posture(self, world: "SwingWorld", name: str) -> dict[str, float]:
+        """Named posture as joint positions (rad, or m), for ``world``'s parameters and joint ranges."""
+        raise NotImplementedError
+
+    # ---------------------------------------------------------------- controllers
+    controllers: dict[str, ControllerFactory] = {}
+
+    def make_controller(self, name: str, world: "SwingWorld") -> Any:
+        """The rider's controller ``name`` (``heuristic``, ``bangbang``, ...); UserError if it has none."""
+        factory = self.controllers.get(name)
+        if factory is None:
+            hint = self.controller_hints.get(name)
+            raise UserError(hint or f"the {self.name} rider has no {name!r} controller: choose one of "
+                                    f"{', '.join(['none', *self.controllers])}")
+        return factory(world)
+
+    # ---------------------------------------------------------------- analysis
+    def pump_channels(self, world: "SwingWorld") -> list[Channel]:
+        """The pumping movements ``replay`` finds events in (default: high -> low posture, moving joints)."""
+        high, low = self.postures
+        hi, lo = world.action_for(world.posture(high)), world.action_for(world.posture(low))
+        return [Channel(f"{high}/{low}", high, low, lo, hi, np.abs(hi - lo) > 1e-9)]
+
+    def model_effort(self, rec: "Recording") -> float:
+        """The rider's effort model for the ``effort`` fitness, J (default: positive mechanical work)."""
+        from .. import effort
+        return effort.mechanical_work(rec).terms["positive"]
+
+    def __repr__(self) -> str:
+        return f"<rider {self.name}>"
+
+
+class SwingRider(Rider):
+    """A body on the chain or rod swing of ``swing.*`` (the humanoids): shared rules, gains and friction."""
+
+    def check(self, params: "Params") -> None:
+        sw = params.swing
+        if sw.length >= sw.pivot_height:
+            raise UserError(f"swing.length ({sw.length:g} m) must be shorter than swing.pivot_height "
+                            f"({sw.pivot_height:g} m) so the seat clears the ground")
+
+    def friction(self, params: "Params") -> Friction:
+        sw = params.swing
+        return Friction(sw.pivot_viscous, sw.pivot_coulomb, params.sections[self.name].joint_friction)
+
+    def gains(self, params: "Params", joints: tuple[str, ...]) -> MuscleGains:
+        sec = params.sections[self.name]
+        return self._humanoid_gains(sec, joints, kp=[sec.kp] * len(joints), kd=[sec.kd] * len(joints))
+
+    @staticmethod
+    def _humanoid_gains(sec: Any, joints: tuple[str, ...], kp: list[float], kd: list[float]) -> MuscleGains:
+        """Every muscle limp under ragdoll, targets moving at ``max_speed_deg``, no overdrive."""
+        n = len(joints)
+        return MuscleGains(kp=tuple(kp), kd=tuple(kd), max_speed=(math.radians(sec.max_speed_deg),) * n,
+                           overdrive=(0.0,) * n, limp=(True,) * n)

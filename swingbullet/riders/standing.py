@@ -1,0 +1,136 @@
+"""Standing stickman on the seat, hands on the rope (seed tables 1 and 2), and the seed's makeDecision."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..controllers import BangBangController, TwoPostureController
+from ..errors import UserError
+from ..params import HumanoidSimParams, SwingParams, param
+from ..posture import solve_standing
+from ..urdf_builder import build_standing
+from .base import SwingRider
+
+
+@dataclass(frozen=True)
+class StandingParams:
+    """Standing stickman (seed tables 1 and 2), scaled to height and mass."""
+    height: float = param(1.75, "m", "rider height (sets all segment lengths, seed table 1)", positive=True)
+    mass: float = param(70.0, "kg", "rider mass (sets all segment masses, seed table 1)", positive=True)
+    grip_height: float = param(1.9, "m", "height of the hands on the rope above the seat", positive=True)
+    kp: float = param(3000.0, "N m/rad", "PD stiffness of ankle, knee and hip (target mode)", nonneg=True)
+    kd: float = param(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)",
+                      nonneg=True)
+    max_speed_deg: float = param(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
+                                 "tracks the moving target", positive=True)
+    ankle_torque: float = param(300.0, "N m", "ankle torque cap (both feet)", positive=True)
+    knee_torque: float = param(600.0, "N m", "knee torque cap (both legs)", positive=True)
+    hip_torque: float = param(600.0, "N m", "hip torque cap (both legs)", positive=True)
+    shoulder_torque: float = param(150.0, "N m", "shoulder torque cap", positive=True)
+    elbow_torque: float = param(150.0, "N m", "elbow torque cap", positive=True)
+    arm_kp: float = param(500.0, "N m/rad", "PD stiffness of shoulder and elbow: compliant, since with the hands "
+                          "on the rope the legs already fix the loop's 3 degrees of freedom", nonneg=True)
+    arm_kd: float = param(2.0, "N m s/rad", "PD damping of shoulder and elbow", nonneg=True)
+    joint_friction: float = param(0.0, "N m", "dry friction torque in every body joint", nonneg=True)
+    ankle_min_deg: float = param(-20.0, "deg", "ankle limit: plantarflexion (shank tilted back)")
+    ankle_max_deg: float = param(45.0, "deg", "ankle limit: dorsiflexion (shank tilted forward)")
+    knee_min_deg: float = param(-15.0, "deg", "knee limit: extension (table 2)")
+    knee_max_deg: float = param(130.0, "deg", "knee limit: flexion (table 2)")
+    hip_min_deg: float = param(-30.0, "deg", "hip limit: extension (table 2)")
+    hip_max_deg: float = param(120.0, "deg", "hip limit: flexion (table 2, 110-130)")
+    shoulder_min_deg: float = param(-60.0, "deg", "shoulder limit: extension (table 2)")
+    shoulder_max_deg: float = param(180.0, "deg", "shoulder limit: flexion (table 2)")
+    elbow_min_deg: float = param(0.0, "deg", "elbow limit: full extension (table 2)")
+    elbow_max_deg: float = param(150.0, "deg", "elbow limit: flexion (table 2)")
+    squat_knee_deg: float = param(80.0, "deg", "knee flexion of the squat posture (heuristic, action scale)")
+
+
+_DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
+_DEAD_BAND_RATE = 1.0  # rad/s: with _DEAD_BAND, the least |theta * theta_dot| that counts as falling
+_SQUAT_FRACTION = 0.9  # seed makeDecision: squat once |theta| passes this share of the last peak
+_SQUAT_HIP_RATIO = 0.7  # hip flexion of the squat posture, share of the knee's
+_ARM_JOINTS = ("shoulder", "elbow")
+
+
+class StandingHeuristic(TwoPostureController):
+    """``heuristic`` (standing): the seed's makeDecision.
+
+    Stand when the swing passes the vertical; squat near the turning point, i.e.
+    once |theta| reaches 90 % of the previous peak or the swing starts to fall.
+    """
+
+    def reset(self) -> None:
+        super().reset()
+        self._last_peak = 0.0
+        self._peak = 0.0
+        self._side = 0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        theta, theta_dot = obs[0], obs[1]
+        side = 1 if theta > _DEAD_BAND else (-1 if theta < -_DEAD_BAND else 0)
+        if side != 0 and side != self._side:  # passed the vertical: stand up
+            self._side = side
+            self._last_peak, self._peak = self._peak, 0.0
+            return self._out(False)
+        self._peak = max(self._peak, abs(theta))
+        falling = theta * theta_dot < -_DEAD_BAND * _DEAD_BAND_RATE
+        near_top = self._last_peak > 0 and abs(theta) >= _SQUAT_FRACTION * self._last_peak
+        if falling or near_top:
+            return self._out(True)
+        return self._out(self._low_now)
+
+
+class StandingRider(SwingRider):
+    """Shank, thigh, torso, head, upper arm, forearm; feet on the seat, hands on the rope."""
+
+    name = "standing"
+    description = "stickman standing on the seat, hands on the rope"
+    sections = {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams}
+    postures = ("stand", "squat")
+    start_posture = "stand"
+    reference_controller = "bangbang"
+    controllers = {"heuristic": StandingHeuristic, "bangbang": BangBangController}
+
+    def check(self, params) -> None:
+        super().check(params)
+        sw = params.swing
+        if params.standing.grip_height >= sw.length:
+            raise UserError(f"standing.grip_height ({params.standing.grip_height:g} m) must be below the "
+                            f"pivot: less than swing.length ({sw.length:g} m)")
+
+    def build(self, params):
+        return build_standing(params)
+
+    def joint_caps(self, params) -> dict[str, float]:
+        s = params.standing
+        return {"ankle": s.ankle_torque, "knee": s.knee_torque, "hip": s.hip_torque,
+                "shoulder": s.shoulder_torque, "elbow": s.elbow_torque}
+
+    def gains(self, params, joints):
+        s = params.standing
+        arm = [j in _ARM_JOINTS for j in joints]
+        return self._humanoid_gains(s, joints, kp=[s.arm_kp if a else s.kp for a in arm],
+                                    kd=[s.arm_kd if a else s.kd for a in arm])
+
+    def posture(self, world, name: str) -> dict[str, float]:
+        """``stand`` / ``squat``: the hand loop closed with the centre of mass over the feet."""
+        s = world.params.standing
+        lim = {n: world.joint_range(n) for n in ("ankle", "shoulder", "elbow")}
+        knee, hip = (0.0, 0.0) if name == "stand" else (math.radians(s.squat_knee_deg),
+                                                        math.radians(_SQUAT_HIP_RATIO * s.squat_knee_deg))
+        try:
+            return solve_standing(world.geometry.segments, s.grip_height, knee, hip, lim)
+        except ValueError as exc:
+            raise UserError(f"{exc}: change standing.grip_height or standing.squat_knee_deg") from None
+
+    def model_effort(self, rec) -> float:
+        """Seed eq. 19 (thigh = hip joint, arm = shoulder joint, radii half the segment lengths, feet at the seat)."""
+        from .. import effort
+        seg = rec.meta["segments"]
+        return effort.standing_effort(
+            rec, mass=rec.meta["rider_mass_kg"], thigh_radius=0.5 * seg["thigh"]["length_m"],
+            arm_radius=0.5 * seg["upper_arm"]["length_m"],
+            seat_distance=rec.meta["parameters"]["swing"]["length"]).total
