@@ -9,6 +9,8 @@ refactoring) re-measures them the same way and says so in its commit.
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import sys
 from pathlib import Path
@@ -156,9 +158,15 @@ def test_simulate_matches_reference(name, tmp_path):
 @pytest.mark.parametrize("name", sorted(EVOLUTIONS))
 def test_evolve_matches_reference(name, tmp_path):
     stats, out = evolve_run(name, tmp_path)
-    assert stats == REFERENCE["evolve"][name]
+    assert same_columns(stats, REFERENCE["evolve"][name])
     if name == REPLAYED:
         assert replay_summary(out, tmp_path) == REFERENCE["replay"]
+
+
+def same_columns(stats: str, reference: str) -> bool:
+    """Every column of the reference stats.csv, row by row, as text (later columns may be added)."""
+    got, ref = (list(csv.DictReader(io.StringIO(text))) for text in (stats, reference))
+    return len(got) == len(ref) and all({k: g.get(k) for k in r} == r for g, r in zip(got, ref))
 
 
 def measure(tmp: Path) -> dict:
