@@ -45,6 +45,7 @@ class JointInfo:
     max_effort: float  # N m (or N)
     unit: str  # "rad" or "m"
     torque_only: bool  # driven by torque even in target mode (the flywheel)
+    limited: bool = True  # the URDF has stops (False: continuous; lower / upper are the configured range)
 
 
 class SwingWorld:
@@ -96,8 +97,9 @@ class SwingWorld:
         self.joints: list[JointInfo] = []
         for name in [n for n in self.geometry.body_joints if n in caps]:
             lo, hi = self.joint_range(name)
-            unit = "m" if self._body.joint_limits(name)[2] else "rad"
-            self.joints.append(JointInfo(name, lo, hi, caps[name], unit, name in torque_only))
+            file_lo, file_hi, prismatic = self._body.joint_limits(name)
+            self.joints.append(JointInfo(name, lo, hi, caps[name], "m" if prismatic else "rad", name in torque_only,
+                                         file_lo <= file_hi))
         self.joint_names = tuple(j.name for j in self.joints)
         self._jidx = [self._joint_index[n] for n in self.joint_names]
         lo_a = np.array([j.lower for j in self.joints])
