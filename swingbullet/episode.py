@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import os
+import weakref
 from typing import Callable
 
 import numpy as np
@@ -21,7 +22,7 @@ _MEMORY_FRACTION = 0.5  # an episode may record into at most this share of the m
 
 def recording_bytes(n_steps: int, n_joints: int) -> int:
     """Bytes the arrays of a recording of ``n_steps`` control steps take (see :func:`run_episode`)."""
-    return (n_steps + 1) * (8 + 7 * n_joints) * _FLOAT_BYTES
+    return (n_steps + 1) * (9 + 8 * n_joints) * _FLOAT_BYTES
 
 
 def check_episode_size(world: SwingWorld, duration: float) -> int:
@@ -36,6 +37,22 @@ def check_episode_size(world: SwingWorld, duration: float) -> int:
         raise UserError(f"a {duration:g} s episode records {n} control steps ({need / 2**30:.1f} GiB), more than "
                         f"half of this machine's {total / 2**30:.1f} GiB: shorten the episode or lower sim.control_hz")
     return n
+
+
+_CHANNELS: "weakref.WeakKeyDictionary[SwingWorld, list]" = weakref.WeakKeyDictionary()
+
+
+def pump_channels(world: SwingWorld) -> list[dict]:
+    """The world's pump channels (inspection.phase.channels_for) as plain lists, cached per world.
+
+    Stored in every recording's ``meta["pump_channels"]`` so that posture switches can be
+    counted from the recording alone (swingbullet.pump_metrics).
+    """
+    if world not in _CHANNELS:
+        from .inspection.phase import channels_for
+        _CHANNELS[world] = [{"name": c.name, "up": c.up, "down": c.down, "low": c.low.tolist(),
+                             "high": c.high.tolist(), "mask": c.mask.tolist()} for c in channels_for(world)]
+    return _CHANNELS[world]
 
 
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
@@ -62,6 +79,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     work = np.zeros((n + 1, nj))
     tau_sq = np.zeros((n + 1, nj))
     fwork = np.zeros(n + 1)
+    dwork = np.zeros((n + 1, nj))
     action = np.zeros((n + 1, nj))
     controller.reset()
     obs = world.observation()
@@ -84,6 +102,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
         action[k] = a
         try:
             tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = world.step(a)
+            dwork[k + 1] = getattr(world, "last_damping_work", 0.0)
         except SimulationBlowup as exc:
             status = f"blowup: {exc}"
             log.warning("simulation stopped early: %s", exc)
@@ -96,8 +115,8 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     if status != "ok":
         cut = slice(0, last + 1)
         t, theta, theta_dot, en, com_r = t[cut], theta[cut], theta_dot[cut], en[cut], com_r[cut]
-        q, qd, target, tau, work, tau_sq, fwork, action = (x[cut] for x in
-                                                          (q, qd, target, tau, work, tau_sq, fwork, action))
+        q, qd, target, tau, work, tau_sq, fwork, action, dwork = (
+            x[cut] for x in (q, qd, target, tau, work, tau_sq, fwork, action, dwork))
         gap = gap[cut] if gap.size else gap
     else:
         action[n] = action[n - 1] if n > 0 else action[n]
@@ -107,6 +126,10 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
                          for k, s in world.geometry.segments.items()},
             "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
             "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
-            "joint_max_effort": [j.max_effort for j in world.joints]}
-    return Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
-                     tau_sq, fwork, action, gap, meta, status)
+            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
+    rec = Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
+                    tau_sq, fwork, action, gap, meta, status, pd_damping_work=dwork)
+    if energy and len(t) > 1:
+        from .energy_budget import step_terms
+        rec.stop_work = np.concatenate([[0.0], step_terms(rec)[0]["lost_in_stops"]])
+    return rec

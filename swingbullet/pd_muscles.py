@@ -62,6 +62,7 @@ class PDMuscles:
         self._direct = np.zeros(len(layout.jidx))
         self._ref = self.target.copy()
         self.last_rates: list[float] = []
+        self.last_damping_work = np.zeros(len(layout.jidx))  # J per joint, the last step's
 
     def set_action(self, action: np.ndarray) -> None:
         """Turn an action into PD targets (target mode) or torque commands (torque mode)."""
@@ -82,7 +83,8 @@ class PDMuscles:
 
     def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Advance ``substeps`` physics steps. Returns (mean torque per joint, work per joint,
-        integral of torque^2 dt, friction work) in N m (N), J, N^2 m^2 s, J.
+        integral of torque^2 dt, friction work) in N m (N), J, N^2 m^2 s, J; the work of
+        the PD damping part is kept in ``last_damping_work`` (J per joint).
 
         Work is tau * (v_before + v_after) / 2 * dt per physics step, which matches the
         energy change; post-step velocity alone overestimates it by ~8 %.
@@ -106,6 +108,8 @@ class PDMuscles:
         tau_sum = [0.0] * nj
         work = [0.0] * nj
         tau_sq = [0.0] * nj
+        dwork = [0.0] * nj  # work of the damping part kd (ref rate - v) of each PD torque, J
+        tau_d = [0.0] * nj
         fwork = 0.0
         torque_mode = pb.TORQUE_CONTROL
         tau = [0.0] * nj
@@ -118,11 +122,17 @@ class PDMuscles:
                     lim = rstep[k]
                     dr = lim if dr > lim else (-lim if dr < -lim else dr)
                     ref[k] = r0 + dr
-                    t = kp[k] * (ref[k] - q[k]) + kd[k] * (dr * inv_dt - v_before[k])
+                    d = kd[k] * (dr * inv_dt - v_before[k])
+                    t = kp[k] * (ref[k] - q[k]) + d
                 else:
                     t = direct[k]
+                    d = 0.0
                 m = cap[k]
-                tau[k] = m if t > m else (-m if t < -m else t)
+                if t > m or t < -m:  # capped: both PD parts scale down together
+                    d *= m / abs(t)
+                    t = m if t > m else -m
+                tau[k] = t
+                tau_d[k] = d
             c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau)
             if visc > 0:
                 tv = -visc * v_before[pivot_k]
@@ -132,7 +142,9 @@ class PDMuscles:
             v_after = [s[1] for s in states]
             for k in joints:
                 t = tau[k]
-                work[k] += t * 0.5 * (v_before[k] + v_after[k]) * dt
+                vm = 0.5 * (v_before[k] + v_after[k]) * dt
+                work[k] += t * vm
+                dwork[k] += tau_d[k] * vm
                 tau_sum[k] += t
                 tau_sq[k] += t * t * dt
                 q[k] = states[k][0]
@@ -143,6 +155,7 @@ class PDMuscles:
             v_before = v_after
         self._ref = np.array(ref)
         self.last_rates = v_before
+        self.last_damping_work = np.array(dwork)
         tau_sum_a = np.array(tau_sum)
         work_a, tau_sq_a = np.array(work), np.array(tau_sq)
         return tau_sum_a / self.substeps, work_a, tau_sq_a, fwork

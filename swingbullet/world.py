@@ -234,6 +234,11 @@ class SwingWorld:
         return out
 
     @property
+    def last_damping_work(self) -> np.ndarray:
+        """(J,) work of the damping part of each PD torque during the last step, J."""
+        return self._muscles.last_damping_work
+
+    @property
     def target(self) -> np.ndarray:
         """Current PD targets (nan for torque-driven joints)."""
         t = self._muscles.target.copy()

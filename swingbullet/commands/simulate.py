@@ -12,7 +12,7 @@ from ..controllers import make_controller
 from .._display import check_display
 from ..episode import check_episode_size, run_episode
 from ..errors import UserError
-from ..outputs import check_results_dir, results_dir, write_episode
+from ..outputs import check_results_dir, log_budget, results_dir, write_episode
 from ..rundir import write_with
 from ..params import load_params, parse_override
 from ..riders import RIDERS, get_rider, model_help, rider_names
@@ -158,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
+    log_budget(summ)
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)

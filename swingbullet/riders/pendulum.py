@@ -45,6 +45,7 @@ class PendulumRider(Rider):
     sections = {"sim": SimParams, "pendulum": PendulumParams}
     postures = ("stand", "squat")
     start_posture = "stand"
+    pump_event = "stand"
     reference_controller = "bangbang"
     swing_angle_from_com = False  # the rope angle
     effort_needs_com = False  # effort: positive work

@@ -69,6 +69,7 @@ class SeatedRider(SwingRider):
     sections = {"sim": HumanoidSimParams, "swing": SwingParams, "seated": SeatedParams}
     postures = ("upright", "lean")
     start_posture = "upright"
+    pump_event = "lean back"
     reference_controller = "heuristic"  # no length to switch: bang-bang does not apply
     controllers = {"heuristic": SeatedHeuristic}
     controller_hints = {"bangbang": "bangbang changes the rider's length; for the seated model use "

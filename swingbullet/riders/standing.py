@@ -91,6 +91,7 @@ class StandingRider(SwingRider):
     sections = {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams}
     postures = ("stand", "squat")
     start_posture = "stand"
+    pump_event = "stand"
     reference_controller = "bangbang"
     controllers = {"heuristic": StandingHeuristic, "bangbang": BangBangController}
 
