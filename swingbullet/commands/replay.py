@@ -1,7 +1,8 @@
 """``swingbullet replay PATH --out DIR``: run an evolved genome in its world and analyse how it pumps.
 
 Writes what ``simulate`` writes (trajectory.csv, summary.json, angle.png,
-energy.png, animation.gif with --gif) plus pump_phase.png and pump_events.csv
+energy.png, animation.gif with --gif) plus pump_phase.png, pump_phase_amplitude.png (the
+stand-up or lean-back angle against amplitude, beside published findings on people) and pump_events.csv
 (swing angle and phase at each stand-up and squat, or lean and leg swing),
 action_map.png (each joint against swing angle and rate) and amplitude.png
 (amplitude per half cycle against the bang-bang rider from the same start).
@@ -24,7 +25,7 @@ from .inspect import add_trust_argument
 from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
 
 log = logging.getLogger(__name__)
-REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png")
+REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png", "pump_phase_amplitude.png")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
