@@ -27,8 +27,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..pump_metrics import PUMP_KIND
 from ..recording import Recording
+from ..riders import get_rider
 
 STATEMENTS = {
     "standing": "Wirkus, Rand & Ruina 1998: the exact-map optimum stands at the bottom (angle 0) and squats at "
@@ -50,14 +50,14 @@ def turning_points(rec: Recording) -> tuple[np.ndarray, np.ndarray]:
 
 
 def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None = None) -> dict[str, Any]:
-    """Per event of ``kind`` (default: the model's, :data:`swingbullet.pump_metrics.PUMP_KIND`).
+    """Per event of ``kind`` (default: the rider's ``pump_event``).
 
     Returns ``kind``; ``points``: list of {t_s, amplitude_deg, angle_past_bottom_deg, phase_deg}, the
     amplitude being that of the last turning point before the event (the first event of a half cycle
     only, so chatter cannot outweigh the rest); ``slope_deg_per_deg`` and ``intercept_deg`` of the
     least-squares line angle = slope * A + intercept (None with fewer than 3 points or one amplitude).
     """
-    kind = kind or PUMP_KIND.get(rec.meta.get("model"), "stand")
+    kind = kind or get_rider(rec.meta.get("model")).pump_event
     tt, amp = turning_points(rec)
     points, used = [], set()
     for e in events:
