@@ -31,7 +31,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
-from .recording import Recording
+from .recording import Recording, split_work
 
 THIGH_MASS_FRACTION = 0.21  # seed eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
 ARM_MASS_FRACTION = 0.114  # seed eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
@@ -379,8 +379,8 @@ def mechanical_work(rec: Recording) -> Effort:
     Each control step's work of each joint is counted as positive or negative as a
     whole; the total is the net work.
     """
-    w = np.asarray(rec.work, dtype=float)
-    return Effort.of({"positive": float(np.clip(w, 0, None).sum()), "negative": float(np.clip(w, None, 0).sum())})
+    positive, negative = split_work(rec.work)
+    return Effort.of({"positive": float(positive), "negative": float(negative)})
 
 
 def metabolic_energy(rec: Recording, efficiency: float = MUSCLE_EFFICIENCY_SEED,

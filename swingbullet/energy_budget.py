@@ -40,7 +40,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .recording import Recording
+from .recording import Recording, split_work
 
 STOP_TOL_RAD = math.radians(1.0)  # rad: a joint this near its limit (or past it) is at its stop
 STOP_TOL_M = 1e-3  # m: the same for prismatic joints (the pendulum's length)
@@ -111,8 +111,9 @@ def step_terms(rec: Recording, stop_tol_rad: float = STOP_TOL_RAD, stop_tol_m: f
     if lower is not None and upper is not None and len(lower) == work.shape[1]:
         contact = stop_contacts(rec.q, rec.qd, np.asarray(lower), np.asarray(upper), rec.joint_units,
                                 stop_tol_rad, stop_tol_m, rate_tol)
-    parts = {"swing_energy_gained": np.diff(e), "muscle_positive_work": np.clip(work, 0, None).sum(axis=1),
-             "muscle_negative_work": np.clip(work, None, 0).sum(axis=1), "friction_work": fric,
+    positive, negative = split_work(work, axis=1)
+    parts = {"swing_energy_gained": np.diff(e), "muscle_positive_work": positive,
+             "muscle_negative_work": negative, "friction_work": fric,
              "lost_in_stops": np.where(contact, resid, 0.0), "integrator_residual": np.where(contact, 0.0, resid)}
     return parts, contact
 

@@ -148,8 +148,32 @@ def coerce_value(value: Any, ftype: type, name: str) -> Any:
 _TYPES = {"float": float, "int": int, "bool": bool, "str": str}
 
 
-def _field_type(f: dataclasses.Field) -> type:
+def field_type(f: dataclasses.Field) -> type:
+    """The Python type of a :func:`param` field (annotations may be strings)."""
     return _TYPES[f.type] if isinstance(f.type, str) else f.type
+
+
+def check_field(f: dataclasses.Field, v: Any, name: str) -> None:
+    """Apply a :func:`param` field's rules (positive, nonneg, minimum, maximum, choices) to ``v``; UserError."""
+    md = f.metadata
+    if md.get("positive") and not v > 0:
+        raise UserError(f"parameter {name} must be positive, got {v}")
+    if md.get("nonneg") and v < 0:
+        raise UserError(f"parameter {name} must not be negative, got {v}")
+    unit = "" if md.get("unit", "-") == "-" else f" {md['unit']}"
+    if md.get("minimum") is not None and v < md["minimum"]:
+        raise UserError(f"parameter {name} must be at least {md['minimum']:g}{unit}, got {v:g}")
+    if md.get("maximum") is not None and v > md["maximum"]:
+        raise UserError(f"parameter {name} must be at most {md['maximum']:g}{unit}, got {v:g}")
+    if md.get("choices") and v not in md["choices"]:
+        raise UserError(f"parameter {name} must be one of {', '.join(md['choices'])}, got {v!r}")
+
+
+def convert_field(f: dataclasses.Field, raw: Any, name: str) -> Any:
+    """A TOML value or command-line string for field ``f``: converted to its type and checked."""
+    v = coerce_value(raw, field_type(f), name)
+    check_field(f, v, name)
+    return v
 
 
 def parse_override(text: str) -> tuple[str, str]:
@@ -158,6 +182,22 @@ def parse_override(text: str) -> tuple[str, str]:
         raise UserError(f"--param {text!r} is not KEY=VALUE (e.g. --param swing.length=2.2)")
     key, value = text.split("=", 1)
     return key.strip(), value.strip()
+
+
+def episode_overrides(param_overrides: Any, episode_s: float,
+                      theta0_deg: float | None = None) -> dict[str, Any]:
+    """The world parameters of one evolution episode as dotted overrides.
+
+    ``param_overrides`` (a mapping or ``(key, value)`` pairs) are the run's own, then
+    the episode length ``episode_s`` (s) and start angle ``theta0_deg`` (deg; None:
+    the rider's ``sim.theta0_deg``). Evolution, replay and compare all build a
+    genome's world from this.
+    """
+    over = dict(param_overrides)
+    over["sim.duration"] = episode_s
+    if theta0_deg is not None:
+        over["sim.theta0_deg"] = theta0_deg
+    return over
 
 
 def load_params(model: str, config: str | Path | None = None,
@@ -200,21 +240,7 @@ def load_params(model: str, config: str | Path | None = None,
             if key not in fields:
                 raise UserError(f"unknown parameter {dotted!r} for model {model}: "
                                 f"see `swingbullet params --model {model}`")
-            f = fields[key]
-            v = coerce_value(val, _field_type(f), dotted)
-            md = f.metadata
-            if md["positive"] and not v > 0:
-                raise UserError(f"parameter {dotted} must be positive, got {v}")
-            if md["nonneg"] and v < 0:
-                raise UserError(f"parameter {dotted} must not be negative, got {v}")
-            unit = "" if md["unit"] == "-" else f" {md['unit']}"
-            if md.get("minimum") is not None and v < md["minimum"]:
-                raise UserError(f"parameter {dotted} must be at least {md['minimum']:g}{unit}, got {v:g}")
-            if md.get("maximum") is not None and v > md["maximum"]:
-                raise UserError(f"parameter {dotted} must be at most {md['maximum']:g}{unit}, got {v:g}")
-            if md["choices"] and v not in md["choices"]:
-                raise UserError(f"parameter {dotted} must be one of {', '.join(md['choices'])}, got {v!r}")
-            kwargs[key] = v
+            kwargs[key] = convert_field(fields[key], val, dotted)
         sections[sname] = cls(**kwargs)
     params = Params(model, sections)
     _check_consistency(params)

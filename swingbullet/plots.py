@@ -16,13 +16,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .recording import Recording
+from .mpl import pyplot
 
-from .recording import Recording  # noqa: E402
+plt = pyplot()
 
 DPI = 110  # dots per inch of every PNG
 

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
-from .recording import Recording, half_cycle_peaks
+from .recording import Recording, half_cycle_peaks, split_work
 from .riders import get_rider
 
 
@@ -97,8 +97,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     nothing was gained).
     """
     work = np.asarray(rec.work, dtype=float)
-    wp = float(np.clip(work, 0, None).sum())
-    wn = float(np.clip(work, None, 0).sum())
+    wp, wn = (float(x) for x in split_work(work))
     if metabolic_J is None:
         metabolic_J = wp / efficiency + abs(wn) / negative_efficiency
     duration = float(rec.t[-1] - rec.t[0]) if len(rec.t) > 1 else 0.0

@@ -77,12 +77,12 @@ class Recording:
         return self.status == "ok"
 
     def positive_work(self) -> float:
-        """Total positive actuator work, J."""
-        return float(np.clip(self.work, 0.0, None).sum())
+        """Total positive actuator work, J (:func:`split_work`)."""
+        return float(split_work(self.work)[0])
 
     def negative_work(self) -> float:
-        """Total negative actuator work (<= 0), J."""
-        return float(np.clip(self.work, None, 0.0).sum())
+        """Total negative actuator work (<= 0), J (:func:`split_work`)."""
+        return float(split_work(self.work)[1])
 
     def energy_balance_error(self) -> np.ndarray:
         """(T,) E(t) - E(0) - actuator work - friction work: zero for exact physics, J."""
@@ -109,6 +109,13 @@ class Recording:
             w.writerow(cols)
             for row in arr:
                 w.writerow([f"{v:.9g}" for v in row])
+
+
+def split_work(work: np.ndarray, axis: int | None = None) -> tuple[Any, Any]:
+    """(positive, negative) parts of actuator work, J: each control step's work of each joint
+    counts as positive or negative as a whole; summed over ``axis`` (None: everything)."""
+    w = np.asarray(work, dtype=float)
+    return np.clip(w, 0.0, None).sum(axis=axis), np.clip(w, None, 0.0).sum(axis=axis)
 
 
 def half_cycle_peaks(theta: np.ndarray, hysteresis: float = math.radians(0.5)) -> np.ndarray:

@@ -8,8 +8,8 @@ positive. Every link has an ``<inertial>`` (a link without one silently
 weighs 1 kg in PyBullet). There are no collision shapes: contacts play no part.
 
 The default-parameter files are shipped in ``urdf/`` (``swingbullet urdf``
-rewrites them); the world writes the file for the current parameters into the
-run's cache and loads it.
+rewrites them); the world writes the file for the current parameters into a
+cache (:mod:`.urdf_cache`) and loads it.
 """
 
 from __future__ import annotations
@@ -46,8 +46,12 @@ class ModelGeometry:
     extra: dict[str, float] = field(default_factory=dict)
 
 
-class _Urdf:
-    """Tiny URDF writer."""
+class UrdfWriter:
+    """Tiny URDF writer: ``link`` (mass, COM, principal inertia, visual) and ``joint``; ``text()``.
+
+    With :func:`cylinder`, :func:`sphere`, :func:`box`, :func:`rod_inertia` and
+    :func:`add_swing` it is what a rider's ``build`` uses.
+    """
 
     def __init__(self, name: str) -> None:
         self.root = ET.Element("robot", name=name)
@@ -96,7 +100,7 @@ def _material(rgba: str) -> str:
     return "rgba_" + "_".join(f"{float(c):.2f}".replace(".", "") for c in rgba.split())
 
 
-def _cylinder(length: float, radius: float, center: tuple[float, float, float], along_x: bool = False,
+def cylinder(length: float, radius: float, center: tuple[float, float, float], along_x: bool = False,
               rgba: str = "0.8 0.6 0.4 1") -> ET.Element:
     vis = ET.Element("visual")
     ET.SubElement(vis, "origin", xyz=_xyz(center), rpy=f"0 {_f(math.pi / 2) if along_x else '0'} 0")
@@ -107,7 +111,7 @@ def _cylinder(length: float, radius: float, center: tuple[float, float, float], 
     return vis
 
 
-def _sphere(radius: float, rgba: str) -> ET.Element:
+def sphere(radius: float, rgba: str) -> ET.Element:
     vis = ET.Element("visual")
     ET.SubElement(vis, "origin", xyz="0 0 0", rpy="0 0 0")
     geom = ET.SubElement(vis, "geometry")
@@ -117,7 +121,7 @@ def _sphere(radius: float, rgba: str) -> ET.Element:
     return vis
 
 
-def _box(size: tuple[float, float, float], center: tuple[float, float, float], rgba: str) -> ET.Element:
+def box(size: tuple[float, float, float], center: tuple[float, float, float], rgba: str) -> ET.Element:
     vis = ET.Element("visual")
     ET.SubElement(vis, "origin", xyz=_xyz(center), rpy="0 0 0")
     geom = ET.SubElement(vis, "geometry")
@@ -127,19 +131,19 @@ def _box(size: tuple[float, float, float], center: tuple[float, float, float], r
     return vis
 
 
-def _rod_inertia(m: float, length: float) -> tuple[float, float, float]:
+def rod_inertia(m: float, length: float) -> tuple[float, float, float]:
     """Uniform rod along z: (Ixx, Iyy, Izz) about its COM, kg m^2."""
     it = m * length ** 2 / 12.0
     return (it, it, max(1e-3 * it, 1e-9))
 
 
-def _limb(u: _Urdf, seg: Segment, direction: float, rgba: str, along_x: bool = False) -> None:
+def _limb(u: UrdfWriter, seg: Segment, direction: float, rgba: str, along_x: bool = False) -> None:
     """A uniform rod link from its joint along +z (direction=+1) or -z (-1), or +x when along_x."""
     half = direction * seg.length / 2
     com = (half, 0.0, 0.0) if along_x else (0.0, 0.0, half)
     it, ia = seg.inertia_transverse, seg.inertia_axial
     inertia = (ia, it, it) if along_x else (it, it, ia)
-    u.link(seg.name, seg.mass, com, inertia, _cylinder(seg.length, _LIMB_RADIUS, com, along_x, rgba))
+    u.link(seg.name, seg.mass, com, inertia, cylinder(seg.length, _LIMB_RADIUS, com, along_x, rgba))
 
 
 def _rope_lengths(params: Params, grip_height: float | None) -> list[float]:
@@ -154,18 +158,18 @@ def _rope_lengths(params: Params, grip_height: float | None) -> list[float]:
     return [upper] * (n - 1) + [grip_height]
 
 
-def _swing(u: _Urdf, params: Params, grip_height: float | None) -> tuple[list[str], list[str], float]:
+def add_swing(u: UrdfWriter, params: Params, grip_height: float | None) -> tuple[list[str], list[str], float]:
     """Pivot base, rope links and seat. Returns (rope link names, joint names, seat link name)."""
     sw = params.swing
     lengths = _rope_lengths(params, grip_height)
-    u.link("pivot", 0.0, (0, 0, 0), (0, 0, 0), _box((0.3, 0.6, 0.05), (0, 0, 0.03), "0.3 0.3 0.3 1"))
+    u.link("pivot", 0.0, (0, 0, 0), (0, 0, 0), box((0.3, 0.6, 0.05), (0, 0, 0.03), "0.3 0.3 0.3 1"))
     parent, origin = "pivot", (0.0, 0.0, 0.0)
     names, joints = [], []
     for i, length in enumerate(lengths):
         name = "rod" if sw.kind == "rod" else f"rope_{i + 1}"
         m = sw.rope_mass * length / sw.length
-        u.link(name, m, (0, 0, -length / 2), _rod_inertia(m, length),
-               _cylinder(length, _ROPE_RADIUS, (0, 0, -length / 2), rgba="0.5 0.5 0.55 1"))
+        u.link(name, m, (0, 0, -length / 2), rod_inertia(m, length),
+               cylinder(length, _ROPE_RADIUS, (0, 0, -length / 2), rgba="0.5 0.5 0.55 1"))
         jname = "pivot" if i == 0 else f"chain_{i + 1}"
         u.joint(jname, "continuous", parent, name, origin)
         names.append(name)
@@ -175,7 +179,7 @@ def _swing(u: _Urdf, params: Params, grip_height: float | None) -> tuple[list[st
                     sw.seat_mass * (sw.seat_width ** 2 + _SEAT_THICKNESS ** 2) / 12,
                     sw.seat_mass * (sw.seat_width ** 2 + 0.2 ** 2) / 12)
     u.link("seat", sw.seat_mass, (0, 0, -_SEAT_THICKNESS / 2), seat_inertia,
-           _box((sw.seat_width, 0.2, _SEAT_THICKNESS), (0, 0, -_SEAT_THICKNESS / 2), "0.55 0.35 0.2 1"))
+           box((sw.seat_width, 0.2, _SEAT_THICKNESS), (0, 0, -_SEAT_THICKNESS / 2), "0.55 0.35 0.2 1"))
     u.joint("seat_fix", "fixed", parent, "seat", origin)
     return names, joints, lengths
 
@@ -191,13 +195,13 @@ def _lim(limits_on: bool, lo_deg: float, hi_deg: float) -> tuple[float, float] |
 def build_pendulum(params: Params) -> ModelGeometry:
     """The seed's variable-length pendulum: rope angle, prismatic length, optional flywheel."""
     p = params.pendulum
-    u = _Urdf("swingbullet_pendulum")
-    u.link("pivot", 0.0, (0, 0, 0), (0, 0, 0), _box((0.3, 0.6, 0.05), (0, 0, 0.03), "0.3 0.3 0.3 1"))
+    u = UrdfWriter("swingbullet_pendulum")
+    u.link("pivot", 0.0, (0, 0, 0), (0, 0, 0), box((0.3, 0.6, 0.05), (0, 0, 0.03), "0.3 0.3 0.3 1"))
     it = p.rope_mass * p.l_stand ** 2 / 12
     u.link("rope", p.rope_mass, (0, 0, -p.l_stand / 2), (it, it, 1e-9),
-           _cylinder(p.l_stand, _ROPE_RADIUS, (0, 0, -p.l_stand / 2), rgba="0.5 0.5 0.55 1"))
+           cylinder(p.l_stand, _ROPE_RADIUS, (0, 0, -p.l_stand / 2), rgba="0.5 0.5 0.55 1"))
     u.joint("pivot", "continuous", "pivot", "rope", (0, 0, 0))
-    u.link("bob", p.mass, (0, 0, 0), (_POINT_INERTIA,) * 3, _sphere(0.15, "0.85 0.3 0.25 1"))
+    u.link("bob", p.mass, (0, 0, 0), (_POINT_INERTIA,) * 3, sphere(0.15, "0.85 0.3 0.25 1"))
     u.joint("length", "prismatic", "rope", "bob", (0, 0, 0), axis="0 0 -1",
             limit=(p.l_stand, p.l_squat), effort=p.length_force)
     joints = ["length"]
@@ -205,7 +209,7 @@ def build_pendulum(params: Params) -> ModelGeometry:
     if p.flywheel:
         i_axis = 0.5 * p.flywheel_mass * p.flywheel_radius ** 2
         i_dia = 0.25 * p.flywheel_mass * p.flywheel_radius ** 2
-        vis = _cylinder(0.03, p.flywheel_radius, (0, 0, 0), rgba="0.2 0.4 0.8 1")
+        vis = cylinder(0.03, p.flywheel_radius, (0, 0, 0), rgba="0.2 0.4 0.8 1")
         vis.find("origin").set("rpy", f"{_f(math.pi / 2)} 0 0")
         u.link("flywheel", p.flywheel_mass, (0, 0, 0), (i_dia, i_axis, i_dia), vis)
         u.joint("flywheel", "continuous", "bob", "flywheel", (0, 0, 0), effort=p.flywheel_torque)
@@ -219,8 +223,8 @@ def build_standing(params: Params) -> ModelGeometry:
     s = params.standing
     lim = params.sim.limits
     seg = standing_segments(s.height, s.mass)
-    u = _Urdf("swingbullet_standing")
-    ropes, _, lengths = _swing(u, params, s.grip_height)
+    u = UrdfWriter("swingbullet_standing")
+    ropes, _, lengths = add_swing(u, params, s.grip_height)
     skin, cloth = "0.9 0.75 0.6 1", "0.2 0.45 0.7 1"
     _limb(u, seg["shank"], +1, cloth)
     u.joint("ankle", _rev(lim), "seat", "shank", (0, 0, 0), AXIS_CW, _lim(lim, s.ankle_min_deg, s.ankle_max_deg),
@@ -232,7 +236,7 @@ def build_standing(params: Params) -> ModelGeometry:
     u.joint("hip", _rev(lim), "thigh", "torso", (0, 0, seg["thigh"].length), AXIS_CW,
             _lim(lim, s.hip_min_deg, s.hip_max_deg), s.hip_torque)
     head = seg["head"]
-    u.link("head", head.mass, (0, 0, 0), (head.inertia_transverse,) * 3, _sphere(head.radius, skin))
+    u.link("head", head.mass, (0, 0, 0), (head.inertia_transverse,) * 3, sphere(head.radius, skin))
     u.joint("neck", "fixed", "torso", "head", (0, 0, seg["torso"].length + head.radius))
     _limb(u, seg["upper_arm"], -1, skin)
     u.joint("shoulder", _rev(lim), "torso", "upper_arm", (0, 0, seg["torso"].length), AXIS_CCW,
@@ -261,8 +265,8 @@ def build_seated(params: Params) -> ModelGeometry:
     grip_height = SEATED_GRIP_FRACTION * s.height if s.arms else None
     if grip_height is not None and grip_height >= params.swing.length:
         grip_height = 0.5 * params.swing.length
-    u = _Urdf("swingbullet_seated")
-    ropes, _, lengths = _swing(u, params, grip_height)
+    u = UrdfWriter("swingbullet_seated")
+    ropes, _, lengths = add_swing(u, params, grip_height)
     cloth = "0.2 0.45 0.7 1"
     _limb(u, seg["thigh"], +1, cloth, along_x=True)
     u.joint("seat_thigh", "fixed", "seat", "thigh", (SEATED_HIP_X, 0, 0.05))

@@ -1,7 +1,7 @@
 """Closed forms of swingbullet.analytic against independent numerical integration.
 
 Every ODE here is written out in the test itself (not taken from
-swingbullet.models) so that the check is independent of the models package.
+swingbullet.theory) so that the check is independent of the models package.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ import pytest
 
 from swingbullet import analytic
 from swingbullet.cli import main
-from swingbullet.models import MODELS
+from swingbullet.theory import MODELS
 
 
 def test_list_names_every_model_with_units(capsys):

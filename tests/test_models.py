@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from swingbullet import analytic
-from swingbullet.models import (MODELS, AdaptivePendulumParams, BarbellParams, BodyHistoryParams,
+from swingbullet.theory import (MODELS, AdaptivePendulumParams, BarbellParams, BodyHistoryParams,
                                 DampedPendulumParams, HingedParams, LengthHistoryParams, SeedSeatedParams,
                                 SinePendulumParams, SquarePendulumParams, build_params, run_adaptive_pendulum,
                                 run_barbell, run_body_history, run_damped_pendulum, run_hinged,

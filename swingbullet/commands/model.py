@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..models import MODELS, build_params, describe_params
+from ..theory import MODELS, build_params, describe_params
 from ..outputs import check_results_dir, results_dir
 from ..params import parse_override
 from ..rundir import write_json_atomic, write_with

@@ -44,14 +44,7 @@ def genome_params(args: argparse.Namespace, genome):
     if args.model is not None and args.model != model:
         raise UserError(f"{genome.path} holds a genome evolved for the {model} model, not {args.model}: "
                         f"drop --model or give a genome of the {args.model} model")
-    base = genome_overrides(genome)
-    if args.duration is not None:
-        base.pop("sim.duration")
-    if args.theta0 is not None:
-        base.pop("sim.theta0_deg")
-    ns = argparse.Namespace(**vars(args))
-    ns.param = [f"{k}={v}" for k, v in base.items()] + list(args.param)
-    return params_from_args(ns, model)
+    return params_from_args(args, model, base=genome_overrides(genome))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -6,6 +6,7 @@ import argparse
 import logging
 import math
 from pathlib import Path
+from typing import Any
 
 from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
@@ -64,10 +65,11 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
 
-def params_from_args(args: argparse.Namespace, model: str | None = None):
-    """Parameters from --config, the shorthand flags and --param overrides (validated)."""
+def params_from_args(args: argparse.Namespace, model: str | None = None, base: dict[str, Any] | None = None):
+    """Parameters from --config, ``base`` overrides (replay: the genome's episode), then the shorthand
+    flags and --param overrides (validated)."""
     model = model or args.model
-    overrides: dict[str, str] = {}
+    overrides: dict[str, Any] = dict(base or {})
     if args.swing is not None or args.links is not None:
         if "swing" not in get_rider(model).sections:
             on_swing = [n for n, r in RIDERS.items() if "swing" in r.sections]

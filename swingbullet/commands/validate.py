@@ -58,9 +58,8 @@ def format_table(rows: list[Row]) -> str:
 
 
 def _plot(check: Check, plot: Plot, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for c in plot.curves:
         style = dict(lw=1.2)

@@ -71,18 +71,16 @@ class _Context:
     """A worker's world, network builder and fitness function for one spec."""
 
     def __init__(self, spec: EvalSpec) -> None:
-        from ..params import load_params
+        from ..params import episode_overrides, load_params
         from ..riders import get_rider
         from ..world import SwingWorld
         from .fitness import NEEDS_COM, FitnessWeights, get_preset
         from .network import MLPSpec, input_transform
-        overrides: dict[str, Any] = dict(spec.param_overrides)
-        overrides["sim.duration"] = spec.episode_s
-        params = load_params(spec.model, overrides=overrides)
+        params = load_params(spec.model, overrides=episode_overrides(spec.param_overrides, spec.episode_s,
+                                                                     spec.theta0_deg))
         self.spec = spec
         self.world = SwingWorld(params)
-        theta0 = spec.theta0_deg if spec.theta0_deg is not None else params.sim.theta0_deg
-        self.world.reset(math.radians(theta0))
+        self.world.reset(math.radians(params.sim.theta0_deg))
         self.world.save()
         self.centre, self.scale = input_transform(self.world)
         self.n_actions = len(self.world.action_names)

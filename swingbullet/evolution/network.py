@@ -53,6 +53,18 @@ class MLPSpec:
         return {"sizes": list(self.sizes), "hidden_activation": self.hidden_activation,
                 "output_activation": self.output_activation}
 
+    def node_keys(self) -> list[list[int]]:
+        """Node keys per layer in neat-python's layout: inputs -1..-n, outputs 0..m-1, hidden nodes
+        numbered layer by layer from m (what export and the network drawing share)."""
+        n_out = self.sizes[-1]
+        keys = [[-(i + 1) for i in range(self.sizes[0])]]
+        nxt = n_out
+        for size in self.sizes[1:-1]:
+            keys.append(list(range(nxt, nxt + size)))
+            nxt += size
+        keys.append(list(range(n_out)))
+        return keys
+
 
 class MLP:
     """A fixed MLP evaluated with numpy; ``activate(x) -> y``."""

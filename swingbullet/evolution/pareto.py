@@ -75,9 +75,8 @@ def write_csv(points: Sequence[ParetoPoint], path: str | Path) -> None:
 
 def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, title: str = "") -> None:
     """pareto.png: final amplitude against effort per joule, one labelled point per run, the knee marked."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5), layout="constrained")
     knee = knee_index(points)
     nd = non_dominated(points)

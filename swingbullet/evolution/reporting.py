@@ -80,9 +80,8 @@ def plot_fitness(path: Path, rows: list[dict[str, Any]], title: str, preset: str
     Percentiles stay inside the population's range, so a band never crosses a bound the fitness
     cannot (eq. 71 is >= 0). Rows from before the percentile columns existed get the mean only.
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     g = np.array([r["generation"] for r in rows])
     col = lambda k: np.array([float(r.get(k, math.nan)) for r in rows])  # noqa: E731
     fig, ax = plt.subplots(figsize=(9, 4.8), layout="constrained")
@@ -118,9 +117,8 @@ def _species_colours(n: int) -> list[Any]:
 
 def plot_species(path: Path, rows: list[dict[str, Any]]) -> None:
     """species.png: stacked species sizes per generation (NEAT), one distinct colour per species."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     sizes = [dict((int(a), int(b)) for a, b in (t.split(":") for t in r.get("species_sizes", "").split()))
              for r in rows]
     ids = sorted({sid for s in sizes for sid in s})

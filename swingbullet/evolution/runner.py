@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import UserError
-from ..params import load_params
+from ..params import episode_overrides, load_params
 from ..rundir import DirLock, check_writable, remove_temporaries, write_atomic, write_json_atomic
 from . import checkpoint as ckpt
 from .algorithms import Algorithm, make_algorithm
@@ -67,15 +67,13 @@ def _model_io(rc: RunConfig) -> dict[str, Any]:
     from ..episode import check_episode_size
     from ..world import SwingWorld
     from .network import input_transform
-    overrides: dict[str, Any] = dict(rc.param_overrides)
-    overrides["sim.duration"] = rc.episode_s
-    params = load_params(rc.model, overrides=overrides)
+    params = load_params(rc.model, overrides=episode_overrides(rc.param_overrides, rc.episode_s, rc.theta0_deg))
     with SwingWorld(params) as world:
         check_episode_size(world, rc.episode_s)
         centre, scale = input_transform(world)
         return {"inputs": list(world.observation_names), "outputs": list(world.action_names),
                 "centre": centre.tolist(), "scale": scale.tolist(), "params": params.as_dict(),
-                "theta0_deg": rc.theta0_deg if rc.theta0_deg is not None else params.sim.theta0_deg}
+                "theta0_deg": params.sim.theta0_deg}
 
 
 def versions() -> dict[str, str]:

@@ -63,9 +63,8 @@ def plot_action_map(rec: Recording, path: str | Path, policy: tuple[np.ndarray, 
     One row per joint; columns: the episode coloured by the joint's target, by its torque, and
     (memoryless controllers) the policy grid with the episode drawn over it.
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     nj = len(rec.joint_names)
     cols = 3 if policy is not None else 2
     fig, axes = plt.subplots(nj, cols, figsize=(5.2 * cols, 3.6 * nj + 0.6), squeeze=False, layout="constrained")

@@ -41,9 +41,9 @@ def compare(genomes: list[Genome], duration_s: float | None = None,
     for genome, label in zip(genomes, _unique_labels(genomes)):
         over = rp.genome_overrides(genome)
         if duration_s is not None:
-            over["sim.duration"] = str(duration_s)
+            over["sim.duration"] = duration_s
         if theta0_deg is not None:
-            over["sim.theta0_deg"] = str(theta0_deg)
+            over["sim.theta0_deg"] = theta0_deg
         params = load_params(genome.doc["model"], overrides=over)
         with SwingWorld(params) as world:
             rp.check_fits(genome, world)
@@ -120,9 +120,8 @@ def read_stats(path: Path | None) -> list[tuple[int, float, float]]:
 
 def plot_comparison(results: list[dict[str, Any]], out: Path) -> None:
     """amplitude.png (half-cycle amplitude against time, references dashed) and fitness.png."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
     refs_drawn: set[str] = set()
     for i, r in enumerate(results):

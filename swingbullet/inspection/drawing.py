@@ -75,9 +75,8 @@ def draw_network(g: Graph, path: str | Path, title: str = "") -> DrawingInfo:
         raise UserError(f"cannot draw to {path}: the file name must end in {', '.join('.' + f for f in FORMATS)}")
     if path.parent and not path.parent.is_dir():
         raise UserError(f"cannot draw to {path}: directory {path.parent} does not exist")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     from matplotlib.patches import Circle, FancyArrowPatch
 
     pos = layout(g)

@@ -20,6 +20,7 @@ import math
 from typing import Any, Sequence
 
 from ..errors import UserError
+from ..evolution.network import MLPSpec
 from .source import Genome
 
 FORMATS = ("json",)
@@ -59,12 +60,7 @@ def _mlp_export(doc: dict[str, Any]) -> dict[str, Any]:
     net = doc["network"]
     sizes = list(net["sizes"])
     n_out = sizes[-1]
-    keys = [[-(i + 1) for i in range(sizes[0])]]
-    nxt = n_out
-    for size in sizes[1:-1]:
-        keys.append(list(range(nxt, nxt + size)))
-        nxt += size
-    keys.append(list(range(n_out)))
+    keys = MLPSpec(tuple(sizes), net["hidden_activation"], net["output_activation"]).node_keys()
     nodes, conns = [], []
     last = len(net["layers"]) - 1
     for li, layer in enumerate(net["layers"]):

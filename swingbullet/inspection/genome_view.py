@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ..evolution.network import MLPSpec
 from .source import Genome
 
 
@@ -121,13 +122,7 @@ def graph_of(doc: dict[str, Any]) -> Graph:
 
 def _mlp_graph(net: dict[str, Any], in_names: list[str], out_names: list[str], meta: dict[str, Any]) -> Graph:
     sizes = list(net["sizes"])
-    n_out = sizes[-1]
-    keys: list[list[int]] = [[-(i + 1) for i in range(sizes[0])]]
-    nxt = n_out
-    for size in sizes[1:-1]:
-        keys.append(list(range(nxt, nxt + size)))
-        nxt += size
-    keys.append(list(range(n_out)))
+    keys = MLPSpec(tuple(sizes), net["hidden_activation"], net["output_activation"]).node_keys()
     nodes: list[dict[str, Any]] = [dict(key=k, kind="input", name=in_names[i], activation="identity",
                                         aggregation="none", bias=0.0, response=1.0) for i, k in enumerate(keys[0])]
     conns: list[tuple[int, int, float, bool]] = []

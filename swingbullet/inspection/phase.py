@@ -185,9 +185,8 @@ def plot_phase(events: list[PumpEvent], stats: dict[str, Any], path: str | Path,
     """pump_phase.png: per event kind (one column each), the histogram of the swing angle past the
     bottom at the decision (with a Gaussian fit when there are ``MIN_FIT_EVENTS`` events or more) and
     the histogram of the phase in the half cycle."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     kinds = list(stats) or ["(no pumps)"]
     fig, axes = plt.subplots(2, len(kinds), figsize=(max(5.0 * len(kinds), 6.0), 7.0), squeeze=False,
                              layout="constrained")

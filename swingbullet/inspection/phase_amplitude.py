@@ -108,9 +108,8 @@ def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
 
 def plot_phase_amplitude(data: dict[str, Any], model: str, path: str | Path, title: str = "") -> None:
     """pump_phase_amplitude.png: :func:`draw_phase_amplitude` with the published statements as text."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
     draw_phase_amplitude(ax, data, model)
     note = (data.get("statement") or "") + "\n" + data.get("post_2007", "")

@@ -24,7 +24,7 @@ from ..episode import run_episode
 from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, evaluate as score, model_effort
 from ..evolution.genome_io import controller_from_best
-from ..params import Params
+from ..params import Params, episode_overrides
 from ..recording import Recording, half_cycle_peaks
 from .phase import analyse as analyse_phase
 from .phase import channels_for, plot_phase, pump_events
@@ -60,10 +60,7 @@ def check_fits(genome: Genome, world: Any) -> None:
 def genome_overrides(genome: Genome) -> dict[str, str]:
     """The world parameters of the genome's evolution episode, as dotted overrides."""
     doc = genome.doc
-    over = {k: str(v) for k, v in doc.get("param_overrides", {}).items()}
-    over["sim.duration"] = str(doc["episode_s"])
-    over["sim.theta0_deg"] = str(doc["theta0_deg"])
-    return over
+    return episode_overrides(doc.get("param_overrides", {}), doc["episode_s"], doc["theta0_deg"])
 
 
 @dataclass
@@ -160,9 +157,8 @@ def analyse(rp: Replay) -> dict[str, Any]:
 
 def plot_amplitude(rp: Replay, path: str | Path) -> None:
     """amplitude.png: half-cycle amplitude against time, genome and reference rider, with theta faint."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(rp.rec.t, np.degrees(np.abs(rp.rec.theta)), color="#1f5fbf", lw=0.4, alpha=0.3)
     ax.plot(rp.reference.t, np.degrees(np.abs(rp.reference.theta)), color="#c0392b", lw=0.4, alpha=0.3)

@@ -19,9 +19,8 @@ def _read(path: Path) -> dict[str, list[float]]:
 
 def plot_learning(run_dir: Path) -> Path:
     """Write ``learning.png`` (return and amplitude per episode, evaluations as lines) beside the CSVs."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     train, ev = _read(run_dir / "learning.csv"), _read(run_dir / "eval.csv")
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for ax, key, label in ((ax1, "return", "return (= fitness)"), (ax2, "amplitude_deg", "amplitude, deg")):

@@ -2,7 +2,7 @@
 
 A check is a function ``check(quick: bool) -> CheckResult``; it runs PyBullet
 scenarios and compares them with a closed form (``swingbullet.analytic``) or a
-scipy model (``swingbullet.models``). ``quick`` shortens the simulated time for
+scipy model (``swingbullet.theory``). ``quick`` shortens the simulated time for
 the test suite. Each result holds one or more :class:`Row` (measured value,
 reference, error, tolerance, pass) and the curves a plot overlays.
 """

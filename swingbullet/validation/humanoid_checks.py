@@ -21,7 +21,7 @@ import scipy.optimize
 
 from .. import analytic
 from ..controllers import make_controller
-from ..models import BodyHistoryParams, run_body_history
+from ..theory import BodyHistoryParams, run_body_history
 from ..recording import half_cycle_peaks
 from .base import (CheckResult, Curve, FunctionController, Plot, deg, make_world, record, row, swing_energy,
                    system_com_state)

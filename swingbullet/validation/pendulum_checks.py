@@ -14,7 +14,7 @@ import numpy as np
 from .. import analytic
 from ..constants import G
 from ..controllers import make_controller
-from ..models import LengthHistoryParams, run_length_history
+from ..theory import LengthHistoryParams, run_length_history
 from ..recording import half_cycle_peaks
 from .base import (CheckResult, Curve, Plot, deg, make_world, record, row, system_com_state, turning_points,
                    upward_crossings)

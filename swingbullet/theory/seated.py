@@ -45,7 +45,8 @@ import numpy as np
 
 from ..constants import G
 from ..errors import UserError
-from .base import Trajectory, integrate, param, ramp_drive, sine_drive, spline_drive, time_grid
+from ..params import param
+from .base import Trajectory, integrate, ramp_drive, sine_drive, spline_drive, time_grid
 from .pendulum import read_history_csv
 
 

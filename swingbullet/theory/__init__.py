@@ -1,6 +1,6 @@
 """scipy models of the seed's modelling section (2.4-2.10), SI units.
 
-``MODELS`` maps a name to a :class:`~swingbullet.models.base.ModelSpec`
+``MODELS`` maps a name to a :class:`~swingbullet.theory.base.ModelSpec`
 (params dataclass with units, run function, plot function); ``swingbullet model``
 lists and runs them. The validator calls the run functions directly, in
 particular :func:`run_length_history` and :func:`run_body_history`, which take

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..constants import G
 from ..errors import UserError
-from .base import (Drive, Trajectory, constant_drive, integrate, param, sine_drive,
+from ..params import param
+from .base import (Drive, Trajectory, constant_drive, integrate, sine_drive,
                    smooth_square_drive, spline_drive, time_grid)
 from .switching import run_switched, sample
 

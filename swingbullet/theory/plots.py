@@ -7,13 +7,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .base import Trajectory
+from ..mpl import pyplot
 
-from .base import Trajectory  # noqa: E402
+plt = pyplot()
 
 _DPI = 110  # output resolution, dots per inch
 

@@ -1,8 +1,9 @@
 """Shared pieces of the scipy models: trajectories, parameters, drives, integration.
 
 A model is a function ``run(params) -> Trajectory``. Its parameters are a frozen
-dataclass whose fields carry a unit, a description and a validity rule (see
-:func:`param`); :func:`build_params` turns command-line strings into one.
+dataclass whose fields carry a unit, a description and a validity rule
+(:func:`swingbullet.params.param`, the same fields as the world's parameters);
+:func:`build_params` turns command-line strings into one.
 A *drive* is the prescribed quantity (rope length, body angle): a callable
 ``drive(t) -> (q, q_dot, q_ddot)`` that accepts floats or arrays.
 """
@@ -21,7 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from ..errors import UserError
-from ..params import coerce_value
+from ..params import check_field, convert_field
 
 RTOL = 1e-9  # relative tolerance of every model integration
 ATOL = 1e-11  # absolute tolerance (rad, rad/s)
@@ -95,20 +96,6 @@ class Trajectory:
 
 # --------------------------------------------------------------------------- parameters
 
-def param(default: Any, unit: str, doc: str, *, positive: bool = False, nonneg: bool = False,
-          choices: tuple[str, ...] | None = None) -> Any:
-    """A dataclass field carrying unit, description and validity rule."""
-    return field(default=default, metadata={"unit": unit, "doc": doc, "positive": positive,
-                                            "nonneg": nonneg, "choices": choices})
-
-
-_TYPES = {"float": float, "int": int, "bool": bool, "str": str}
-
-
-def _ftype(f: dataclasses.Field) -> type:
-    return _TYPES[f.type] if isinstance(f.type, str) else f.type
-
-
 def describe_params(cls: type) -> list[tuple[str, Any, str, str]]:
     """Rows ``(name, default, unit, description)`` of a params dataclass."""
     return [(f.name, f.default, f.metadata["unit"], f.metadata["doc"]) for f in dataclasses.fields(cls)]
@@ -125,23 +112,16 @@ def build_params(cls: type, overrides: dict[str, Any] | None = None) -> Any:
     for key, raw in (overrides or {}).items():
         if key not in fields:
             raise UserError(f"unknown parameter {key!r}: choose from {', '.join(fields)}")
-        kwargs[key] = coerce_value(raw, _ftype(fields[key]), key)
+        kwargs[key] = convert_field(fields[key], raw, key)
     obj = cls(**kwargs)
     check_params(obj)
     return obj
 
 
 def check_params(obj: Any) -> None:
-    """Apply the positive / nonneg / choices rules of every field; raise UserError."""
+    """Apply every field's rules (:func:`swingbullet.params.check_field`), then ``obj.check()``; UserError."""
     for f in dataclasses.fields(obj):
-        v = getattr(obj, f.name)
-        md = f.metadata
-        if md.get("positive") and not v > 0:
-            raise UserError(f"parameter {f.name} must be positive, got {v}")
-        if md.get("nonneg") and v < 0:
-            raise UserError(f"parameter {f.name} must not be negative, got {v}")
-        if md.get("choices") and v not in md["choices"]:
-            raise UserError(f"parameter {f.name} must be one of {', '.join(md['choices'])}, got {v!r}")
+        check_field(f, getattr(obj, f.name), f.name)
     post = getattr(obj, "check", None)
     if callable(post):
         post()

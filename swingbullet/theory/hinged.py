@@ -31,7 +31,8 @@ import numpy as np
 
 from ..constants import G
 from ..errors import UserError
-from .base import Drive, Trajectory, constant_drive, integrate, param, smooth_square_drive, time_grid
+from ..params import param
+from .base import Drive, Trajectory, constant_drive, integrate, smooth_square_drive, time_grid
 from .switching import run_switched, sample
 
 
