@@ -39,6 +39,7 @@ class BulletBody:
         self._index_names(geometry, rider)
         self._configure_dynamics()
         self.grip_constraint = None
+        self.grip_points: tuple | None = None  # (hand link, point on it, rope link, point on it), link frames
         if geometry.grip is not None:
             self._add_grip(geometry.grip)
 
@@ -83,11 +84,16 @@ class BulletBody:
         # Constraint pivots are in each link's centre-of-mass frame.
         hand_com = np.array(c.getDynamicsInfo(body, hi)[3])
         rope_com = np.array(c.getDynamicsInfo(body, ri)[3])
-        self._grip_points = (hi, np.array(hand_pt), ri, np.array(rope_pt))
+        self.grip_points = (hi, np.array(hand_pt), ri, np.array(rope_pt))
         self.grip_constraint = c.createConstraint(
             body, hi, body, ri, pb.JOINT_POINT2POINT, [0, 0, 0],
             (np.array(hand_pt) - hand_com).tolist(), (np.array(rope_pt) - rope_com).tolist())
         c.changeConstraint(self.grip_constraint, maxForce=_GRIP_MAX_FORCE)
+
+    def movable_joints(self) -> list[int]:
+        """Indices of every joint that is not fixed, in URDF order."""
+        c = self._client
+        return [j for j in range(c.getNumJoints(self.id)) if c.getJointInfo(self.id, j)[2] != pb.JOINT_FIXED]
 
     def joint_limits(self, name: str) -> tuple[float, float, bool]:
         """(lower, upper, prismatic) of a joint as the URDF gives it (lower > upper: no limit)."""
@@ -98,7 +104,7 @@ class BulletBody:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
         if self.grip_constraint is None:
             return 0.0
-        hi, hp, ri, rp = self._grip_points
+        hi, hp, ri, rp = self.grip_points
         c = self._client
         hs = c.getLinkState(self.id, hi, computeForwardKinematics=1)
         rs = c.getLinkState(self.id, ri, computeForwardKinematics=1)

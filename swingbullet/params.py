@@ -19,6 +19,9 @@ from typing import Any
 
 from .errors import UserError
 
+TORQUE_MODE_MIN_HZ = 960.0  # Hz: below this a humanoid limb under full torque runs > 3 deg past its stop
+
+
 def param(default: Any, unit: str, doc: str, *, positive: bool = False,
           nonneg: bool = False, choices: tuple[str, ...] | None = None,
           minimum: float | None = None, maximum: float | None = None) -> Any:
@@ -51,6 +54,13 @@ class SimParams:
                               choices=("target", "torque"))
     ragdoll: bool = param(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
     limits: bool = param(True, "-", "seed constrainJointAngles: enforce anatomical joint limits")
+    muscles: str = param("bullet", "-", "bullet: joint servos solved inside PyBullet, Python once per control step "
+                         "(swingbullet.muscles); python: the explicit PD law in Python at every physics step",
+                         choices=("bullet", "python"))
+    work_rule: str = param("physics", "-", "sim.muscles = bullet: physics = one stepSimulation per physics step, muscle "
+                           "work summed per physics step (exact trapezoid); control = one stepSimulation per control "
+                           "step (numSubSteps), work from the step's end states and last torque (faster, "
+                           "energy balance several times worse)", choices=("physics", "control"))
 
     @property
     def substeps(self) -> int:
@@ -60,10 +70,8 @@ class SimParams:
 
 @dataclass(frozen=True)
 class HumanoidSimParams(SimParams):
-    """Time stepping for the humanoids: 960 Hz physics, since at 240 Hz a limb driven by its
-    full torque runs up to 12 deg into a joint stop inside the hand loop (1.2 deg at 960 Hz)."""
-    physics_hz: float = param(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
-                              maximum=MAX_PHYSICS_HZ)
+    """Time stepping for the humanoids (240 Hz with the implicit muscles; sim.muscles = python needs
+    960 Hz, since at 240 Hz its explicit PD runs a limb up to 12 deg into a joint stop)."""
 
 
 @dataclass(frozen=True)
@@ -255,6 +263,15 @@ def _check_consistency(params: Params) -> None:
         raise UserError(f"control period is not a whole number of physics steps: physics_hz/control_hz = "
                         f"{sim.physics_hz:g}/{sim.control_hz:g} = {ratio:.4g}; choose sim.control_hz dividing "
                         f"sim.physics_hz (e.g. 60 with 240)")
+    from .riders import get_rider
+    rider = get_rider(params.model)
+    if sim.control_mode == "torque" and sim.physics_hz < rider.torque_mode_min_hz:
+        raise UserError(f"sim.control_mode = torque needs sim.physics_hz >= {rider.torque_mode_min_hz:g} for the "
+                        f"{rider.name} rider's joint stops to hold (PyBullet's stops act only once a joint is past "
+                        f"them: at 240 Hz a limb under full torque runs 16 deg in); got {sim.physics_hz:g}")
+    if sim.muscles == "bullet":
+        from .muscles import check_rate  # the implicit muscles' own stability rule
+        check_rate(sim.physics_hz, *rider.muscle_tau(params))
     if sim.duration * sim.control_hz < 1.0 - 1e-9:
         raise UserError(f"sim.duration {sim.duration:g} s is shorter than one control step "
                         f"(1/{sim.control_hz:g} Hz = {1.0 / sim.control_hz:g} s): give a longer duration")
@@ -267,5 +284,4 @@ def _check_consistency(params: Params) -> None:
                 if hi is not None and lo > hi:
                     raise UserError(f"joint limit {sname}.{stem}: lower {lo:g} deg > upper {hi:g} deg; "
                                     f"set {sname}.{stem}_min_deg below {sname}.{stem}_max_deg")
-    from .riders import get_rider
-    get_rider(params.model).check(params)
+    rider.check(params)

@@ -6,7 +6,9 @@ by name (``swing_angle()``, ``joint_names``). One
 side by side in one process. Measured PyBullet 3.2.7 traps are handled in the
 physics layer: inertia from the URDF, default motors and link damping off, links
 looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
-under torque control, commanded torques logged by us (:mod:`.pd_muscles`).
+under torque control. The muscles: PyBullet's servos (``sim.muscles = bullet``,
+:mod:`.bullet_muscles`, with planar kinematics for the swing angle, :mod:`.kinematics`)
+or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
 Everything that differs between swing models comes from the world's rider
 (:mod:`.riders`).
 """
@@ -23,7 +25,9 @@ import numpy as np
 from ._bullet import BulletClient, connect, pb
 from .bullet_body import BulletBody
 from .constants import G
+from .bullet_muscles import BulletMuscles
 from .errors import SimulationBlowup
+from .kinematics import PlanarKinematics
 from .params import Params
 from .pd_muscles import MuscleLayout, PDMuscles
 from .riders import Rider, get_rider
@@ -83,8 +87,10 @@ class SwingWorld:
         self._rider_mask = self._body.rider_mask
         self.rider_mass = float(self._mass[self._rider_mask].sum())
         self.total_mass = float(self._mass.sum())
-        self._setup_joints()
         self._grip_constraint = self._body.grip_constraint
+        self._kin: PlanarKinematics | None = None
+        self._kin_src = None
+        self._setup_joints()
         self.reset(math.radians(sim.theta0_deg))
         self._saved = None
 
@@ -118,8 +124,12 @@ class SwingWorld:
             fric_joints += [(self._joint_index[n], fr.joint) for n in self.geometry.body_joints]
         # Joints whose state the hot loop reads: actuated, then the pivot, then friction joints.
         read = list(dict.fromkeys(self._jidx + [self._pivot] + [j for j, _ in fric_joints]))
+        implicit = p.sim.muscles == "bullet"
+        if implicit:  # the servo reads every movable joint (for the planar kinematics)
+            read = list(dict.fromkeys(read + self._body.movable_joints()))
         pos = {j: k for k, j in enumerate(read)}
         self._read = read
+        self._pivot_pos = pos[self._pivot]
         layout = MuscleLayout(
             jidx=self._jidx, read=read, pivot=self._pivot, pivot_pos=pos[self._pivot], fric=fric_joints,
             fric_pos=[pos[j] for j, _ in fric_joints], viscous=fr.pivot_viscous, kp=[float(x) for x in gains.kp],
@@ -127,10 +137,37 @@ class SwingWorld:
             ref_step=[s * self.dt for s in gains.max_speed],
             pd_joint=[not (bool(t) or lp) for t, lp in zip(self._torque_mask, limp)], limp=limp,
             tlo=lo_a - over, thi=hi_a + over)
-        self._muscles = PDMuscles(self._client, self.body, layout, self.substeps, self.dt)
+        self._implicit = implicit
+        if implicit:
+            self._muscles: PDMuscles | BulletMuscles = BulletMuscles(
+                self._client, self.body, layout, lo_a, hi_a, rider.servo(p, self.joint_names), self.substeps,
+                self.dt, exact_work=p.sim.work_rule == "physics")
+            self._alo, self._ahi = self._muscles.tlo, self._muscles.thi  # the range action_for maps onto [-1, 1]
+            if rider.swing_angle_from_com:
+                self._setup_kinematics()
+        else:
+            self._muscles = PDMuscles(self._client, self.body, layout, self.substeps, self.dt)
+            self._alo, self._ahi = lo_a, hi_a
         self.observation_names = ("theta", "theta_dot") + tuple(f"{n}_q" for n in self.joint_names) + \
             tuple(f"{n}_qd" for n in self.joint_names)
         self.action_names = self.joint_names
+
+    def _setup_kinematics(self) -> None:
+        """Planar kinematics (fitted) for the swing angle and the hand gap, from the servo's joint states."""
+        grip = self._body.grip_points
+        extra = [] if grip is None else [(grip[0], grip[1]), (grip[2], grip[3])]
+        try:
+            self._kin = PlanarKinematics(self._client, self.body, self._read, self._mass, extra)
+        except ValueError as exc:  # not planar-revolute: keep getLinkStates
+            log.info("planar kinematics not used (%s): swing angle from link states", exc)
+
+    def _kin_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fitted points (COM, hand, grip) from the muscles' last joint states; computed once per state."""
+        states = self._muscles.states
+        if self._kin_src is not states:
+            self._kin_src = states
+            self._kin_out = self._kin.points(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        return self._kin_out
 
     # ------------------------------------------------------------- postures
     def posture(self, name: str) -> dict[str, float]:
@@ -147,7 +184,7 @@ class SwingWorld:
         a = np.zeros(len(self.joints))
         for k, j in enumerate(self.joints):
             if j.name in q and not j.torque_only:
-                a[k] = 2.0 * (q[j.name] - j.lower) / (j.upper - j.lower) - 1.0
+                a[k] = 2.0 * (q[j.name] - self._alo[k]) / (self._ahi[k] - self._alo[k]) - 1.0
         return np.clip(a, -1.0, 1.0)
 
     # --------------------------------------------------------------- state
@@ -256,8 +293,12 @@ class SwingWorld:
         """
         c = self._client
         if not self.rider.swing_angle_from_com:
-            s = c.getJointState(self.body, self._pivot)
+            s = self._muscles.states[self._pivot_pos] if self._implicit else c.getJointState(self.body, self._pivot)
             return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
+        if self._kin is not None:
+            pos, vel = self._kin_points()
+            px, pz, vx, vz = pos[0, 0], pos[0, 1] - self.pivot_height, vel[0, 0], vel[0, 1]
+            return math.atan2(px, -pz), (-pz * vx + px * vz) / (px * px + pz * pz)
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
         m = self._mass
         px = sum(mk * s[0][0] for mk, s in zip(m, ls)) / self.total_mass
@@ -271,12 +312,17 @@ class SwingWorld:
     def observation(self) -> np.ndarray:
         """(theta, theta_dot, q..., qd...) as in ``observation_names``."""
         th, thd = self.swing_angle()
-        states = self._client.getJointStates(self.body, self._jidx)
+        if self._implicit:
+            states = self._muscles.states[:len(self._jidx)]
+        else:
+            states = self._client.getJointStates(self.body, self._jidx)
         return np.array([th, thd] + [s[0] for s in states] + [s[1] for s in states])
 
     def link_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """COM positions (n,3) m, COM velocities (n,3) m/s, angular velocities (n,3) rad/s, orientations (n,4)."""
-        ls = self._client.getLinkStates(self.body, self._links, computeLinkVelocity=1)
+        # With numSubSteps PyBullet's cached link states are from an earlier physics step: recompute.
+        ls = self._client.getLinkStates(self.body, self._links, computeLinkVelocity=1,
+                                        computeForwardKinematics=int(self._implicit))
         pos = np.array([s[0] for s in ls])
         orn = np.array([s[1] for s in ls])
         vel = np.array([s[6] for s in ls])
@@ -321,6 +367,9 @@ class SwingWorld:
 
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
+        if self._kin is not None and self._grip_constraint is not None:
+            pts = self._kin_points()[0]
+            return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
         return self._body.hand_gap()
 
     def inertia_about_com(self) -> tuple[float, float, np.ndarray]:

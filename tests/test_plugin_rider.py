@@ -23,7 +23,7 @@ from swingbullet.cli import main
 from swingbullet.controllers import TwoPostureController
 from swingbullet.errors import UserError
 from swingbullet.params import SimParams, param
-from swingbullet.riders import MuscleGains, Rider, register, unregister
+from swingbullet.riders import MuscleGains, Rider, ServoConstants, register, unregister
 from swingbullet.urdf_builder import ModelGeometry, UrdfWriter, cylinder, rod_inertia, sphere
 
 
@@ -38,6 +38,9 @@ class DumbbellParams:
     kp: float = param(2000.0, "N m/rad", "PD stiffness", nonneg=True)
     kd: float = param(20.0, "N m s/rad", "PD damping", nonneg=True)
     max_speed_deg: float = param(360.0, "deg/s", "muscle speed", positive=True)
+    muscle_tau: float = param(0.04, "s", "servo time constant (sim.muscles = bullet)", positive=True)
+    max_accel_deg: float = param(1e5, "deg/s^2", "fastest the servo's reference speeds up (sim.muscles = bullet)",
+                                 positive=True)
     twist_min_deg: float = param(-60.0, "deg", "bar turned back")
     twist_max_deg: float = param(60.0, "deg", "bar turned forward")
     tilt_deg: float = param(40.0, "deg", "the two postures: the bar turned +-tilt_deg", positive=True)
@@ -89,6 +92,14 @@ class DumbbellRider(Rider):
         d = params.dumbbell
         return MuscleGains(kp=(d.kp,), kd=(d.kd,), max_speed=(math.radians(d.max_speed_deg),), overdrive=(0.0,),
                            limp=(True,))
+
+    def muscle_tau(self, params) -> tuple[float, str]:
+        return params.dumbbell.muscle_tau, "dumbbell.muscle_tau"
+
+    def servo(self, params, joints) -> ServoConstants:
+        d = params.dumbbell
+        return ServoConstants(tau=(d.muscle_tau,), speed=(math.radians(d.max_speed_deg),),
+                              accel=(math.radians(d.max_accel_deg),), margin=(math.radians(1.0),))
 
     def posture(self, world, name: str) -> dict[str, float]:
         tilt = math.radians(world.params.dumbbell.tilt_deg)

@@ -1,11 +1,13 @@
 """Bit-identical behaviour across refactorings: fixed-seed runs against stored numbers.
 
-The numbers in ``REFERENCE`` were measured at commit e1552ea (the code before
-the rider registry: riders/, SwingWorld reduced to physics) with
-``PYTHONPATH=. python tests/test_reference.py``, which prints them. (They were
-first measured at a346a89; f123c52 summed the step work as t * (v_mean dt)
-instead of (t v_mean) dt, which moved some work and energy-balance numbers in
-their last digit and nothing else.) A change
+The numbers in ``REFERENCE`` were measured at commit 2551297 (main with the
+implicit muscles, sim.muscles = bullet, humanoids at 240 Hz, before it merged the
+rider registry) with ``PYTHONPATH=. python tests/test_reference.py``, which
+prints them. (They were first measured at a346a89 and re-measured at e1552ea,
+where f123c52 had summed the step work as t * (v_mean dt) instead of
+(t v_mean) dt; the implicit muscles changed every run's physics. The torque-mode
+run states sim.physics_hz = 960, the humanoids' former default, since torque mode
+now refuses a coarser rate.) A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -37,7 +39,8 @@ SIMULATIONS = {
                           "--param", "pendulum.flywheel=true"],
     "standing_heuristic": ["--model", "standing", "--controller", "heuristic", "--duration", "2"],
     "standing_rod_torque": ["--model", "standing", "--controller", "heuristic", "--duration", "1.5",
-                            "--swing", "rod", "--param", "sim.control_mode=torque"],
+                            "--swing", "rod", "--param", "sim.control_mode=torque",
+                            "--param", "sim.physics_hz=960"],
     "seated_heuristic": ["--model", "seated", "--controller", "heuristic", "--duration", "3"],
     "seated_arms": ["--model", "seated", "--controller", "heuristic", "--duration", "2",
                     "--param", "seated.arms=true"],
@@ -81,76 +84,76 @@ def replay_summary(run_dir: Path, tmp: Path) -> dict:
     return got
 
 
-# Measured at e1552ea (see the module docstring).
+# Measured at 2551297 (main after the implicit muscles; see the module docstring).
 REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
-                           '0,8,0.0,-1.0432420992022147e-06,2.760159151722035e-06,0,-8.345936793617717e-06,-2.5037810380853145e-06,0.0,0.0,0.0,0.0,0,0.0,-1.0432420992022147e-06,9.989610879284847,10.0,0.0\n'
-                           '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989610879284847,10.0,0.0\n',
-            'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches\n'
-                         '0,4,6.877139077997273,-5.559913124569547,11.242291847808763,3,-23.83069870556583,-17.51597666244365,-8.043893597760379,-2.6430464353548153,-0.15906596216398405,4.0626570619327715,0,11.735933135946063,8.56108839336258,-4.858794057948789,-14.121001517932125,-0.0,0.0,-0.0,0.0,0.0,0.0,3.4257748227147187,0.6755519972470986,0.0,485.87940579487895,2077.2026266849234,0.0\n'
-                         '1,8,6.877139077997273,3.402572244607045,3.9681193810171655,3,-3.345113784207051,-0.8622551143948516,2.862032890323446,5.039131842318978,5.579671196602577,6.358151925439395,0,11.735933135946063,7.990227009017555,-4.858794057948789,-4.58765476441051,-0.0,0.0,-0.0,0.0,0.0,0.0,3.4257748227147187,0.6755519972470986,0.0,485.87940579487895,2077.2026266849234,0.0\n',
-            'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
-                             '0,8,0.0,-1.173436841411567e-05,1.205748202325158e-05,1,-2.8201340379971204e-05,-2.6987347486510368e-05,-2.157278547039181e-05,-9.632591546921109e-06,0.0,0.0,0,0.0,-1.173436841411567e-05,9.989610281821744,10.0,0.0,1,1:8\n'
-                             '1,16,0.0,-1.5124821381038898e-05,3.533880337935429e-05,8,-0.00010793557369511889,-4.152477025577027e-05,-3.2657493382980747e-06,0.0,0.0,0.0,0,0.0,-1.5124821381038898e-05,9.989610281821744,10.0,0.0,1,1:8\n',
-            'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,species,species_sizes\n'
-                             '0,4,-34.863250750577436,-58.626681291817924,19.47779012824417,1,-88.88533604289825,-79.68612243103428,-65.88730201323834,-55.37906918689801,-48.118448465477584,-40.165329836537495,0,24.887004458358074,24.894130932014797,-59.750255208935506,-83.52081222383272,-0.0,0.0,-0.0,0.0,0.0,0.0,4.988687648907082,5.000000000208888,4.0,5975.0255208935505,13396.932364944785,0.0,1,1:4\n'},
- 'replay': {'final_energy_J': 1075.8143087726637,
-            'fitness_replayed': 9.694613197529975,
-            'initial_energy_J': 1155.2934268149447,
-            'max_amplitude_deg': 11.394448002987945,
-            'max_energy_balance_error_J': 68.33732718028921,
-            'model_effort_J': 11706.363633782812,
-            'negative_work_J': -4972.193399803142,
-            'positive_work_J': 4961.05160894115,
-            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 1.5435982617329251,
-                                     'count': 12,
-                                     'phase_mean_deg': 76.31524565295815},
-                           'stand': {'angle_past_bottom_mean_deg': 3.0012522879682124,
-                                     'count': 12,
-                                     'phase_mean_deg': 64.70143859592791}},
-            'pumps': 22,
-            'reference_max_deg': 7.415159102446768},
- 'simulate': {'pendulum_bangbang': {'final_energy_J': 1257.0990793572275,
-                                    'initial_energy_J': 1399.801977965579,
-                                    'max_amplitude_deg': 40.84994604912765,
-                                    'max_energy_balance_error_J': 3954.9774625465866,
-                                    'negative_work_J': -10161.25741304614,
-                                    'positive_work_J': 13930.015056959055,
-                                    'pumps': 6},
-              'pendulum_flywheel': {'final_energy_J': 3096.024878181928,
-                                    'initial_energy_J': 1599.727876539335,
-                                    'max_amplitude_deg': 15.859561553221814,
-                                    'max_energy_balance_error_J': 2103.168850470956,
-                                    'negative_work_J': -5066.151659369785,
-                                    'positive_work_J': 8616.432647115907,
-                                    'pumps': 3},
-              'seated_arms': {'final_energy_J': 675.2768021376078,
-                              'initial_energy_J': 607.185682984628,
-                              'max_amplitude_deg': 9.943641436078735,
-                              'max_energy_balance_error_J': 1.1572072258132948,
-                              'negative_work_J': -231.7465516440027,
-                              'positive_work_J': 300.74014684006755,
-                              'pumps': 1},
-              'seated_heuristic': {'final_energy_J': 511.3106047137679,
-                                   'initial_energy_J': 578.3317223959456,
-                                   'max_amplitude_deg': 10.948752615078458,
-                                   'max_energy_balance_error_J': 55.831901399156706,
-                                   'negative_work_J': -458.4841647883079,
-                                   'positive_work_J': 447.05933509954394,
-                                   'pumps': 4},
-              'standing_heuristic': {'final_energy_J': 1326.4049636810132,
-                                     'initial_energy_J': 1164.49201247562,
-                                     'max_amplitude_deg': 10.872640938820416,
-                                     'max_energy_balance_error_J': 70.88470053143129,
-                                     'negative_work_J': -2331.719678455672,
-                                     'positive_work_J': 2554.730195038851,
-                                     'pumps': 4},
-              'standing_rod_torque': {'final_energy_J': 1196.2538625436086,
-                                      'initial_energy_J': 1164.4920124294893,
-                                      'max_amplitude_deg': 14.724202604215492,
-                                      'max_energy_balance_error_J': 2093.319355911338,
-                                      'negative_work_J': -2132.8520570007627,
-                                      'positive_work_J': 4244.958334229935,
-                                      'pumps': 3}}}
+                                             '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
+                                             '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
+                              'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches\n'
+                                           '0,4,4.526915331920902,0.15766724241770036,2.8958181420954596,3,-3.457256777993649,-2.708469135330204,-1.5852876713350361,-0.21949479212822587,1.5234601216245105,3.3255332478023463,0,8.076804676735495,6.157501612581918,-3.549889344814593,-5.999834370164219,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n'
+                                           '1,8,4.526915331920902,1.8088123528662305,1.97786887585122,3,-0.8920660499989808,-0.2927604436863377,0.6061979657826267,1.8002000647715004,3.0028144518551043,3.917274979894583,0,8.076804676735495,4.927183208349053,-3.549889344814593,-3.118370855482823,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n',
+                              'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                                               '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
+                                               '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
+                              'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,species,species_sizes\n'
+                                               '0,4,-5.9453492040758285,-15.869626725858886,7.664850931796232,3,-26.595363787145384,-24.23290525030376,-20.68921744504132,-15.468896956107168,-10.649306236924737,-7.826932017215391,0,25.68409635106406,25.089305967450535,-31.62944555513989,-40.95893269330942,-0.0,0.0,-0.0,0.0,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,0.0,1,1:4\n'},
+                   'replay': {'final_energy_J': 1216.7965979389373,
+                              'fitness_replayed': -16.80278527584135,
+                              'initial_energy_J': 1155.2934268149447,
+                              'max_amplitude_deg': 5.733143807487999,
+                              'max_energy_balance_error_J': 149.77670728251715,
+                              'model_effort_J': 4918.121177774412,
+                              'negative_work_J': -2259.455865707571,
+                              'positive_work_J': 2469.592672170092,
+                              'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
+                                                       'count': 2,
+                                                       'phase_mean_deg': 128.21841262411203},
+                                             'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
+                                                       'count': 2,
+                                                       'phase_mean_deg': 135.79656934472126}},
+                              'pumps': 6,
+                              'reference_max_deg': 7.166230664017963},
+                   'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
+                                                      'initial_energy_J': 1399.801977965579,
+                                                      'max_amplitude_deg': 35.25022668216763,
+                                                      'max_energy_balance_error_J': 490.95829372428307,
+                                                      'negative_work_J': -6727.865718420652,
+                                                      'positive_work_J': 7036.485221836495,
+                                                      'pumps': 6},
+                                'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
+                                                      'initial_energy_J': 1599.727876539335,
+                                                      'max_amplitude_deg': 15.192102022553222,
+                                                      'max_energy_balance_error_J': 255.22693891393072,
+                                                      'negative_work_J': -3595.50989997732,
+                                                      'positive_work_J': 3678.0433009746193,
+                                                      'pumps': 3},
+                                'seated_arms': {'final_energy_J': 672.1795916741864,
+                                                'initial_energy_J': 607.185682984628,
+                                                'max_amplitude_deg': 9.943641436078646,
+                                                'max_energy_balance_error_J': 3.261314342780011,
+                                                'negative_work_J': -197.71293201345958,
+                                                'positive_work_J': 265.28316678096525,
+                                                'pumps': 1},
+                                'seated_heuristic': {'final_energy_J': 547.0428443457516,
+                                                     'initial_energy_J': 578.3317223959456,
+                                                     'max_amplitude_deg': 11.123786322802916,
+                                                     'max_energy_balance_error_J': 54.3958004371008,
+                                                     'negative_work_J': -222.9850369133561,
+                                                     'positive_work_J': 245.13166723481254,
+                                                     'pumps': 3},
+                                'standing_heuristic': {'final_energy_J': 1187.8655008372962,
+                                                       'initial_energy_J': 1164.49201247562,
+                                                       'max_amplitude_deg': 11.966170783427236,
+                                                       'max_energy_balance_error_J': 55.605461472538366,
+                                                       'negative_work_J': -1980.575519080244,
+                                                       'positive_work_J': 2044.2368633314472,
+                                                       'pumps': 4},
+                                'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
+                                                        'initial_energy_J': 1164.4920124294893,
+                                                        'max_amplitude_deg': 14.439922972825476,
+                                                        'max_energy_balance_error_J': 2160.393046592092,
+                                                        'negative_work_J': -2162.8155426094045,
+                                                        'positive_work_J': 4288.564944974461,
+                                                        'pumps': 3}}}
 
 
 @pytest.mark.parametrize("name", sorted(SIMULATIONS))

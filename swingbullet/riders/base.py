@@ -28,6 +28,9 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from ..errors import UserError
+from ..params import TORQUE_MODE_MIN_HZ
+
+_TARGET_MARGIN = math.radians(1.0)  # rad: implicit muscles' targets stay this far inside each joint stop
 
 if TYPE_CHECKING:  # only for type hints: the world imports the riders
     from ..params import Params
@@ -50,6 +53,19 @@ class MuscleGains:
     max_speed: tuple[float, ...]
     overdrive: tuple[float, ...]
     limp: tuple[bool, ...]
+
+
+@dataclass(frozen=True)
+class ServoConstants:
+    """Per actuated joint: the implicit muscles' constants (``sim.muscles = bullet``, :mod:`..muscles`).
+
+    tau: servo time constant, s; speed: fastest the reference moves, rad/s (m/s); accel: fastest it
+    speeds up or slows down, rad/s^2 (m/s^2); margin: targets stay this far inside each stop, rad (m).
+    """
+    tau: tuple[float, ...]
+    speed: tuple[float, ...]
+    accel: tuple[float, ...]
+    margin: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -95,6 +111,7 @@ class Rider:
     swing_angle_from_com: bool = True  # theta: pivot-to-COM line of the whole swing (False: the pivot joint)
     effort_needs_com: bool = True  # model_effort reads rec.com_radius / energy (record with energy=True)
     controller_hints: dict[str, str] = {}  # controller name -> why this rider has none of that name
+    torque_mode_min_hz: float = 0.0  # Hz: slowest physics rate at which sim.control_mode = torque holds the stops
 
     # ---------------------------------------------------------------- parameters
     def check(self, params: "Params") -> None:
@@ -124,6 +141,14 @@ class Rider:
 
     def friction(self, params: "Params") -> Friction:
         return Friction()
+
+    def muscle_tau(self, params: "Params") -> tuple[float, str]:
+        """(time constant of the implicit muscles' servo, s; the parameter it comes from), for sim.muscles = bullet."""
+        raise NotImplementedError
+
+    def servo(self, params: "Params", joints: tuple[str, ...]) -> ServoConstants:
+        """Implicit-muscle constants of the actuated ``joints`` (sim.muscles = bullet)."""
+        raise NotImplementedError
 
     def configured_range(self, params: "Params", joint: str) -> tuple[float, float]:
         """(lower, upper) of a joint whose URDF has no limit (``sim.limits=false``), rad."""
@@ -165,6 +190,17 @@ class Rider:
 
 class SwingRider(Rider):
     """A body on the chain or rod swing of ``swing.*`` (the humanoids): shared rules, gains and friction."""
+
+    torque_mode_min_hz = TORQUE_MODE_MIN_HZ
+
+    def muscle_tau(self, params: "Params") -> tuple[float, str]:
+        return params.sections[self.name].muscle_tau, f"{self.name}.muscle_tau"
+
+    def servo(self, params: "Params", joints: tuple[str, ...]) -> ServoConstants:
+        """Every joint: ``muscle_tau``, ``max_speed_deg``, ``max_accel_deg``; targets 1 deg inside the stops."""
+        sec, n = params.sections[self.name], len(joints)
+        return ServoConstants(tau=(sec.muscle_tau,) * n, speed=(math.radians(sec.max_speed_deg),) * n,
+                              accel=(math.radians(sec.max_accel_deg),) * n, margin=(_TARGET_MARGIN,) * n)
 
     def check(self, params: "Params") -> None:
         sw = params.swing

@@ -11,7 +11,7 @@ from ..controllers import BangBangController
 from ..errors import UserError
 from ..params import SimParams, param
 from ..urdf_builder import build_pendulum
-from .base import Channel, Friction, MuscleGains, Rider
+from .base import Channel, Friction, MuscleGains, Rider, ServoConstants
 
 
 @dataclass(frozen=True)
@@ -26,6 +26,11 @@ class PendulumParams:
     length_overdrive: float = param(0.25, "m", "PD target beyond each length stop, so the muscle holds the bob "
                                     "against the stop instead of bouncing on its own spring", nonneg=True)
     length_force: float = param(5000.0, "N", "force cap of the length muscle", positive=True)
+    length_speed: float = param(1e3, "m/s", "fastest the length muscle moves (sim.muscles = bullet)", positive=True)
+    length_accel: float = param(30.0, "m/s^2", "fastest the length muscle speeds up or slows down (sim.muscles = "
+                                "bullet): it slows before its target instead of hitting it", positive=True)
+    length_tau: float = param(0.02, "s", "time constant of the length servo (sim.muscles = bullet): the muscle "
+                              "closes its distance to the target at distance / tau", positive=True)
     flywheel: bool = param(False, "-", "add the seed's rotating disk with a torque motor")
     flywheel_mass: float = param(10.0, "kg", "flywheel disk mass", positive=True)
     flywheel_radius: float = param(0.2, "m", "flywheel disk radius", positive=True)
@@ -59,6 +64,16 @@ class PendulumRider(Rider):
 
     def build(self, params):
         return build_pendulum(params)
+
+    def muscle_tau(self, params):
+        return params.pendulum.length_tau, "pendulum.length_tau"
+
+    def servo(self, params, joints):
+        """Length and flywheel: ``length_tau``, ``length_speed``, ``length_accel``; the length servo
+        slows onto its stops on its own (no margin)."""
+        p, n = params.pendulum, len(joints)
+        return ServoConstants(tau=(p.length_tau,) * n, speed=(p.length_speed,) * n, accel=(p.length_accel,) * n,
+                              margin=(0.0,) * n)
 
     def pivot_height(self, params) -> float:
         return params.pendulum.l_squat + _PIVOT_CLEARANCE

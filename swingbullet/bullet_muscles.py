@@ -1,0 +1,64 @@
+"""``sim.muscles = bullet``: the implicit muscles (:class:`.muscles.ImplicitMuscles`) behind the
+interface :class:`~.world.SwingWorld` drives its muscles through (``set_action``, ``hold``, ``step``),
+the one :class:`.pd_muscles.PDMuscles` has for ``sim.muscles = python``.
+
+Targets span the joint range less the rider's margin (``Rider.servo``), so the servo never aims
+at a stop; the servo has no separate damping part, so ``last_damping_work`` stays 0. Part of the
+physics layer: it holds the PyBullet joint indices the world gives it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._bullet import BulletClient
+from .muscles import ImplicitMuscles
+from .pd_muscles import MuscleLayout
+from .riders.base import ServoConstants
+
+
+class BulletMuscles:
+    """The implicit muscles of one body: ``set_action`` then ``step`` (one control step)."""
+
+    def __init__(self, client: BulletClient, body: int, layout: MuscleLayout, lower: np.ndarray, upper: np.ndarray,
+                 servo: ServoConstants, substeps: int, dt: float, exact_work: bool) -> None:
+        """``lower``/``upper``: the joints' ranges, rad (m); ``layout.tlo``/``thi`` (the PD's) are not used."""
+        self.layout = layout
+        self._cap = np.array(layout.cap)
+        self.tlo = lower + np.array(servo.margin)
+        self.thi = upper - np.array(servo.margin)
+        n = len(layout.jidx)
+        ref_step = np.array([s * dt for s in servo.speed])  # as the explicit loop's per-step reference move
+        self._m = ImplicitMuscles(client, body, layout.jidx, layout.read, self._cap, np.array(servo.tau),
+                                  ref_step / dt, np.array(servo.accel), substeps, dt, np.array(layout.pd_joint),
+                                  np.array(layout.limp), list(zip(layout.fric_pos, [f for _, f in layout.fric])),
+                                  layout.pivot_pos, layout.viscous, exact_work=exact_work)
+        self._m.configure()
+        self.target = np.zeros(n)
+        self._direct = np.zeros(n)
+        self.last_damping_work = np.zeros(n)  # J per joint: 0, the servo has no separate damping part
+
+    @property
+    def states(self) -> list:
+        """PyBullet joint states of ``layout.read`` after the last step (or reset)."""
+        return self._m.states
+
+    @property
+    def last_rates(self) -> list[float]:
+        return [s[1] for s in self._m.states]
+
+    def set_action(self, action: np.ndarray) -> None:
+        """Turn an action into servo targets (target mode) or torque commands (torque mode)."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        self.target = self.tlo + (a + 1.0) * 0.5 * (self.thi - self.tlo)
+        self._direct = a * self._cap  # torque-mode command, N m (N)
+
+    def hold(self, action: np.ndarray) -> None:
+        """After a reset: aim at ``action`` with the reference already there, friction re-sent."""
+        self.set_action(action)
+        self._m.reset(self.target)
+
+    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """One control step; returns (mean torque per joint, work per joint, integral of torque^2 dt,
+        friction work) in N m (N), J, N^2 m^2 s, J (:meth:`.ImplicitMuscles.step`)."""
+        return self._m.step(self.target, self._direct)
