@@ -97,7 +97,7 @@ def run_evolution(out: Path, quick: bool, text: str) -> list[str]:
 
 
 def run_models(out: Path, quick: bool, text: str) -> list[str]:
-    from .models import MODELS
+    from .theory import MODELS
     lines = []
     for name in MODELS:
         d = out / name

@@ -9,7 +9,8 @@ import pytest
 
 from swingbullet.cli import COMMANDS, build_parser
 from swingbullet.helptext import plain
-from swingbullet.params import MODELS, load_params
+from swingbullet.params import load_params
+from swingbullet.riders import rider_names
 
 MARKUP = re.compile(r"``|:(mod|func|class|meth|attr|data|ref):|`|^\.\. ", re.M)
 
@@ -39,8 +40,8 @@ def test_plain_strips_rst():
 def test_defaults_in_help_are_the_ones_used():
     helps = _helps()
     sim = " ".join(helps["simulate"].split())
-    d = {str(load_params(m).sim.duration) for m in MODELS}
-    t = {str(load_params(m).sim.theta0_deg) for m in MODELS}
+    d = {str(load_params(m).sim.duration) for m in rider_names()}
+    t = {str(load_params(m).sim.theta0_deg) for m in rider_names()}
     assert len(d) == 1 and len(t) == 1  # otherwise the help lists them per model
     assert f"simulated seconds (default {d.pop()})" in sim
     assert f"initial swing angle in degrees (default {t.pop()})" in sim

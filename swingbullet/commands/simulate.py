@@ -6,6 +6,7 @@ import argparse
 import logging
 import math
 from pathlib import Path
+from typing import Any
 
 from ..controllers import NAMES as CONTROLLERS
 from ..controllers import make_controller
@@ -13,7 +14,8 @@ from .._display import check_display
 from ..episode import check_episode_size, run_episode
 from ..errors import UserError
 from ..outputs import check_results_dir, log_budget, results_dir, write_episode
-from ..params import MODELS, load_params, parse_override
+from ..params import load_params, parse_override
+from ..riders import RIDERS, get_rider, model_help, rider_names
 from ..progress import progress_bar
 from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
 
@@ -23,7 +25,7 @@ log = logging.getLogger(__name__)
 def _model_default(key: str) -> str:
     """The default of a dotted parameter across the models that have it, for --help ("30", or per model)."""
     vals = {}
-    for m in MODELS:
+    for m in rider_names():
         try:
             vals[m] = load_params(m).flat()[key]
         except (KeyError, AttributeError, UserError):
@@ -41,10 +43,8 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     """
     def default(key: str, genome_text: str) -> str:
         return genome_text if from_genome else f"default {_model_default(key)}"
-    p.add_argument("--model", choices=MODELS, required=model_required,
-                   help="pendulum: the seed's variable-length pendulum; standing: stickman standing on the "
-                        "seat, hands on the rope; seated: seated rider"
-                        + ("; default: the genome's model" if from_genome else ""))
+    p.add_argument("--model", choices=rider_names(), required=model_required,
+                   help=model_help() + ("; default: the genome's model" if from_genome else ""))
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
                    f"({default('swing.kind', 'default: as evolved')}; standing/seated only)")
     p.add_argument("--links", type=int, metavar="N",
@@ -64,14 +64,16 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
 
 
-def params_from_args(args: argparse.Namespace, model: str | None = None):
-    """Parameters from --config, the shorthand flags and --param overrides (validated)."""
+def params_from_args(args: argparse.Namespace, model: str | None = None, base: dict[str, Any] | None = None):
+    """Parameters from --config, ``base`` overrides (replay: the genome's episode), then the shorthand
+    flags and --param overrides (validated)."""
     model = model or args.model
-    overrides: dict[str, str] = {}
+    overrides: dict[str, Any] = dict(base or {})
     if args.swing is not None or args.links is not None:
-        if model == "pendulum":
-            raise UserError("--swing and --links apply to the standing and seated models; the pendulum has "
-                            "its own variable-length rope")
+        if "swing" not in get_rider(model).sections:
+            on_swing = [n for n, r in RIDERS.items() if "swing" in r.sections]
+            raise UserError(f"--swing and --links apply to the riders on a swing ({', '.join(on_swing)}); the "
+                            f"{model} model has no swing.* parameters")
         if args.swing is not None:
             overrides["swing.kind"] = args.swing
         if args.links is not None:

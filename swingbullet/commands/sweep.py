@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..evolution.run_config import ALGOS, default_config_path
-from ..params import MODELS
+from ..riders import model_help, rider_names
 
 log = logging.getLogger(__name__)
 
@@ -33,7 +33,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("sweep", help="grid of GA / NEAT settings x seeds: Table 4 and Figure 40",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGOS, help="ga or neat (default: the algorithm of --config, else ga)")
-    p.add_argument("--model", choices=MODELS, help="default pendulum, or the model of --config")
+    p.add_argument("--model", choices=rider_names(), help=model_help("the rider (default pendulum, or the model of --config)"))
     p.add_argument("--config", type=Path, help="base INI file (default neat_configs/<algo>_<model>.ini)")
     p.add_argument("--grid", action="append", default=[], metavar="SECTION.key=V1,V2",
                    help="values to cross (repeatable): every combination is a cell")

@@ -22,7 +22,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import UserError
-from ..params import MODELS, parse_override
+from ..params import parse_override
+from ..riders import rider_names
 from ..progress import progress_bar
 
 log = logging.getLogger(__name__)
@@ -41,7 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a rider with reinforcement learning (dqn, ddpg, ppo, sac)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", help=f"algorithm: {', '.join(ALGOS)} (default ppo, or the config's)")
-    p.add_argument("--model", help=f"model: {', '.join(MODELS)} (default seated, or the config's)")
+    p.add_argument("--model", help=f"the rider: {', '.join(rider_names())} (default seated, or the config's)")
     p.add_argument("--config", type=Path, help="TOML file: [train], [algo], [params], [fitness] tables "
                    "(see swingbullet.rl.config)")
     p.add_argument("--fitness", help="fitness preset used as reward (default: evolution's for the model)")

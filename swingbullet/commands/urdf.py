@@ -5,16 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..params import MODELS, load_params, parse_override
+from ..params import load_params, parse_override
+from ..riders import get_rider, model_help, rider_names
 from ..rundir import check_file_writable, write_atomic
-from ..urdf_builder import build
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("urdf", help="write a model's URDF file (open it in any URDF viewer)",
                        description="Write the URDF that `simulate` would load for these parameters. "
                                    "The files in urdf/ are these with default parameters.")
-    p.add_argument("--model", choices=MODELS, required=True)
+    p.add_argument("--model", choices=rider_names(), required=True, help=model_help())
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--config", metavar="FILE.toml")
     p.add_argument("--out", required=True, metavar="FILE.urdf")
@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     overrides = dict(parse_override(t) for t in args.param)
     out = Path(args.out)
     check_file_writable(out, "--out", args.overwrite)
-    geometry = build(load_params(args.model, args.config, overrides))
+    geometry = get_rider(args.model).build(load_params(args.model, args.config, overrides))
     created = [p for p in reversed(out.parents) if not p.exists()]
     out.parent.mkdir(parents=True, exist_ok=True)
     try:

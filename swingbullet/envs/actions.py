@@ -23,9 +23,8 @@ POSTURE_ACTIONS = ("stand", "squat")
 def observation_space(world: SwingWorld, params: Params) -> spaces.Box:
     """The documented bounds of ``world.observation()`` (see swingbullet.envs.swing_env)."""
     lo, hi = [-math.pi, -THETA_DOT_BOUND], [math.pi, THETA_DOT_BOUND]
-    free = not params.sim.limits and world.model != "pendulum"
     for j in world.joints:
-        if free or j.torque_only:
+        if not j.limited or j.torque_only:
             lo.append(-FREE_JOINT_BOUND), hi.append(FREE_JOINT_BOUND)
         else:
             lo.append(j.lower - JOINT_MARGIN), hi.append(j.upper + JOINT_MARGIN)

@@ -104,7 +104,7 @@ class SwingEnv(gym.Env):
         self.max_steps = int(round(self.episode_s / w.control_dt))
         interval = reward_interval or max(1, int(round(GENERIC_INTERVAL_S / w.control_dt)))
         self.score = PrefixScore(self.fitness, self.weights, interval)
-        self._needs_com = self.fitness in NEEDS_COM and model != "pendulum"
+        self._needs_com = self.fitness in NEEDS_COM and self.world.rider.effort_needs_com
         self.observation_names = w.observation_names
         self.observation_space = observation_space(w, self.params)
         self._actions = ActionMap(w, self.params, action_type)

@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from ..errors import UserError
-from ..params import MODELS
+from ..riders import rider_names
 from .network import ACTIVATIONS
 
 ALGOS = ("neat", "ga")
@@ -84,7 +84,7 @@ def validate_best(doc: Any, where: str) -> dict[str, Any]:
     c = _Check(where)
     doc = c.obj(doc, "the document")
     algo = c.str_(c.get(doc, "algo", ""), "algo", ALGOS)
-    c.str_(c.get(doc, "model", ""), "model", MODELS)
+    c.str_(c.get(doc, "model", ""), "model", rider_names())
     for key in ("generation", "genome_key", "seed"):
         if key in doc:
             c.int_(doc[key], key, lo=0 if key == "generation" else None)

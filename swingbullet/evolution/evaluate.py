@@ -72,25 +72,24 @@ class _Context:
     """A worker's world, network builder and fitness function for one spec."""
 
     def __init__(self, spec: EvalSpec) -> None:
-        from ..params import load_params
+        from ..params import episode_overrides, load_params
+        from ..riders import get_rider
         from ..world import SwingWorld
         from .fitness import NEEDS_COM, FitnessWeights, get_preset
         from .network import MLPSpec, input_transform
         from .representation import FULL, Representation, io_blocks
-        overrides: dict[str, Any] = dict(spec.param_overrides)
-        overrides["sim.duration"] = spec.episode_s
-        params = load_params(spec.model, overrides=overrides)
+        params = load_params(spec.model, overrides=episode_overrides(spec.param_overrides, spec.episode_s,
+                                                                     spec.theta0_deg))
         self.spec = spec
         self.world = SwingWorld(params)
-        theta0 = spec.theta0_deg if spec.theta0_deg is not None else params.sim.theta0_deg
-        self.world.reset(math.radians(theta0))
+        self.world.reset(math.radians(params.sim.theta0_deg))
         self.world.save()
         self.centre, self.scale = input_transform(self.world)
         rep = Representation(**spec.representation) if spec.representation else FULL
         self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
         self.n_actions = len(self.world.action_names)
         self.preset = get_preset(spec.fitness)
-        self.needs_com = spec.fitness in NEEDS_COM and spec.model != "pendulum"
+        self.needs_com = spec.fitness in NEEDS_COM and get_rider(spec.model).effort_needs_com
         self.weights = FitnessWeights(**spec.weights)
         self.neat_config = None
         self.mlp = None

@@ -122,9 +122,8 @@ def _species_colours(n: int) -> list[Any]:
 
 def plot_species(path: Path, rows: list[dict[str, Any]]) -> None:
     """species.png: stacked species sizes per generation (NEAT), one distinct colour per species."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     sizes = [dict((int(a), int(b)) for a, b in (t.split(":") for t in r.get("species_sizes", "").split()))
              for r in rows]
     ids = sorted({sid for s in sizes for sid in s})

@@ -77,8 +77,8 @@ FULL = Representation()
 
 
 def posture_pair(world: Any) -> tuple[str, str]:
-    """The rider's (high, low) named postures: stand / squat, or upright / lean for the seated rider."""
-    return ("upright", "lean") if world.model == "seated" else ("stand", "squat")
+    """The rider's (high, low) named postures (``Rider.postures``: stand / squat, upright / lean)."""
+    return tuple(world.rider.postures)
 
 
 def io_blocks(rep: Representation, world: Any, centre: np.ndarray, scale: np.ndarray) -> tuple[dict, dict]:

@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
-from ..params import MODELS, parse_override
+from ..params import parse_override
 from ..resources import data_dir
+from ..riders import RIDERS
 from .fitness import PRESETS, FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
@@ -75,8 +76,8 @@ class RunConfig:
 
 def _validate(rc: RunConfig) -> None:
     get_preset(rc.fitness)
-    if rc.model not in MODELS:
-        raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(MODELS)}")
+    if rc.model not in RIDERS:
+        raise UserError(f"{rc.path}: unknown model {rc.model!r}: choose one of {', '.join(RIDERS)}")
     if not 0 < rc.episode_s <= MAX_EPISODE_S:
         raise UserError(f"episode length must be positive and at most {MAX_EPISODE_S:g} s, got {rc.episode_s:g}")
     if not 1 <= rc.generations <= MAX_GENERATIONS:
@@ -127,7 +128,7 @@ def parse_run_config(text: str, where: str) -> RunConfig:
         if key not in _RUN_KEYS:
             raise UserError(f"{where}: unknown key {key!r} in [swingbullet] (known: {', '.join(_RUN_KEYS)})")
     if "model" not in run:
-        raise UserError(f"{where}: [swingbullet] needs model = {' | '.join(MODELS)}")
+        raise UserError(f"{where}: [swingbullet] needs model = {' | '.join(RIDERS)}")
     try:
         episode = float(run.get("episode", "20"))
         generations = int(run.get("generations", "30"))

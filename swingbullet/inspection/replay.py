@@ -3,9 +3,9 @@
 :func:`prepare` checks that the genome fits the world (same model, same
 observation and action names) before anything is written; :func:`run`
 records the genome's episode and, from the same start in the same world, the
-reference rider's (bang-bang, time-optimal for the variable-length pendulum;
-the seated model has no length to switch, so its reference is the lean-and-
-tuck heuristic); :func:`analyse` turns both into the numbers of summary.json.
+reference rider's (``Rider.reference_controller``: bang-bang, time-optimal for
+the variable-length pendulum; the seated model has no length to switch, so its
+reference is the lean-and-tuck heuristic); :func:`analyse` turns both into the numbers of summary.json.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from ..episode import run_episode
 from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, evaluate as score, model_effort
 from ..evolution.genome_io import controller_from_best
-from ..params import Params
+from ..params import Params, episode_overrides
 from ..recording import Recording, half_cycle_peaks
 from .phase import analyse as analyse_phase
 from .phase import channels_for, plot_phase, pump_events
@@ -44,11 +44,6 @@ def controller_for(genome: Genome, world: Any):
     return controller_from_best(genome.doc)
 
 
-def reference_name(model: str) -> str:
-    """The controller the genome is measured against: bangbang, or heuristic for the seated model."""
-    return "heuristic" if model == "seated" else "bangbang"
-
-
 def check_fits(genome: Genome, world: Any) -> None:
     """Refuse a genome evolved for another model or another body (inputs / outputs do not fit)."""
     doc = genome.doc
@@ -65,10 +60,7 @@ def check_fits(genome: Genome, world: Any) -> None:
 def genome_overrides(genome: Genome) -> dict[str, str]:
     """The world parameters of the genome's evolution episode, as dotted overrides."""
     doc = genome.doc
-    over = {k: str(v) for k, v in doc.get("param_overrides", {}).items()}
-    over["sim.duration"] = str(doc["episode_s"])
-    over["sim.theta0_deg"] = str(doc["theta0_deg"])
-    return over
+    return episode_overrides(doc.get("param_overrides", {}), doc["episode_s"], doc["theta0_deg"])
 
 
 @dataclass
@@ -91,7 +83,7 @@ def run(genome: Genome, world: Any, params: Params, hook: Callable[[int], None] 
     controller = controller_for(genome, world)
     world.reset(theta0)
     rec = run_episode(world, controller, params.sim.duration, progress=hook)
-    ref_name = reference_name(world.model)
+    ref_name = world.rider.reference_controller
     world.reset(theta0)
     ref = run_episode(world, make_controller(ref_name, world), params.sim.duration)
     events = pump_events(rec, channels_for(world))
@@ -165,9 +157,8 @@ def analyse(rp: Replay) -> dict[str, Any]:
 
 def plot_amplitude(rp: Replay, path: str | Path) -> None:
     """amplitude.png: half-cycle amplitude against time, genome and reference rider, with theta faint."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(rp.rec.t, np.degrees(np.abs(rp.rec.theta)), color="#1f5fbf", lw=0.4, alpha=0.3)
     ax.plot(rp.reference.t, np.degrees(np.abs(rp.reference.theta)), color="#c0392b", lw=0.4, alpha=0.3)

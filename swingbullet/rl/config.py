@@ -35,7 +35,7 @@ from typing import Any
 
 from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, get_preset
-from ..params import MODELS
+from ..riders import RIDERS
 from .algos import ALGOS, DEFAULTS, REWARD_SCALE
 
 
@@ -112,8 +112,8 @@ def check(cfg: TrainConfig) -> TrainConfig:
     """Validate every field; UserError naming the bad one and what to do."""
     if cfg.algo not in ALGOS:
         raise UserError(f"unknown algorithm {cfg.algo!r}: choose one of {', '.join(ALGOS)}")
-    if cfg.model not in MODELS:
-        raise UserError(f"unknown model {cfg.model!r}: choose one of {', '.join(MODELS)}")
+    if cfg.model not in RIDERS:
+        raise UserError(f"unknown model {cfg.model!r}: choose one of {', '.join(RIDERS)}")
     if cfg.fitness is not None:
         get_preset(cfg.fitness)
     if cfg.action_type not in (None, "discrete", "continuous"):

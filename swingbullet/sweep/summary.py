@@ -172,9 +172,8 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
 
 
 def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 5))
     for c, _, _ in plan.cells:
         by_gen: dict[int, list[float]] = {}

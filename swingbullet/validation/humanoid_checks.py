@@ -21,7 +21,7 @@ import scipy.optimize
 
 from .. import analytic
 from ..controllers import make_controller
-from ..models import BodyHistoryParams, run_body_history
+from ..theory import BodyHistoryParams, run_body_history
 from ..recording import half_cycle_peaks
 from .base import (CheckResult, Curve, FunctionController, Plot, deg, make_world, record, row, swing_energy,
                    system_com_state)
@@ -36,6 +36,7 @@ ENERGY_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
     "energy_seated_chain": ("seated", {"swing.kind": "chain", "swing.links": "2"}),
     "energy_seated_arms": ("seated", {"swing.kind": "chain", "seated.arms": "true"}),
 }
+RAW_DRIFT_CHECKS = {"energy_pendulum"}  # no muscle holds a posture against the swing: raw drift is the check
 
 CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
 RIGID_TOL = 0.015  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula (measured 0.6 %: the stand
@@ -95,7 +96,7 @@ def check_energy(name: str, quick: bool) -> CheckResult:
     work = float(rec.work.sum())
     notes = f"{duration:.0f} s from {ENERGY_THETA0_DEG:g} deg, swing energy {e_swing:.2f} J, share of it"
     rows = []
-    if model == "pendulum":
+    if name in RAW_DRIFT_CHECKS:
         rows.append(row(name, raw, 0.0, ENERGY_TOL, "-", kind="share", error=raw, notes="raw drift; " + notes))
     else:
         rows.append(row(name, bal, 0.0, ENERGY_TOL, "-", kind="share", error=bal,

@@ -1,0 +1,192 @@
+"""Bit-identical behaviour across refactorings: fixed-seed runs against stored numbers.
+
+The numbers in ``REFERENCE`` were measured at commit 2551297 (main with the
+implicit muscles, sim.muscles = bullet, humanoids at 240 Hz, before it merged the
+rider registry) with ``PYTHONPATH=. python tests/test_reference.py``, which
+prints them. (They were first measured at a346a89 and re-measured at e1552ea,
+where f123c52 had summed the step work as t * (v_mean dt) instead of
+(t v_mean) dt; the implicit muscles changed every run's physics. The torque-mode
+run states sim.physics_hz = 960, the humanoids' former default, since torque mode
+now refuses a coarser rate.) A change
+that is meant to change the physics, the controllers or evolution (not a
+refactoring) re-measures them the same way and says so in its commit.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+if __package__ in (None, ""):  # run as a script: find the helpers beside this file
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from evolution_helpers import tiny_config  # noqa: E402
+
+from swingbullet.cli import main  # noqa: E402
+
+_SUMMARY_KEYS = ("max_amplitude_deg", "pumps", "initial_energy_J", "final_energy_J", "positive_work_J",
+                 "negative_work_J", "max_energy_balance_error_J")
+
+# name -> simulate arguments (short episodes of every model variant and both control modes)
+SIMULATIONS = {
+    "pendulum_bangbang": ["--model", "pendulum", "--controller", "bangbang", "--duration", "6"],
+    "pendulum_flywheel": ["--model", "pendulum", "--controller", "heuristic", "--duration", "3",
+                          "--param", "pendulum.flywheel=true"],
+    "standing_heuristic": ["--model", "standing", "--controller", "heuristic", "--duration", "2"],
+    "standing_rod_torque": ["--model", "standing", "--controller", "heuristic", "--duration", "1.5",
+                            "--swing", "rod", "--param", "sim.control_mode=torque",
+                            "--param", "sim.physics_hz=960"],
+    "seated_heuristic": ["--model", "seated", "--controller", "heuristic", "--duration", "3"],
+    "seated_arms": ["--model", "seated", "--controller", "heuristic", "--duration", "2",
+                    "--param", "seated.arms=true"],
+}
+
+# name -> (shipped config, tiny_config keywords, evolve arguments)
+EVOLUTIONS = {
+    "neat_pendulum": ("neat_pendulum.ini", {"generations": 2}, []),
+    "ga_pendulum": ("ga_pendulum.ini", {"generations": 2}, []),
+    "neat_standing": ("neat_standing.ini", {"generations": 1, "pop": 4, "episode": 1.0}, []),
+    "ga_seated": ("ga_seated.ini", {"generations": 2, "pop": 4, "episode": 1.5}, []),
+}
+REPLAYED = "neat_standing"  # the run whose best genome is replayed (pump phase, effort)
+
+
+def simulate_summary(name: str, tmp: Path) -> dict:
+    out = tmp / f"sim_{name}"
+    assert main(["simulate", *SIMULATIONS[name], "--out", str(out)]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    return {k: doc[k] for k in _SUMMARY_KEYS}
+
+
+def evolve_run(name: str, tmp: Path) -> tuple[str, Path]:
+    cfg_name, kw, extra = EVOLUTIONS[name]
+    cfg = tiny_config(tmp, cfg_name, **kw)
+    out = tmp / f"evo_{name}"
+    assert main(["evolve", "--config", str(cfg), "--seed", "3", "--workers", "1", "--out", str(out), *extra]) == 0
+    return (out / "stats.csv").read_text(), out
+
+
+def replay_summary(run_dir: Path, tmp: Path) -> dict:
+    out = tmp / "replay"
+    assert main(["replay", str(run_dir), "--duration", "3", "--out", str(out)]) == 0
+    doc = json.loads((out / "summary.json").read_text())
+    got = {k: doc[k] for k in _SUMMARY_KEYS}
+    got["pump_phase"] = {kind: {k: st[k] for k in ("count", "angle_past_bottom_mean_deg", "phase_mean_deg")}
+                         for kind, st in doc["pump_phase"].items()}
+    got["reference_max_deg"] = doc["amplitude"]["reference_max_deg"]
+    got["model_effort_J"] = doc["effort"]["model_effort_J"]
+    got["fitness_replayed"] = doc["fitness_replayed"]["total"]
+    return got
+
+
+# Measured at 2551297 (main after the implicit muscles; see the module docstring).
+REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
+                                             '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
+                                             '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
+                              'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches\n'
+                                           '0,4,4.526915331920902,0.15766724241770036,2.8958181420954596,3,-3.457256777993649,-2.708469135330204,-1.5852876713350361,-0.21949479212822587,1.5234601216245105,3.3255332478023463,0,8.076804676735495,6.157501612581918,-3.549889344814593,-5.999834370164219,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n'
+                                           '1,8,4.526915331920902,1.8088123528662305,1.97786887585122,3,-0.8920660499989808,-0.2927604436863377,0.6061979657826267,1.8002000647715004,3.0028144518551043,3.917274979894583,0,8.076804676735495,4.927183208349053,-3.549889344814593,-3.118370855482823,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n',
+                              'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                                               '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
+                                               '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
+                              'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,species,species_sizes\n'
+                                               '0,4,-5.9453492040758285,-15.869626725858886,7.664850931796232,3,-26.595363787145384,-24.23290525030376,-20.68921744504132,-15.468896956107168,-10.649306236924737,-7.826932017215391,0,25.68409635106406,25.089305967450535,-31.62944555513989,-40.95893269330942,-0.0,0.0,-0.0,0.0,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,0.0,1,1:4\n'},
+                   'replay': {'final_energy_J': 1216.7965979389373,
+                              'fitness_replayed': -16.80278527584135,
+                              'initial_energy_J': 1155.2934268149447,
+                              'max_amplitude_deg': 5.733143807487999,
+                              'max_energy_balance_error_J': 149.77670728251715,
+                              'model_effort_J': 4918.121177774412,
+                              'negative_work_J': -2259.455865707571,
+                              'positive_work_J': 2469.592672170092,
+                              'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
+                                                       'count': 2,
+                                                       'phase_mean_deg': 128.21841262411203},
+                                             'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
+                                                       'count': 2,
+                                                       'phase_mean_deg': 135.79656934472126}},
+                              'pumps': 6,
+                              'reference_max_deg': 7.166230664017963},
+                   'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
+                                                      'initial_energy_J': 1399.801977965579,
+                                                      'max_amplitude_deg': 35.25022668216763,
+                                                      'max_energy_balance_error_J': 490.95829372428307,
+                                                      'negative_work_J': -6727.865718420652,
+                                                      'positive_work_J': 7036.485221836495,
+                                                      'pumps': 6},
+                                'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
+                                                      'initial_energy_J': 1599.727876539335,
+                                                      'max_amplitude_deg': 15.192102022553222,
+                                                      'max_energy_balance_error_J': 255.22693891393072,
+                                                      'negative_work_J': -3595.50989997732,
+                                                      'positive_work_J': 3678.0433009746193,
+                                                      'pumps': 3},
+                                'seated_arms': {'final_energy_J': 672.1795916741864,
+                                                'initial_energy_J': 607.185682984628,
+                                                'max_amplitude_deg': 9.943641436078646,
+                                                'max_energy_balance_error_J': 3.261314342780011,
+                                                'negative_work_J': -197.71293201345958,
+                                                'positive_work_J': 265.28316678096525,
+                                                'pumps': 1},
+                                'seated_heuristic': {'final_energy_J': 547.0428443457516,
+                                                     'initial_energy_J': 578.3317223959456,
+                                                     'max_amplitude_deg': 11.123786322802916,
+                                                     'max_energy_balance_error_J': 54.3958004371008,
+                                                     'negative_work_J': -222.9850369133561,
+                                                     'positive_work_J': 245.13166723481254,
+                                                     'pumps': 3},
+                                'standing_heuristic': {'final_energy_J': 1187.8655008372962,
+                                                       'initial_energy_J': 1164.49201247562,
+                                                       'max_amplitude_deg': 11.966170783427236,
+                                                       'max_energy_balance_error_J': 55.605461472538366,
+                                                       'negative_work_J': -1980.575519080244,
+                                                       'positive_work_J': 2044.2368633314472,
+                                                       'pumps': 4},
+                                'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
+                                                        'initial_energy_J': 1164.4920124294893,
+                                                        'max_amplitude_deg': 14.439922972825476,
+                                                        'max_energy_balance_error_J': 2160.393046592092,
+                                                        'negative_work_J': -2162.8155426094045,
+                                                        'positive_work_J': 4288.564944974461,
+                                                        'pumps': 3}}}
+
+
+@pytest.mark.parametrize("name", sorted(SIMULATIONS))
+def test_simulate_matches_reference(name, tmp_path):
+    assert simulate_summary(name, tmp_path) == REFERENCE["simulate"][name]
+
+
+@pytest.mark.parametrize("name", sorted(EVOLUTIONS))
+def test_evolve_matches_reference(name, tmp_path):
+    stats, out = evolve_run(name, tmp_path)
+    assert same_columns(stats, REFERENCE["evolve"][name])
+    if name == REPLAYED:
+        assert replay_summary(out, tmp_path) == REFERENCE["replay"]
+
+
+def same_columns(stats: str, reference: str) -> bool:
+    """Every column of the reference stats.csv, row by row, as text (later columns may be added)."""
+    got, ref = (list(csv.DictReader(io.StringIO(text))) for text in (stats, reference))
+    return len(got) == len(ref) and all({k: g.get(k) for k in r} == r for g, r in zip(got, ref))
+
+
+def measure(tmp: Path) -> dict:
+    ref: dict = {"simulate": {}, "evolve": {}}
+    for name in sorted(SIMULATIONS):
+        ref["simulate"][name] = simulate_summary(name, tmp)
+    for name in sorted(EVOLUTIONS):
+        ref["evolve"][name], out = evolve_run(name, tmp)
+        if name == REPLAYED:
+            ref["replay"] = replay_summary(out, tmp)
+    return ref
+
+
+if __name__ == "__main__":
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        print(repr(measure(Path(d))))
