@@ -14,12 +14,14 @@ import os
 import tempfile
 from pathlib import Path
 
+from .resources import data_dir
+
 _DIGEST_CHARS = 16  # hex characters of the text's SHA-1 in a cached file's name
 
 
 def shipped_dir() -> Path:
-    """``urdf/`` at the top of the project, beside the package."""
-    return Path(__file__).resolve().parents[1] / "urdf"
+    """The shipped default-parameter URDFs (``urdf/``, package data of an installed wheel)."""
+    return data_dir("urdf")
 
 
 def cache_dir() -> Path:

@@ -46,6 +46,13 @@ def test_installed_wheel_runs_from_elsewhere(installed, tmp_path):
                            cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(installed)),
                            capture_output=True, text=True, check=True)
     assert Path(probe.stdout.strip()).is_relative_to(installed), "the wheel's package is the one imported"
+    probe = subprocess.run([sys.executable, "-c", "from swingbullet.urdf_cache import shipped_dir as d; "
+                            "from swingbullet.evolution.run_config import config_dir as c; print(d()); print(c())"],
+                           cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(installed)),
+                           capture_output=True, text=True, check=True)
+    urdfs, configs = map(Path, probe.stdout.split())
+    assert urdfs.is_relative_to(installed) and any(urdfs.glob("*.urdf"))
+    assert configs.is_relative_to(installed) and (configs / "neat_pendulum.ini").is_file()
 
     r = _run(installed, tmp_path, "evolve", "--generations", "1", "--episode", "4", "--out", "X")
     assert r.returncode == 0, r.stderr
