@@ -83,18 +83,10 @@ class _Cluster:
         self._cluster = None
         if not address:
             return
-        from ..evolution.evaluate import require_dask
+        from ..evolution.evaluate import require_dask, start_local_cluster
         require_dask()
-        if address.startswith("local:"):
-            from distributed import LocalCluster
-            try:
-                n = int(address.split(":", 1)[1])
-                if n < 1:
-                    raise ValueError
-            except ValueError:
-                raise UserError(f"--cluster {address!r}: local:K needs a positive number of workers K") from None
-            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         dashboard_address=None, silence_logs=logging.ERROR)
+        self._cluster = start_local_cluster(address)
+        if self._cluster is not None:
             self.address = self._cluster.scheduler_address
         from distributed import Client
         try:

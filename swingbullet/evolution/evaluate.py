@@ -256,6 +256,22 @@ def require_dask() -> None:
                         "(or pip install distributed)")
 
 
+def start_local_cluster(address: str):
+    """For ``--cluster local:K``, a local Dask cluster of K single-threaded worker processes; else None."""
+    if not address.startswith("local:"):
+        return None
+    require_dask()
+    from distributed import LocalCluster
+    try:
+        n = int(address.split(":", 1)[1])
+        if n < 1:
+            raise ValueError
+    except ValueError:
+        raise UserError(f"--cluster {address!r}: local:K needs a positive number of workers K") from None
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                        silence_logs=logging.ERROR)
+
+
 class DaskEvaluator(Evaluator):
     """``--cluster tcp://host:port`` (a running scheduler) or ``--cluster local:K`` (a local cluster).
 
@@ -268,19 +284,11 @@ class DaskEvaluator(Evaluator):
     def __init__(self, spec: EvalSpec, address: str) -> None:
         super().__init__(spec)
         require_dask()
-        from distributed import Client, LocalCluster
-        self._cluster = None
-        if address.startswith("local:"):
-            try:
-                n = int(address.split(":", 1)[1])
-                if n < 1:
-                    raise ValueError
-            except ValueError:
-                raise UserError(f"--cluster {address!r}: local:K needs a positive number of workers K") from None
-            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         dashboard_address=None, silence_logs=logging.ERROR)
+        from distributed import Client
+        self._cluster = start_local_cluster(address)
+        if self._cluster is not None:
             address = self._cluster.scheduler_address
-            self.description = f"local Dask cluster, {n} workers"
+            self.description = f"local Dask cluster, {len(self._cluster.workers)} workers"
         else:
             self.description = f"Dask cluster {address}"
         try:
