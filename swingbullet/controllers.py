@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from .errors import UserError
+from .errors import EpisodeStopped, UserError
 
 if TYPE_CHECKING:  # hints only: the world imports the riders, which import these controllers
     from .world import SwingWorld
@@ -76,7 +76,8 @@ class KeyboardController:
     """``keyboard`` (needs ``--gui``): the seed's arrow keys.
 
     Up: stand / sit up. Down: squat / lean back. Left / right: lean the torso
-    back / forward. Space: motors off (go limp) until the next arrow key.
+    back / forward. Space: motors off (go limp) until the next arrow key. q: stop the
+    episode here (raises EpisodeStopped; the run keeps what it recorded).
     """
 
     _LEAN_STEP = 0.1  # action units per key press
@@ -108,6 +109,8 @@ class KeyboardController:
             self._lean += self._LEAN_STEP
         if keys.get(ord(" "), 0) & down:
             self._limp = True
+        if keys.get(ord("q"), 0) & down:
+            raise EpisodeStopped("q pressed")
         a = self._a.copy()
         if self._hip is not None:
             a[self._hip] = float(np.clip(a[self._hip] + self._lean, -1, 1))

@@ -10,7 +10,7 @@ from typing import Callable
 import numpy as np
 
 from .controllers import Controller
-from .errors import SimulationBlowup, UserError
+from .errors import EpisodeStopped, SimulationBlowup, UserError
 from .recording import Recording
 from .world import SwingWorld
 
@@ -61,8 +61,8 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
 
     Records every control step. ``energy=False`` skips the (costly) energy and
     COM read-outs, for evolution runs that only need angles and work. A blow-up
-    ends the episode early: the recording keeps every step up to it and its
-    ``status`` says what happened.
+    (or the controller raising EpisodeStopped: ``q`` in the GUI) ends the episode early: the
+    recording keeps every step up to it and its ``status`` says what happened.
     """
     n = check_episode_size(world, duration)
     nj = len(world.joint_names)
@@ -98,7 +98,13 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
             gap[k] = world.hand_gap()
         if k == n:
             break
-        a = np.clip(np.asarray(controller.act(obs), dtype=float), -1.0, 1.0)
+        try:
+            a = np.clip(np.asarray(controller.act(obs), dtype=float), -1.0, 1.0)
+        except EpisodeStopped as exc:
+            status = f"stopped: {exc} at t = {t[k]:.2f} s"
+            log.info("episode %s", status)
+            last = k
+            break
         action[k] = a
         try:
             tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = world.step(a)

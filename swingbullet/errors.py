@@ -7,3 +7,7 @@ class UserError(Exception):
 
 class SimulationBlowup(RuntimeError):
     """The physics produced NaN/inf or a constraint came apart."""
+
+
+class EpisodeStopped(Exception):
+    """The user asked a running episode to stop (``q`` in the GUI); what was recorded is kept."""

@@ -38,7 +38,7 @@ class Recording:
         friction_work: (T,) work done by pivot and joint friction during the step (<= 0), J.
         action: (T, A) the controller's action in [-1, 1] (row k: action applied after t[k]).
         meta: model name, parameters, segment masses/lengths, hand-foot geometry.
-        status: "ok", or "blowup: <reason>" when the run stopped early.
+        status: "ok", "blowup: <reason>" when the run stopped early, or "stopped: q pressed at t = T s".
         pd_damping_work: (T, J) the part of ``work`` done by the damping term of each PD torque
             during the step ending at t, J (empty when the world did not log it): a breakdown of
             ``work``, not a further term of the energy balance.

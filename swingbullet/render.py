@@ -210,6 +210,28 @@ def swing_reach(world: SwingWorld) -> float:
     return float(world.params.swing.length)
 
 
+def _box(c, half: tuple[float, float, float], pos: tuple[float, float, float], rgba: tuple[float, ...],
+         pitch: float = 0.0) -> None:
+    vis = c.createVisualShape(pb.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba))
+    c.createMultiBody(baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis, basePosition=list(pos),
+                      baseOrientation=c.getQuaternionFromEuler([0, pitch, 0]))
+
+
+def add_scenery(c, pivot_height: float, reach: float, near_y: float = -1.0) -> None:
+    """A ground (from ``near_y``, m, towards the camera, to 4 m behind the swing) and the frame (two slanted
+    posts and the beam, behind the swing) in client ``c``: visual shapes only, no collision, so nothing in
+    them can touch the physics."""
+    h, r = pivot_height, reach
+    half_y = 0.5 * (4.0 - near_y)
+    _box(c, (2 * r + 3 - near_y, half_y, 0.05), (0, 4.0 - half_y, -0.05), GROUND_COLOUR)  # never behind the camera
+    spread = max(0.45 * h, 1.0)  # m: each post's foot this far from the pivot's vertical
+    length = math.hypot(spread, h)
+    tilt = math.atan2(spread, h)
+    for side in (-1, 1):
+        _box(c, (0.05, 0.05, length / 2), (side * spread / 2, POST_Y, h / 2), POST_COLOUR, pitch=-side * tilt)
+    _box(c, (0.06, POST_Y + 0.05, 0.06), (0, POST_Y / 2, h + 0.06), POST_COLOUR)  # beam, pivot to posts
+
+
 class Scene:
     """Draws states of ``world``'s model, headless (TinyRenderer), ground and frame behind it.
 
@@ -249,22 +271,8 @@ class Scene:
         finally:
             bg.disconnect()
 
-    @staticmethod
-    def _box(c, half: tuple[float, float, float], pos: tuple[float, float, float], rgba: tuple[float, ...],
-             pitch: float = 0.0) -> None:
-        vis = c.createVisualShape(pb.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba))
-        c.createMultiBody(baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=vis, basePosition=list(pos),
-                          baseOrientation=c.getQuaternionFromEuler([0, pitch, 0]))
-
     def _scenery(self, c) -> None:
-        h, r = self.pivot_height, self.reach
-        self._box(c, (2 * r + 3, 2.5, 0.05), (0, 1.5, -0.05), GROUND_COLOUR)  # y -1..4: never behind the camera
-        spread = max(0.45 * h, 1.0)  # m: each post's foot this far from the pivot's vertical
-        length = math.hypot(spread, h)
-        tilt = math.atan2(spread, h)
-        for side in (-1, 1):
-            self._box(c, (0.05, 0.05, length / 2), (side * spread / 2, POST_Y, h / 2), POST_COLOUR, pitch=-side * tilt)
-        self._box(c, (0.06, POST_Y + 0.05, 0.06), (0, POST_Y / 2, h + 0.06), POST_COLOUR)  # beam, pivot to posts
+        add_scenery(c, self.pivot_height, self.reach)
 
     def _camera(self) -> None:
         c = self.client

@@ -105,15 +105,25 @@ def check_urdf(path: str | None) -> None:
 
 
 def step_hook(bar, world, frames, gui: bool):
-    """Per-control-step callback: advance the progress bar, keep video frames, pace a GUI run."""
+    """Per-control-step callback: advance the progress bar, keep video frames, pace a GUI run to real time."""
+    from ..gui import real_time_pacer
+    pace = real_time_pacer(world) if gui else None
+
     def hook(n: int) -> None:
         bar.update(n)
         if frames is not None:
             frames(n)
-        if gui:
-            import time
-            time.sleep(world.control_dt)
+        if pace is not None:
+            pace()
     return hook
+
+
+def stopped_by_user(rec, out: Path) -> bool:
+    """Log and say so when the user stopped the run (q in the GUI): the results are kept, marked incomplete."""
+    if not rec.status.startswith("stopped"):
+        return False
+    log.info("%s: the results up to then are in %s, marked incomplete", rec.status, out)
+    return True
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -126,7 +136,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
                    help="none: hold the start posture; heuristic: the seed's makeDecision (standing) or "
                         "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
-                        "keyboard: arrow keys (needs --gui)")
+                        "keyboard: arrow keys, q stops and saves (needs --gui)")
     p.set_defaults(func=run)
 
 
@@ -144,9 +154,14 @@ def run(args: argparse.Namespace) -> int:
     try:
         controller = make_controller(args.controller, world, gui=args.gui)
         world.reset(math.radians(params.sim.theta0_deg))
+        if args.gui:
+            from ..gui import setup_window
+            setup_window(world, f"{params.model} / {args.controller}", keyboard=args.controller == "keyboard")
         logs = frame_logs(world, clips)
         steps = check_episode_size(world, params.sim.duration)
-        with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
+        from ..gui import window_close_is_an_error
+        with progress_bar(steps, f"simulate {params.model}", unit="step") as bar, \
+                window_close_is_an_error(world, args.gui):
             rec = run_episode(world, controller, params.sim.duration,
                               progress=step_hook(bar, world, hook_all(logs), args.gui))
         from ..inspection.phase import channels_for, pump_events
@@ -159,6 +174,8 @@ def run(args: argparse.Namespace) -> int:
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
     log_budget(summ)
+    if stopped_by_user(rec, out):
+        return 0
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)
