@@ -34,9 +34,16 @@ class BulletMuscles:
                                   np.array(layout.limp), list(zip(layout.fric_pos, [f for _, f in layout.fric])),
                                   layout.pivot_pos, layout.viscous, exact_work=exact_work)
         self._m.configure()
-        self.target = np.zeros(n)
-        self._direct = np.zeros(n)
+        self._lo, self._span = self.tlo.tolist(), (self.thi - self.tlo).tolist()
+        self._cap_l = self._cap.tolist()
+        self._target = self.tlo.tolist()
+        self._direct = [0.0] * n
         self.last_damping_work = np.zeros(n)  # J per joint: 0, the servo has no separate damping part
+
+    @property
+    def target(self) -> np.ndarray:
+        """The servo targets of the last action, rad (m)."""
+        return np.array(self._target)
 
     @property
     def states(self) -> list:
@@ -48,17 +55,21 @@ class BulletMuscles:
         return [s[1] for s in self._m.states]
 
     def set_action(self, action: np.ndarray) -> None:
-        """Turn an action into servo targets (target mode) or torque commands (torque mode)."""
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        self.target = self.tlo + (a + 1.0) * 0.5 * (self.thi - self.tlo)
-        self._direct = a * self._cap  # torque-mode command, N m (N)
+        """Turn an action into servo targets (target mode) or torque commands (torque mode).
+
+        Plain floats (a few joints): the same arithmetic as numpy's, several times faster here.
+        """
+        a = [-1.0 if x < -1.0 else (1.0 if x > 1.0 else x) for x in
+             (action.tolist() if isinstance(action, np.ndarray) else [float(x) for x in action])]
+        self._target = [lo + (x + 1.0) * 0.5 * sp for x, lo, sp in zip(a, self._lo, self._span)]
+        self._direct = [x * c for x, c in zip(a, self._cap_l)]  # torque-mode command, N m (N)
 
     def hold(self, action: np.ndarray) -> None:
         """After a reset: aim at ``action`` with the reference already there, friction re-sent."""
         self.set_action(action)
-        self._m.reset(self.target)
+        self._m.reset(self._target)
 
-    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    def step(self) -> tuple[list[float], list[float], list[float], float]:
         """One control step; returns (mean torque per joint, work per joint, integral of torque^2 dt,
-        friction work) in N m (N), J, N^2 m^2 s, J (:meth:`.ImplicitMuscles.step`)."""
-        return self._m.step(self.target, self._direct)
+        friction work) in N m (N), J, N^2 m^2 s, J, as float lists (:meth:`.ImplicitMuscles.step`)."""
+        return self._m.step(self._target, self._direct)

@@ -67,13 +67,10 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     n = check_episode_size(world, duration)
     nj = len(world.joint_names)
     t = np.zeros(n + 1)
-    theta = np.zeros(n + 1)
-    theta_dot = np.zeros(n + 1)
+    ob = np.zeros((n + 1, 2 + 2 * nj))  # the observations (theta, theta_dot, q..., qd...), split at the end
     en = np.full(n + 1, np.nan)
     com_r = np.full(n + 1, np.nan)
     gap = np.zeros(n + 1) if world.geometry.grip is not None else np.zeros(0)
-    q = np.zeros((n + 1, nj))
-    qd = np.zeros((n + 1, nj))
     target = np.full((n + 1, nj), np.nan)
     tau = np.zeros((n + 1, nj))
     work = np.zeros((n + 1, nj))
@@ -81,16 +78,17 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     fwork = np.zeros(n + 1)
     dwork = np.zeros((n + 1, nj))
     action = np.zeros((n + 1, nj))
+    damping = world.params.sim.muscles == "python"  # only the explicit PD splits off its damping work
     controller.reset()
     obs = world.observation()
     status = "ok"
     t0 = world.time
     last = n
+    act, step, observe = controller.act, world.step, world.observation
+    lo, hi = -1.0, 1.0
     for k in range(n + 1):
         t[k] = world.time - t0
-        theta[k], theta_dot[k] = obs[0], obs[1]
-        q[k] = obs[2:2 + nj]
-        qd[k] = obs[2 + nj:2 + 2 * nj]
+        ob[k] = obs
         if energy:
             en[k] = world.energy()
             com_r[k] = world.com_radius()
@@ -98,28 +96,31 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
             gap[k] = world.hand_gap()
         if k == n:
             break
-        a = np.clip(np.asarray(controller.act(obs), dtype=float), -1.0, 1.0)
+        a = np.minimum(np.maximum(np.asarray(act(obs), dtype=float), lo), hi)  # np.clip, faster
         action[k] = a
         try:
-            tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = world.step(a)
-            dwork[k + 1] = getattr(world, "last_damping_work", 0.0)
+            tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = step(a)
         except SimulationBlowup as exc:
             status = f"blowup: {exc}"
             log.warning("simulation stopped early: %s", exc)
             last = k
             break
+        if damping:
+            dwork[k + 1] = world.last_damping_work
         target[k + 1] = world.target
-        obs = world.observation()
+        obs = observe()
         if progress is not None:
             progress(1)
     if status != "ok":
         cut = slice(0, last + 1)
-        t, theta, theta_dot, en, com_r = t[cut], theta[cut], theta_dot[cut], en[cut], com_r[cut]
-        q, qd, target, tau, work, tau_sq, fwork, action, dwork = (
-            x[cut] for x in (q, qd, target, tau, work, tau_sq, fwork, action, dwork))
+        t, ob, en, com_r = t[cut], ob[cut], en[cut], com_r[cut]
+        target, tau, work, tau_sq, fwork, action, dwork = (
+            x[cut] for x in (target, tau, work, tau_sq, fwork, action, dwork))
         gap = gap[cut] if gap.size else gap
     else:
         action[n] = action[n - 1] if n > 0 else action[n]
+    theta, theta_dot = ob[:, 0].copy(), ob[:, 1].copy()
+    q, qd = ob[:, 2:2 + nj].copy(), ob[:, 2 + nj:2 + 2 * nj].copy()
     units = tuple(j.unit for j in world.joints)
     meta = {"model": world.model, "parameters": world.params.as_dict(),
             "segments": {k: {"length_m": s.length, "mass_kg": s.mass}

@@ -45,6 +45,7 @@ Eng. 123, 381) simplified to one time constant.
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 
@@ -114,6 +115,16 @@ class ImplicitMuscles:
         self.ref = [0.0] * n
         self.ref_rate = [0.0] * n
         self.states = None  # joint states of ``read`` after the last step
+        # The hot loop calls pybullet directly (BulletClient.__getattr__ builds a partial per call: ~1 us each).
+        cid = client._client
+        self._step_sim = partial(pb.stepSimulation, physicsClientId=cid)
+        self._get_states = partial(pb.getJointStates, body, self._read, physicsClientId=cid)
+        self._set_pos = partial(pb.setJointMotorControlArray, body, self._servo, pb.POSITION_CONTROL,
+                                forces=self._servo_cap, positionGains=self._servo_gain, velocityGains=self._ones,
+                                physicsClientId=cid)
+        self._set_torque = partial(pb.setJointMotorControlArray, body, self._torque, pb.TORQUE_CONTROL,
+                                   physicsClientId=cid)
+        self._set_one = partial(pb.setJointMotorControl2, body, physicsClientId=cid)
 
     def configure(self) -> None:
         """Physics engine time step(s) and the ragdoll's motors off."""
@@ -137,18 +148,14 @@ class ImplicitMuscles:
         self.ref_rate = [0.0] * self._n
         self._send(self.ref, self.ref_rate, [0.0] * self._n)
         self.send_friction()
-        self.states = self._c.getJointStates(self._body, self._read)
+        self.states = self._get_states()
 
     def _send(self, pos: list[float], vel: list[float], direct: list[float]) -> None:
-        c, b = self._c, self._body
         if self._servo:
             k = self._servo_k
-            c.setJointMotorControlArray(b, self._servo, pb.POSITION_CONTROL,
-                                        targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
-                                        forces=self._servo_cap, positionGains=self._servo_gain,
-                                        velocityGains=self._ones)
+            self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k])
         if self._torque:
-            c.setJointMotorControlArray(b, self._torque, pb.TORQUE_CONTROL, forces=[direct[i] for i in self._torque_k])
+            self._set_torque(forces=[direct[i] for i in self._torque_k])
 
     def _advance_reference(self, target: list[float]) -> list[float]:
         """The reference's move over this control step toward ``target``: a trapezoidal speed profile.
@@ -175,32 +182,32 @@ class ImplicitMuscles:
             self.ref_rate[k] = v1
         return out
 
-    def step(self, target: np.ndarray, direct: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N).
+    def step(self, target: list[float], direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
+        """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N), plain float lists.
 
         Returns (mean torque per joint, work per joint J, integral of torque^2 dt,
-        friction work J), as ``SwingWorld.step``.
+        friction work J), as ``SwingWorld.step``, as lists.
         """
-        c, b, n, T = self._c, self._body, self._n, self._T
-        dr = self._advance_reference(target.tolist())
+        n, T = self._n, self._T
+        dr = self._advance_reference(target)
         ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
-        direct_l = direct.tolist()
+        direct_l = direct
         self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
         self.ref = [ref[k] + dr[k] for k in range(n)]
         if self.exact_work:
             return self._step_exact(direct_l)
         return self._step_control(direct_l)
 
-    def _step_control(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        c, b, n, sub, dt, T = self._c, self._body, self._n, self._sub, self._dt, self._T
+    def _step_control(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
+        n, sub, dt, T = self._n, self._sub, self._dt, self._T
         before = self.states
         tv = 0.0
         if self._viscous > 0:  # explicit at the control step: -c v of the step's start
             tv = -self._viscous * before[self._pivot_pos][1]
-            c.setJointMotorControl2(b, self._read[self._pivot_pos], pb.TORQUE_CONTROL, force=tv)
-        c.stepSimulation()
-        after = self.states = c.getJointStates(b, self._read)
+            self._set_one(self._read[self._pivot_pos], pb.TORQUE_CONTROL, force=tv)
+        self._step_sim()
+        after = self.states = self._get_states()
 
         def w(k: int, t: float) -> float:
             s0, s1 = before[k], after[k]
@@ -209,38 +216,50 @@ class ImplicitMuscles:
         tau = [after[k][3] * sub if kind[k] == 0 else (direct[k] if kind[k] == 1 else 0.0) for k in range(n)]
         work = [w(k, tau[k]) for k in range(n)]
         fwork = sum(w(k, after[k][3] * sub) for k, _ in self._fric) + (w(self._pivot_pos, tv) if tv else 0.0)
-        tau_a = np.array(tau)
-        return tau_a, np.array(work), tau_a * tau_a * T, fwork
+        return tau, work, [t * t * T for t in tau], fwork
 
-    def _step_exact(self, direct: list[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid)."""
-        c, b, n, dt = self._c, self._body, self._n, self._dt
-        read, kind = self._read, self._kind
+    def _step_exact(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
+        """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid).
+
+        The hot loop of every evaluation: plain floats, pybullet called directly, and the per-step sums
+        scaled by dt once at the end (sum of tau^2, of tau (v_i + v_i+1)).
+        """
+        n, dt = self._n, self._dt
+        step_sim, get_states = self._step_sim, self._get_states
+        servo_k, torque_k = self._servo_k, self._torque_k
         tau_sum, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
         fwork = 0.0
-        torque, forces = self._torque, [direct[i] for i in self._torque_k]
+        set_torque, forces = (self._set_torque if self._torque else None), [direct[i] for i in torque_k]
         visc, pk = self._viscous, self._pivot_pos
         fric = [k for k, _ in self._fric]
         before = self.states
-        half_dt = 0.5 * dt
         for i in range(self._sub):
-            if i > 0 and torque:  # TORQUE_CONTROL lasts one stepSimulation
-                c.setJointMotorControlArray(b, torque, pb.TORQUE_CONTROL, forces=forces)
+            if i and set_torque is not None:  # TORQUE_CONTROL lasts one stepSimulation
+                set_torque(forces=forces)
             if visc > 0:
                 tv = -visc * before[pk][1]
-                c.setJointMotorControl2(b, read[pk], pb.TORQUE_CONTROL, force=tv)
-            c.stepSimulation()
-            after = c.getJointStates(b, read)
-            for k in range(n):
-                kd = kind[k]
-                t = after[k][3] if kd == 0 else (direct[k] if kd == 1 else 0.0)
+                self._set_one(self._read[pk], pb.TORQUE_CONTROL, force=tv)
+            step_sim()
+            after = get_states()
+            for k in servo_k:
+                t = after[k][3]
                 tau_sum[k] += t
-                tau_sq[k] += t * t * dt
-                work[k] += t * (before[k][1] + after[k][1]) * half_dt
+                tau_sq[k] += t * t
+                work[k] += t * (before[k][1] + after[k][1])
+            for k in torque_k:
+                t = direct[k]
+                work[k] += t * (before[k][1] + after[k][1])
             for k in fric:
-                fwork += after[k][3] * (before[k][1] + after[k][1]) * half_dt
+                fwork += after[k][3] * (before[k][1] + after[k][1])
             if visc > 0:
-                fwork += tv * (before[pk][1] + after[pk][1]) * half_dt
+                fwork += tv * (before[pk][1] + after[pk][1])
             before = after
         self.states = before
-        return np.array(tau_sum) / self._sub, np.array(work), np.array(tau_sq), fwork
+        sub = self._sub
+        for k in torque_k:
+            t = direct[k]
+            tau_sum[k], tau_sq[k] = t * sub, t * t * sub
+        half_dt = 0.5 * dt
+        inv = 1.0 / sub
+        return ([t * inv for t in tau_sum], [x * half_dt for x in work], [x * dt for x in tau_sq],
+                fwork * half_dt)

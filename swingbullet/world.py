@@ -114,6 +114,7 @@ class SwingWorld:
         # PD targets span the joint range (the pendulum's length targets reach past its stops).
         over = np.array(gains.overdrive, dtype=float)
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
+        self._any_torque = bool(self._torque_mask.any())
         # Ragdoll (seed ragdollEnabled): the rider's limp muscles off.
         limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
         self._pivot = self._joint_index["pivot"]
@@ -243,15 +244,16 @@ class SwingWorld:
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
         self._muscles.set_action(action)
-        out = self._muscles.step()
+        tau, work, tau_sq, fwork = self._muscles.step()
         self._step_count += self.substeps
-        if not all(abs(v) < _STATE_LIMIT for v in self._muscles.last_rates):  # also False for NaN
-            raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+        for v in self._muscles.last_rates:
+            if not abs(v) < _STATE_LIMIT:  # also True for NaN
+                raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
             gap = self.hand_gap()
             if not gap < _GRIP_BREAK:
                 raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
-        return out
+        return np.array(tau), np.array(work), np.array(tau_sq), fwork
 
     # ---------------------------------------------------------- read-outs
     def joint_positions(self) -> np.ndarray:
@@ -278,8 +280,9 @@ class SwingWorld:
     @property
     def target(self) -> np.ndarray:
         """Current PD targets (nan for torque-driven joints)."""
-        t = self._muscles.target.copy()
-        t[self._torque_mask] = np.nan
+        t = np.array(self._muscles.target, dtype=float)
+        if self._any_torque:
+            t[self._torque_mask] = np.nan
         return t
 
     def swing_angle(self) -> tuple[float, float]:

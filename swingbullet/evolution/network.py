@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import UserError
 
 ACTIVATIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
-    "sigmoid": lambda x: 1.0 / (1.0 + np.exp(-np.clip(x, -60.0, 60.0))),
+    "sigmoid": lambda x: 1.0 / (1.0 + np.exp(-np.minimum(np.maximum(x, -60.0), 60.0))),  # np.clip, faster
     "tanh": np.tanh,
     "relu": lambda x: np.maximum(x, 0.0),
     "identity": lambda x: x,

@@ -184,12 +184,13 @@ class RepresentedController:
     def act(self, obs: np.ndarray) -> np.ndarray:
         x = self._enc(obs)
         y = np.asarray(self._net.activate(x.tolist() if self._list else x), dtype=float)
-        y = np.nan_to_num(y, nan=0.0)
+        if y.size and not y.sum() == y.sum():  # NaN -> 0 (np.nan_to_num's infinities change no decision here)
+            y = np.where(np.isnan(y), 0.0, y)
         if self._decoding == "binary_sign":
             return self._high if y[0] > 0.0 else self._low
         if self._decoding == "binary_argmax":
             return self._high if y[0] >= y[1] else self._low
-        return np.clip(y[: self._n], -1.0, 1.0)
+        return np.minimum(np.maximum(y[: self._n], -1.0), 1.0)
 
 
 def controller_from_blocks(net: Any, inputs: dict[str, Any], outputs: dict[str, Any],
