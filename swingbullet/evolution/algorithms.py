@@ -9,7 +9,8 @@ An :class:`Algorithm` offers:
 - ``tell(fitness)``: give every genome its fitness and make the next generation;
 - ``state() -> dict`` / ``make_algorithm(..., state=...)``: checkpoint and restore;
 - ``describe(key, payload) -> (best.json network dict, best.pkl object)``;
-- ``make_controller(payload, centre, scale, n_actions)``: the genome as a controller.
+- ``make_controller(payload, blocks)``: the genome as a controller, with the run's input / output
+  blocks (``representation.io_blocks``), exactly as the evaluator builds it.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ class Algorithm(Protocol):
     def tell(self, fitness: dict[int, float]) -> None: ...
     def state(self) -> dict[str, Any]: ...
     def describe(self, key: int, payload: Any) -> tuple[dict[str, Any], Any]: ...
-    def make_controller(self, payload: Any, centre: Any, scale: Any, n_actions: int) -> Any: ...
+    def make_controller(self, payload: Any, blocks: tuple[dict, dict]) -> Any: ...
     def eval_network(self) -> dict | None: ...
 
 
@@ -63,9 +64,10 @@ class GAAlgorithm:
     def describe(self, key: int, payload: Any) -> tuple[dict[str, Any], Any]:
         return mlp_network_dict(self.spec, payload), {"weights": payload, "mlp": self.spec.as_dict()}
 
-    def make_controller(self, payload: Any, centre: Any, scale: Any, n_actions: int) -> Any:
-        from .network import MLP, NetworkController
-        return NetworkController(MLP(self.spec, payload), centre, scale, n_actions)
+    def make_controller(self, payload: Any, blocks: tuple[dict, dict]) -> Any:
+        from .network import MLP
+        from .representation import controller_from_blocks
+        return controller_from_blocks(MLP(self.spec, payload), *blocks)
 
     def eval_network(self) -> dict:
         """What workers need to build the networks (the MLP layout)."""
@@ -106,11 +108,10 @@ class NEATAlgorithm:
     def describe(self, key: int, payload: Any) -> tuple[dict[str, Any], Any]:
         return neat_network_dict(payload, self.config, self.network), payload
 
-    def make_controller(self, payload: Any, centre: Any, scale: Any, n_actions: int) -> Any:
+    def make_controller(self, payload: Any, blocks: tuple[dict, dict]) -> Any:
         from .neat_run import make_network
-        from .network import NetworkController
-        net = make_network(payload, self.config, self.network)
-        return NetworkController(net, centre, scale, n_actions, reset_fn=getattr(net, "reset", None))
+        from .representation import controller_from_blocks
+        return controller_from_blocks(make_network(payload, self.config, self.network), *blocks, list_input=True)
 
     def eval_network(self) -> None:
         return None
