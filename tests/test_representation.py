@@ -133,3 +133,25 @@ def test_inspect_and_replay_read_a_seed_representation_run(seed_rep_cfg, tmp_pat
     assert main(["inspect", str(out)]) == 0
     assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
     assert main(["export", str(out), "--format", "json", "--out", str(tmp_path / "net.json")]) == 0
+
+
+@pytest.mark.parametrize("model, postures", [("standing", ("stand", "squat")), ("seated", ("upright", "lean"))])
+def test_humanoid_binary_run_acts_only_in_named_postures(model, postures, tmp_path):
+    """A GA run of a humanoid with the study's sign-free inputs and binary output evolves, and its best
+    genome's replay commands only the rider's two named postures (never a blend) and reproduces its fitness."""
+    from swingbullet.cli import main
+    cfg = tiny_config(tmp_path, f"ga_{model}.ini", generations=1, episode=3.0, inputs="seed", seed_scale="unit",
+                      output="binary", binary_read="sign")
+    out = tmp_path / "run"
+    assert evolve("--config", str(cfg), "--workers", "1", "--seed", "2", "--out", str(out)) == 0
+    doc = read_best(out / "best.json")
+    assert doc["outputs"]["decoding"] == "binary_sign"
+    assert doc["outputs"]["postures"]["names"] == list(postures)
+    allowed = {tuple(a) for a in doc["outputs"]["postures"]["actions"]}
+    overrides = dict(doc["param_overrides"], **{"sim.duration": doc["episode_s"]})
+    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
+        world.reset(math.radians(doc["theta0_deg"]))
+        rec = run_episode(world, controller_from_best(doc), doc["episode_s"])
+    assert {tuple(a) for a in rec.action.tolist()} <= allowed
+    assert score(doc["fitness"]["preset"], rec).total == doc["fitness"]["total"]
+    assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
