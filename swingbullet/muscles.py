@@ -221,8 +221,8 @@ class ImplicitMuscles:
     def _step_exact(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
         """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid).
 
-        The hot loop of every evaluation: plain floats, pybullet called directly, and the per-step sums
-        scaled by dt once at the end (sum of tau^2, of tau (v_i + v_i+1)).
+        The hot loop of every evaluation: plain floats, pybullet called directly (the sums in the same
+        order as before, so every number is bit-identical).
         """
         n, dt = self._n, self._dt
         step_sim, get_states = self._step_sim, self._get_states
@@ -233,6 +233,7 @@ class ImplicitMuscles:
         visc, pk = self._viscous, self._pivot_pos
         fric = [k for k, _ in self._fric]
         before = self.states
+        half_dt = 0.5 * dt
         for i in range(self._sub):
             if i and set_torque is not None:  # TORQUE_CONTROL lasts one stepSimulation
                 set_torque(forces=forces)
@@ -244,22 +245,18 @@ class ImplicitMuscles:
             for k in servo_k:
                 t = after[k][3]
                 tau_sum[k] += t
-                tau_sq[k] += t * t
-                work[k] += t * (before[k][1] + after[k][1])
+                tau_sq[k] += t * t * dt
+                work[k] += t * (before[k][1] + after[k][1]) * half_dt
             for k in torque_k:
                 t = direct[k]
-                work[k] += t * (before[k][1] + after[k][1])
+                tau_sum[k] += t
+                tau_sq[k] += t * t * dt
+                work[k] += t * (before[k][1] + after[k][1]) * half_dt
             for k in fric:
-                fwork += after[k][3] * (before[k][1] + after[k][1])
+                fwork += after[k][3] * (before[k][1] + after[k][1]) * half_dt
             if visc > 0:
-                fwork += tv * (before[pk][1] + after[pk][1])
+                fwork += tv * (before[pk][1] + after[pk][1]) * half_dt
             before = after
         self.states = before
         sub = self._sub
-        for k in torque_k:
-            t = direct[k]
-            tau_sum[k], tau_sq[k] = t * sub, t * t * sub
-        half_dt = 0.5 * dt
-        inv = 1.0 / sub
-        return ([t * inv for t in tau_sum], [x * half_dt for x in work], [x * dt for x in tau_sq],
-                fwork * half_dt)
+        return [t / sub for t in tau_sum], work, tau_sq, fwork
