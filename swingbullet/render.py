@@ -162,6 +162,8 @@ def render_urdf(world: SwingWorld, pixels_per_m: float = 150.0) -> str:
     geo = world.geometry
     ropes, riders = set(geo.rope_links), set(geo.rider_links)
     extra = iter(EXTRA_COLOURS * 10)
+    two_ropes = world.rider.two_ropes
+    visual_ropes = world.rider.visual_ropes(world.params)
     for link in root.iter("link"):
         name = link.get("name", "")
         for vis in link.findall("visual"):
@@ -171,10 +173,10 @@ def render_urdf(world: SwingWorld, pixels_per_m: float = 150.0) -> str:
                 if cyl is not None:
                     cyl.set("radius", f"{rope_r:.4f}")
                 _set_rgba(vis, ROPE_COLOUR)
-                if world.model != "pendulum":  # two chains, either side of the rider: the near one in front
+                if two_ropes:  # two chains, either side of the rider: the near one in front
                     _beside(link, vis)
                 continue
-            if name == geo.seat_link and g is not None and g.find("box") is not None and world.model != "pendulum":
+            if name == geo.seat_link and g is not None and g.find("box") is not None and two_ropes:
                 sx, _, sz = g.find("box").get("size").split()
                 g.find("box").set("size", f"{sx} {2 * CHAIN_Y + 0.06:.3f} {sz}")
             if name in riders and cyl is not None:
@@ -192,9 +194,8 @@ def render_urdf(world: SwingWorld, pixels_per_m: float = 150.0) -> str:
                 ET.SubElement(head, "origin", xyz=f"{x} {y} {top + 0.3 * HEAD_RADIUS:.6f}", rpy="0 0 0")
                 ET.SubElement(ET.SubElement(head, "geometry"), "sphere", radius=str(HEAD_RADIUS))
                 _set_rgba(head, COLOURS["head"])
-        if name == "bob" and world.model == "pendulum":  # rope from the bob up to the short-rope end
-            p = world.params.pendulum
-            span = p.l_squat - p.l_stand
+        if name in visual_ropes:  # e.g. the pendulum's rope from the bob up to the short rope's end
+            span = visual_ropes[name]
             vis = ET.SubElement(link, "visual")
             ET.SubElement(vis, "origin", xyz=f"0 0 {span / 2:.6f}", rpy="0 0 0")
             ET.SubElement(ET.SubElement(vis, "geometry"), "cylinder", length=f"{span:.6f}", radius=f"{rope_r:.4f}")
@@ -205,9 +206,7 @@ def render_urdf(world: SwingWorld, pixels_per_m: float = 150.0) -> str:
 
 def swing_reach(world: SwingWorld) -> float:
     """Pivot to seat (or longest pivot to bob) distance, m: how far the swing reaches sideways."""
-    if world.model == "pendulum":
-        return float(world.params.pendulum.l_squat)
-    return float(world.params.swing.length)
+    return world.rider.reach(world.params)
 
 
 class Scene:

@@ -164,3 +164,24 @@ def test_register_refuses_a_clash_and_a_rider_without_sim():
     clash.name = "pendulum"
     with pytest.raises(ValueError):
         register(clash)
+
+
+def test_the_dumbbell_runs_in_the_gymnasium_env_and_pictures(dumbbell):
+    """The env, its discrete actions, its episode defaults and the renderer all ask the rider."""
+    from swingbullet.envs import SwingEnv
+    env = SwingEnv(model="dumbbell", action_type="discrete", episode_s=0.5, render_mode="rgb_array")
+    defaults = dumbbell.episode_defaults
+    assert env.fitness == defaults.fitness and env.theta0_deg == defaults.theta0_deg
+    assert env.action_names == ("forward", "back") and env.action_space.n == 2  # one action per posture
+    env.reset(seed=0)
+    twist = env.world.joint_names.index("twist")
+    for a, sign in ((0, 1.0), (1, -1.0)):  # forward: the bar turned +tilt_deg, back: -tilt_deg
+        assert np.sign(env.world_action(a)[twist]) == sign
+    done = False
+    while not done:
+        _, _, term, trunc, info = env.step(0)
+        done = term or trunc
+    assert info["status"] == "ok"
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.std() > 0
+    env.close()

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import gymnasium
 
-from .swing_env import DEFAULTS, SwingEnv
+from .swing_env import SwingEnv
 
 ENV_IDS = {"pendulum": "swingbullet/Pendulum-v0", "standing": "swingbullet/Standing-v0",
            "seated": "swingbullet/Seated-v0"}
@@ -29,4 +29,4 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["SwingEnv", "ENV_IDS", "DEFAULTS"]
+__all__ = ["SwingEnv", "ENV_IDS"]

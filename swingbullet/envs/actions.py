@@ -16,8 +16,6 @@ THETA_DOT_BOUND = 20.0  # rad/s: bound of the swing rate (about 5x the rate at t
 JOINT_RATE_BOUND = 50.0  # rad/s or m/s: bound of the joint rates
 JOINT_MARGIN = 0.5  # rad or m: position bound beyond each joint limit (stops can be penetrated slightly)
 FREE_JOINT_BOUND = 4 * math.pi  # rad: position bound of joints without limits
-SEATED_ACTIONS = ("leg_forwards", "leg_backwards", "torso_forwards", "torso_backwards", "nothing")
-POSTURE_ACTIONS = ("stand", "squat")
 
 
 def observation_space(world: SwingWorld, params: Params) -> spaces.Box:
@@ -41,10 +39,10 @@ def clip_observation(obs: np.ndarray, space: spaces.Box) -> np.ndarray:
 class ActionMap:
     """Turns env actions into world actions (in [-1, 1] per joint).
 
-    ``continuous``: the world's own actions. ``discrete``: seated, the seed's table 8
-    (a joint's target moves at the muscle speed while its action is chosen, and holds
-    otherwise: the map keeps state, reset it with :meth:`reset`); pendulum and
-    standing, stand / squat postures.
+    ``continuous``: the world's own actions. ``discrete``: the rider's ``rate_actions``
+    (seated: the 2021 report's table 8; a joint's target moves at the muscle speed while
+    its action is chosen, and holds otherwise: the map keeps state, reset it with
+    :meth:`reset`), or where it has none its postures (pendulum and standing: stand / squat).
     """
 
     def __init__(self, world: SwingWorld, params: Params, action_type: str) -> None:
@@ -57,20 +55,23 @@ class ActionMap:
         if action_type == "continuous":
             self.space: spaces.Space = spaces.Box(-1.0, 1.0, (nj,), dtype=np.float32)
             self.names = tuple(world.action_names)
-        elif world.model == "seated":
-            if params.seated.arms:
-                raise UserError("the seed's discrete actions (table 8) move the legs and torso only: use "
-                                "action_type='continuous' with seated.arms=true")
-            rate = math.radians(params.seated.max_speed_deg) * world.control_dt  # rad per step
-            self._rate = np.array([2.0 * rate / (j.upper - j.lower) for j in world.joints])  # action units
-            knee, hip = world.joint_names.index("knee"), world.joint_names.index("hip")
-            # knee: lower limit = leg straight out (forwards); hip: upper limit = trunk forwards
-            self._moves = {0: (knee, -1.0), 1: (knee, 1.0), 2: (hip, 1.0), 3: (hip, -1.0)}
-            self.names = SEATED_ACTIONS
+        elif world.rider.rate_actions:
+            table = world.rider.rate_actions
+            moved = {a.joint for a in table if a.joint is not None}
+            still = [n for n in world.joint_names if n not in moved]
+            if still:
+                raise UserError(f"the {world.model} rider's discrete actions move {' and '.join(sorted(moved))} "
+                                f"only, not {', '.join(still)}: use action_type='continuous'")
+            speed = world.rider.servo(params, tuple(world.joint_names)).speed  # rad/s: the muscle speed
+            self._rate = np.array([2.0 * v * world.control_dt / (j.upper - j.lower)  # action units per step
+                                   for v, j in zip(speed, world.joints)])
+            self._moves = {i: (world.joint_names.index(a.joint), a.direction) for i, a in enumerate(table)
+                           if a.joint is not None}
+            self.names = tuple(a.name for a in table)
             self.stateful = True
         else:
-            self._postures = [world.action_for(world.posture(n)) for n in POSTURE_ACTIONS]
-            self.names = POSTURE_ACTIONS
+            self._postures = [world.action_for(world.posture(n)) for n in world.rider.postures]
+            self.names = tuple(world.rider.postures)
         if action_type == "discrete":
             self.space = spaces.Discrete(len(self.names))
         self.reset()

@@ -12,11 +12,13 @@ theta_dot         its rate, rad/s                             [-20, 20]
 
 Actions: ``action_type="continuous"``: ``Box(-1, 1, (J,))``, the world's own
 actions (a joint target across its range, or a torque fraction in torque
-mode). ``"discrete"``: the seed's action sets. Seated (table 8, ``Discrete(5)``):
-0 leg forwards, 1 leg backwards, 2 torso forwards, 3 torso backwards, 4 do
-nothing: a joint's target moves at the muscle speed (``seated.max_speed_deg``)
-while its action is chosen and holds otherwise. Pendulum and standing
-(``Discrete(2)``): 0 stand, 1 squat (the postures of the built-in controllers).
+mode). ``"discrete"``: the rider's ``rate_actions`` where it has them, the
+2021 report's action sets. Seated (table 8, ``Discrete(5)``): 0 leg forwards,
+1 leg backwards, 2 torso forwards, 3 torso backwards, 4 do nothing: a joint's
+target moves at the muscle speed (``seated.max_speed_deg``) while its action is
+chosen and holds otherwise. Otherwise one action per posture of the rider:
+pendulum and standing (``Discrete(2)``): 0 stand, 1 squat (the postures of the
+built-in controllers).
 
 Reward: the step's share of the fitness preset ``fitness`` (see
 :mod:`swingbullet.envs.reward`); the episode's return is the preset's fitness
@@ -38,29 +40,23 @@ from ..errors import SimulationBlowup, UserError
 from ..evolution.fitness import NEEDS_COM, FitnessWeights, get_preset
 from ..params import load_params
 from ..recording import Recording
+from ..riders import get_rider
 from ..world import SwingWorld
 from .actions import ActionMap, clip_observation, observation_space
 from .reward import PrefixScore
 
 GENERIC_INTERVAL_S = 0.25  # s: evaluation interval of presets without a streaming form
 
-# Evolution's defaults (neat_configs/neat_<model>.ini): fitness preset, episode length s, start angle deg.
-DEFAULTS: dict[str, tuple[str, float, float]] = {
-    "pendulum": ("eq71", 20.0, 10.0),
-    "standing": ("effort", 60.0, 5.0),
-    "seated": ("effort", 40.0, 0.0),
-}
-
 
 class SwingEnv(gym.Env):
     """One rider on one swing; see the module docstring for spaces and reward.
 
     Args:
-        model: "pendulum" | "standing" | "seated".
+        model: a registered rider ("pendulum" | "standing" | "seated" | ...).
         params: ``{"section.field": value}`` overrides of the model parameters.
         config: a TOML parameter file (``swingbullet params --toml``).
-        episode_s: episode length, s (default: evolution's for the model).
-        theta0_deg: start angle, deg (default: evolution's for the model).
+        episode_s: episode length, s (default: evolution's for the rider, ``Rider.episode_defaults``).
+        theta0_deg: start angle, deg (default: evolution's for the rider).
         theta0_noise_deg: half-width of a uniform random offset of the start angle drawn
             from the env's seeded generator at each reset, deg (0: every episode starts alike).
         fitness: fitness preset used as reward (``eq70``, ``eq71``, ``eq73``, ``eq74``, ``effort``).
@@ -78,9 +74,8 @@ class SwingEnv(gym.Env):
                  fitness: str | None = None, weights: dict[str, float] | None = None,
                  action_type: str = "continuous", reward_interval: int | None = None,
                  render_mode: str | None = None) -> None:
-        if model not in DEFAULTS:
-            raise UserError(f"unknown model {model!r}: choose one of {', '.join(DEFAULTS)}")
-        d_fit, d_ep, d_th = DEFAULTS[model]
+        defaults = get_rider(model).episode_defaults
+        d_fit, d_ep, d_th = defaults.fitness, defaults.episode_s, defaults.theta0_deg
         self.model = model
         self.fitness = fitness or d_fit
         get_preset(self.fitness)

@@ -30,14 +30,6 @@ import numpy as np
 from ..recording import Recording
 from ..riders import get_rider
 
-STATEMENTS = {
-    "standing": "Wirkus, Rand & Ruina 1998: the exact-map optimum stands at the bottom (angle 0) and squats at "
-                "the extremes, at every amplitude",
-    "pendulum": "Wirkus, Rand & Ruina 1998: the exact-map optimum stands at the bottom (angle 0) and squats at "
-                "the extremes, at every amplitude",
-    "seated": "Hirata et al. 2023: lean back passing the bottom going forward at small amplitude, earlier "
-              "(toward the backward extreme, angle -A) as the amplitude grows",
-}
 POST_2007 = ("Post et al. 2007 (18 people from standstill): most energy from rotating the body about the seat, "
              "less from raising the centre of mass; the latter's share grows with amplitude")
 
@@ -57,7 +49,8 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
     only, so chatter cannot outweigh the rest); ``slope_deg_per_deg`` and ``intercept_deg`` of the
     least-squares line angle = slope * A + intercept (None with fewer than 3 points or one amplitude).
     """
-    kind = kind or get_rider(rec.meta.get("model")).pump_event
+    rider = get_rider(rec.meta.get("model"))
+    kind = kind or rider.pump_event
     tt, amp = turning_points(rec)
     points, used = [], set()
     for e in events:
@@ -76,7 +69,7 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
         if np.ptp(a) > 0:
             slope, intercept = (float(v) for v in np.polyfit(a, y, 1))
     return {"kind": kind, "points": points, "slope_deg_per_deg": slope, "intercept_deg": intercept,
-            "statement": STATEMENTS.get(rec.meta.get("model"), ""), "post_2007": POST_2007}
+            "statement": rider.phase_statement.text if rider.phase_statement else "", "post_2007": POST_2007}
 
 
 def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
@@ -86,10 +79,12 @@ def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
     y = np.array([p["angle_past_bottom_deg"] for p in pts]) if pts else np.zeros(0)
     top = max(float(a.max()) if a.size else 10.0, 10.0) * 1.05
     x = np.array([0.0, top])
+    statement = get_rider(model).phase_statement
+    trend = statement.trend if statement else ""
     ax.axhline(0.0, color="tab:green", lw=1.5, label="at the bottom" + (" (exact-map optimum, WRR 1998)"
-                                                                       if model != "seated" else ""))
+                                                                       if trend == "bottom" else ""))
     ax.plot(x, -x, color="0.5", ls="--", lw=1, label="at the turning point the swing comes from (angle = -A)")
-    if model == "seated":
+    if trend == "earlier":
         ax.annotate("", xy=(0.8 * top, -0.45 * top), xytext=(0.1 * top, -0.02 * top),
                     arrowprops=dict(arrowstyle="->", color="tab:green", lw=1.5))
         ax.text(0.45 * top, -0.15 * top, "people: earlier with amplitude\n(Hirata et al. 2023)", color="tab:green",

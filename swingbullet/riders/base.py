@@ -13,7 +13,12 @@ A rider (dm_control's domain, Gymnasium's registered environment) says:
 - its controllers (``controllers``: CLI name -> factory) and the reference rider
   that ``replay`` measures a genome against (``reference_controller``);
 - the pump channels ``replay`` analyses (:meth:`Rider.pump_channels`);
-- its effort model for the ``effort`` fitness (:meth:`Rider.model_effort`).
+- its effort model for the ``effort`` fitness (:meth:`Rider.model_effort`);
+- what the Gymnasium environment and the RL runs need: the episode defaults
+  (``episode_defaults``), the discrete action table (``rate_actions``, or the two
+  postures) and the amplitude a run is timed to reach (``target_amplitude_deg``);
+- how pictures draw it (``two_ropes``, :meth:`Rider.reach`, :meth:`Rider.visual_ropes`)
+  and the published pumping-phase statement ``replay`` plots beside it (``phase_statement``).
 
 The world, evolution and inspection ask the rider; none of them tests its name.
 A new rider subclasses :class:`Rider` and calls :func:`swingbullet.riders.register`.
@@ -95,6 +100,39 @@ class Channel:
         return (np.asarray(action, dtype=float) - self.low) @ d / dd
 
 
+@dataclass(frozen=True)
+class EpisodeDefaults:
+    """Evolution's defaults for this rider (its ``neat_configs/neat_<rider>.ini``), which the RL env shares.
+
+    fitness: fitness preset; episode_s: episode length, s; theta0_deg: start angle, deg.
+    """
+    fitness: str = "effort"
+    episode_s: float = 20.0
+    theta0_deg: float = 10.0
+
+
+@dataclass(frozen=True)
+class RateAction:
+    """One discrete action that moves ``joint``'s target at the muscle speed while chosen (None: nothing moves).
+
+    direction: +1 toward the joint's upper limit, -1 toward its lower limit.
+    """
+    name: str
+    joint: str | None = None
+    direction: float = 0.0
+
+
+@dataclass(frozen=True)
+class PhaseStatement:
+    """A published statement of where the pump event falls as the amplitude grows (``replay``'s plot).
+
+    text: one line, with its source; trend: ``"bottom"`` (at the bottom at every amplitude, the
+    exact-map optimum) or ``"earlier"`` (earlier, toward the backward extreme, as the amplitude grows).
+    """
+    text: str
+    trend: str
+
+
 ControllerFactory = Callable[["SwingWorld"], Any]
 
 
@@ -112,6 +150,12 @@ class Rider:
     effort_needs_com: bool = True  # model_effort reads rec.com_radius / energy (record with energy=True)
     controller_hints: dict[str, str] = {}  # controller name -> why this rider has none of that name
     torque_mode_min_hz: float = 0.0  # Hz: slowest physics rate at which sim.control_mode = torque holds the stops
+    episode_defaults: EpisodeDefaults = EpisodeDefaults()
+    # discrete env actions: each moves one joint at the muscle speed (empty: one action per posture)
+    rate_actions: tuple[RateAction, ...] = ()
+    target_amplitude_deg: float = 90.0  # deg: the amplitude an RL run is timed to reach
+    two_ropes: bool = False  # pictures: the swing hangs from two chains, one either side of the rider
+    phase_statement: PhaseStatement | None = None
 
     # ---------------------------------------------------------------- parameters
     def check(self, params: "Params") -> None:
@@ -125,6 +169,14 @@ class Rider:
     def pivot_height(self, params: "Params") -> float:
         """Height of the pivot above the ground, m."""
         return float(params.swing.pivot_height)
+
+    def reach(self, params: "Params") -> float:
+        """Farthest the swing reaches from the pivot, m (pictures frame this; default: the pivot height)."""
+        return float(self.pivot_height(params))
+
+    def visual_ropes(self, params: "Params") -> dict[str, float]:
+        """Rope pieces pictures draw upward from a link's origin: link name -> length, m (default none)."""
+        return {}
 
     # ---------------------------------------------------------------- muscles
     def joint_caps(self, params: "Params") -> dict[str, float]:
@@ -192,6 +244,10 @@ class SwingRider(Rider):
     """A body on the chain or rod swing of ``swing.*`` (the humanoids): shared rules, gains and friction."""
 
     torque_mode_min_hz = TORQUE_MODE_MIN_HZ
+    two_ropes = True
+
+    def reach(self, params: "Params") -> float:
+        return float(params.swing.length)
 
     def muscle_tau(self, params: "Params") -> tuple[float, str]:
         return params.sections[self.name].muscle_tau, f"{self.name}.muscle_tau"

@@ -11,7 +11,7 @@ from ..controllers import BangBangController
 from ..errors import UserError
 from ..params import SimParams, param
 from ..urdf_builder import build_pendulum
-from .base import Channel, Friction, MuscleGains, Rider, ServoConstants
+from .base import Channel, EpisodeDefaults, Friction, MuscleGains, PhaseStatement, Rider, ServoConstants
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,10 @@ class PendulumRider(Rider):
     swing_angle_from_com = False  # the rope angle
     effort_needs_com = False  # effort: positive work
     controllers = {"heuristic": BangBangController, "bangbang": BangBangController}
+    episode_defaults = EpisodeDefaults("eq71", 20.0, 10.0)
+    target_amplitude_deg = 90.0
+    phase_statement = PhaseStatement("Wirkus, Rand & Ruina 1998: the exact-map optimum stands at the bottom (angle 0) and "
+                                     "squats at the extremes, at every amplitude", "bottom")
 
     def check(self, params) -> None:
         p = params.pendulum
@@ -77,6 +81,14 @@ class PendulumRider(Rider):
 
     def pivot_height(self, params) -> float:
         return params.pendulum.l_squat + _PIVOT_CLEARANCE
+
+    def reach(self, params) -> float:
+        return float(params.pendulum.l_squat)
+
+    def visual_ropes(self, params) -> dict[str, float]:
+        """The rope from the bob up to the short rope's end (the length joint's travel)."""
+        p = params.pendulum
+        return {"bob": p.l_squat - p.l_stand}
 
     def joint_caps(self, params) -> dict[str, float]:
         return {"length": params.pendulum.length_force, "flywheel": params.pendulum.flywheel_torque}

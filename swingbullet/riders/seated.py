@@ -12,7 +12,7 @@ from ..errors import UserError
 from ..params import HumanoidSimParams, SwingParams, param
 from ..posture import solve_seated_arms
 from ..urdf_builder import build_seated
-from .base import Channel, SwingRider
+from .base import Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider
 
 
 @dataclass(frozen=True)
@@ -78,6 +78,15 @@ class SeatedRider(SwingRider):
     controllers = {"heuristic": SeatedHeuristic}
     controller_hints = {"bangbang": "bangbang changes the rider's length; for the seated model use "
                                     "--controller heuristic"}
+    episode_defaults = EpisodeDefaults("effort", 40.0, 0.0)
+    # table 8: knee lower limit = leg straight out (forwards); hip upper limit = trunk forwards
+    rate_actions = (RateAction("leg_forwards", "knee", -1.0), RateAction("leg_backwards", "knee", 1.0),
+                    RateAction("torso_forwards", "hip", 1.0), RateAction("torso_backwards", "hip", -1.0),
+                    RateAction("nothing"))
+    target_amplitude_deg = 30.0
+    phase_statement = PhaseStatement("Hirata et al. 2023: lean back passing the bottom going forward at small "
+                                     "amplitude, earlier (toward the backward extreme, angle -A) as the amplitude "
+                                     "grows", "earlier")
 
     def build(self, params):
         return build_seated(params)

@@ -12,7 +12,7 @@ from ..errors import UserError
 from ..params import HumanoidSimParams, SwingParams, param
 from ..posture import solve_standing
 from ..urdf_builder import build_standing
-from .base import SwingRider
+from .base import EpisodeDefaults, PhaseStatement, SwingRider
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,10 @@ class StandingRider(SwingRider):
     pump_event = "stand"
     reference_controller = "bangbang"
     controllers = {"heuristic": StandingHeuristic, "bangbang": BangBangController}
+    episode_defaults = EpisodeDefaults("effort", 60.0, 5.0)
+    target_amplitude_deg = 60.0
+    phase_statement = PhaseStatement("Wirkus, Rand & Ruina 1998: the exact-map optimum stands at the bottom (angle 0) and "
+                                     "squats at the extremes, at every amplitude", "bottom")
 
     def check(self, params) -> None:
         super().check(params)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..envs.actions import ActionMap, clip_observation, observation_space
 from ..errors import UserError
+from ..riders import get_rider
 from .rundir import load_policy, read_run
 
 POLICIES = ("best", "last")
@@ -52,7 +53,7 @@ def rl_document(run_dir: Path, which: str = "best") -> tuple[dict[str, Any], Any
     model, _ = load_policy(run_dir, which)
     cfg = run["config"]
     result = run.get("best") if which == "best" else run.get("last")
-    rate = run["model"] == "seated" and run["action_type"] == "discrete"
+    rate = bool(get_rider(run["model"]).rate_actions) and run["action_type"] == "discrete"
     doc = {"model": run["model"], "algo": run["algo"], "seed": cfg["seed"],
            "inputs": {"names": list(run["observation_names"])},
            "outputs": {"names": list(run["joint_names"])},

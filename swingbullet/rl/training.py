@@ -28,12 +28,12 @@ import gymnasium as gym
 import numpy as np
 
 from ..errors import UserError
+from ..riders import get_rider
 from .config import TrainConfig, check
 from .rundir import RUN_FILES, RUN_FORMAT, is_rl_run, locked, read_run, write_json
 
 log = logging.getLogger(__name__)
 
-TARGET_DEG = {"pendulum": 90.0, "standing": 60.0, "seated": 30.0}  # amplitude a run is timed to reach
 EPISODES_PER_EVENT = 10  # default eval / checkpoint interval, episodes
 KEEP_CHECKPOINTS = 2
 
@@ -65,7 +65,7 @@ def _vec_env(cfg: TrainConfig):
 def evaluate_policy(model, env, seed: int) -> dict[str, Any]:
     """One deterministic episode of ``model`` in ``env`` (an unscaled SwingEnv): return, terms, amplitude."""
     obs, _ = env.reset(seed=seed)
-    target = TARGET_DEG[env.model]
+    target = get_rider(env.model).target_amplitude_deg
     reach = math.nan
     done, info, ret = False, {}, 0.0
     while not done:
@@ -157,7 +157,7 @@ class Trainer:
 
     # ----------------------------------------------------------------- files
     def _open_logs(self, term_names: list[str]) -> None:
-        target = int(TARGET_DEG[self.cfg.model])
+        target = int(get_rider(self.cfg.model).target_amplitude_deg)
         self.learning = _Csv(self.out / "learning.csv", ["steps", "episodes", "return"] + term_names +
                              ["amplitude_deg", "status", "wall_s"])
         self.evals = _Csv(self.out / "eval.csv", ["steps", "episodes", "return"] + term_names +
@@ -343,4 +343,4 @@ def train(cfg: TrainConfig | None, out: Path, resume: bool = False, steps: int |
         return trainer.run(resume)
 
 
-__all__ = ["train", "prepare", "Trainer", "evaluate_policy", "make_env", "ScaledReward", "TARGET_DEG"]
+__all__ = ["train", "prepare", "Trainer", "evaluate_policy", "make_env", "ScaledReward"]
