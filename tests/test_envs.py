@@ -147,3 +147,31 @@ def test_bad_options_refused():
         _make("seated", action_type="discrete", params={"seated.arms": True})
     with pytest.raises(UserError, match="unknown parameter"):
         _make("standing", params={"standing.nope": 1})
+
+
+@pytest.mark.parametrize("preset", ["eq73", "effort"])
+def test_action_repeat_holds_the_action_and_keeps_the_return(preset):
+    """action_repeat=k: one env step = k control steps of the same action; return = preset fitness."""
+    rng = np.random.default_rng(2)
+    env = _make("seated", episode_s=2.05, action_type="discrete", fitness=preset, action_repeat=6)
+    ref = _make("seated", episode_s=2.05, action_type="discrete", fitness=preset)
+    env.reset(seed=0)
+    ref.reset(seed=0)
+    assert env.decisions == 21 and env.max_steps == 123  # the last action is held for 3 steps
+    ret, ret_ref, n, done = 0.0, 0.0, 0, False
+    while not done:
+        a = int(rng.integers(5))
+        _, r, term, trunc, info = env.step(a)
+        for _ in range(min(6, ref.max_steps - ref._k)):
+            _, r_ref, *_ = ref.step(a)
+            ret_ref += r_ref
+        ret, n, done = ret + r, n + 1, term or trunc
+    assert n == 21 and trunc and not term
+    np.testing.assert_array_equal(env.recording().theta, ref.recording().theta)
+    total = F.evaluate(preset, env.recording(), env.weights).total
+    assert ret == pytest.approx(total, rel=1e-9, abs=1e-12)
+    assert ret == pytest.approx(ret_ref, rel=1e-9, abs=1e-12)
+    with pytest.raises(UserError, match="action_repeat must be a whole number"):
+        _make("seated", action_repeat=0)
+    env.close()
+    ref.close()

@@ -94,7 +94,7 @@ def test_existing_run_is_not_overwritten(dqn_run, capsys):
     assert (dqn_run / "learning.csv").read_text() == before
 
 
-def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path):
+def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path, capsys):
     import shutil
     import zipfile
     from swingbullet.errors import UserError
@@ -117,6 +117,10 @@ def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path):
             dst.writestr(item, data)
     with pytest.raises(UserError, match="install stable-baselines3=="):
         load_policy(old, "best")
+    for run, message in ((other, "does not fit the pendulum model"), (old, "install stable-baselines3==")):
+        assert main(["replay", str(run), "--out", str(tmp_path / "r")]) == 2  # the command line: one line, exit 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1 and not (tmp_path / "r").exists()
 
 
 def test_without_the_rl_extra(monkeypatch, tmp_path, capsys):
@@ -151,6 +155,31 @@ def test_inspect_replay_compare_accept_an_rl_run(dqn_run, tmp_path, capsys):
     rows = _rows(tmp_path / "cmp" / "compare.csv")
     assert [r["algo"] for r in rows] == ["neat", "dqn"]
     assert float(rows[1]["fitness_replayed"]) == pytest.approx(best["return"], rel=1e-12)
+    _compare_table(neat, dqn_run, tmp_path, capsys)
+
+
+def _compare_table(neat, dqn_run, tmp_path, capsys):
+    """tools/compare_table.py: one markdown row per run, budgets from stats.csv / run.json."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "tools" / "compare_table.py"
+    spec = importlib.util.spec_from_file_location("compare_table", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    assert tool.main([str(neat), str(dqn_run), "--duration", "3", "--csv", str(tmp_path / "t.csv")]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 4 and lines[0].startswith("| run | algo | model | budget, simulated s")
+    rows = _rows(tmp_path / "t.csv")
+    assert [r["algo"] for r in rows] == ["neat", "dqn"]
+    stats = _rows(neat / "stats.csv")
+    assert float(rows[0]["budget_s"]) == pytest.approx(sum(int(r["evaluations"]) for r in stats) * 2.0)
+    done = json.loads((dqn_run / "run.json").read_text())["steps_done"]
+    assert float(rows[1]["budget_s"]) == pytest.approx(done / 60)  # steps of 1/60 s
+    evals = _rows(dqn_run / "eval.csv")
+    assert float(rows[1]["amplitude_deg"]) > 0 and len(evals) >= 1
+    assert tool.main([str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "not found" in err and len(err.splitlines()) == 1
 
 
 def test_locked_directory_refused(tmp_path, capsys):

@@ -1,12 +1,23 @@
 """Equal-budget comparison table (README "Reinforcement learning"): evolution and RL runs side by side.
 
-    python tools/compare_table.py RUN [RUN ...] --duration 60 --theta0 0 --target 30 [--budget-s]
+    python tools/compare_table.py RUN [RUN ...] --duration 60 --theta0 0 [--target 30] [--csv FILE]
 
-Replays each run's best rider (``swingbullet.inspection.comparison.compare``) for the same
-episode and prints one markdown row per run: simulated seconds the run used (evolution:
-evaluations x episode; RL: environment steps x control period), final amplitude, simulated
-seconds to reach ``--target`` deg, metabolic energy per joule of swing energy gained, and
-posture switches (pump events) per half cycle.
+Replays each run's best rider (``swingbullet.inspection.comparison.compare``: the deterministic
+policy of an RL run's best.zip, the best genome of an evolution run) for the same episode and
+prints one markdown row per run:
+
+- budget: simulated seconds the run spent learning (evolution: evaluations x episode, from
+  stats.csv; RL: environment steps x the decision period, from run.json);
+- budget to target: the simulated seconds spent until the run first held a rider reaching the
+  target in its own episode (evolution: the generation's best genome, stats.csv
+  ``best_theta_max_deg``; RL: the deterministic evaluations of eval.csv); "-" if never;
+- final amplitude: the largest turning-point amplitude of the replayed episode, deg;
+- s to target: seconds into the replayed episode when a turning point first reaches the target;
+- metabolic J per J gained and posture switches per half cycle
+  (:func:`swingbullet.pump_metrics.pumping_metrics`: switches per cycle / 2).
+
+The target defaults to the model's (swingbullet.rl.training.TARGET_DEG: 30 deg seated, 60 deg
+standing). A path that is not a run is one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -15,56 +26,103 @@ import argparse
 import csv
 import json
 import math
+import sys
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+COLUMNS = ("run", "algo", "model", "budget_s", "budget_to_target_s", "amplitude_deg", "t_to_target_s",
+           "metabolic_per_J_gained", "switches_per_half_cycle")
+HEADER = ("run", "algo", "model", "budget, simulated s", "budget to target, simulated s",
+          "amplitude after {d:g} s, deg", "s to target", "metabolic J per J gained", "switches per half cycle")
+TARGET_DEG = {"pendulum": 90.0, "standing": 60.0, "seated": 30.0}  # as swingbullet.rl.training.TARGET_DEG
 
 
-def budget_s(genome) -> float | None:
-    run = genome.run_dir
-    if run is None:
-        return None
+def _rows(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def budgets(run: Path | None, episode_s: float, target: float) -> tuple[float | None, float | None]:
+    """(simulated s the run spent learning, simulated s until it first reached ``target`` deg)."""
+    if run is None or not (run / "run.json").is_file():
+        return None, None
     doc = json.loads((run / "run.json").read_text())
     if doc.get("kind") == "rl":
-        return float(doc.get("steps_done") or 0) * float(doc["control_dt_s"])
-    stats = run / "stats.csv"
-    if not stats.is_file():
-        return None
-    with open(stats) as fh:
-        rows = list(csv.DictReader(fh))
-    n = sum(int(float(r.get("evaluations", r.get("population", 0)) or 0)) for r in rows)
-    return n * float(genome.doc["episode_s"]) if n else None
+        dt = float(doc.get("decision_dt_s") or doc["control_dt_s"])
+        first = next((float(r["steps"]) * dt for r in _rows(run / "eval.csv")
+                      if float(r["amplitude_deg"]) >= target), None)
+        return float(doc.get("steps_done") or 0) * dt, first
+    used, first = 0.0, None
+    for r in _rows(run / "stats.csv"):
+        used += int(float(r["evaluations"])) * episode_s
+        if first is None and float(r.get("best_theta_max_deg") or 0.0) >= target:
+            first = used
+    return (used or None), first
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("runs", nargs="+", type=Path)
-    ap.add_argument("--duration", type=float, default=60.0)
-    ap.add_argument("--theta0", type=float, default=0.0)
-    ap.add_argument("--target", type=float, default=30.0, help="deg")
-    args = ap.parse_args()
-    from swingbullet.inspection.comparison import compare
+def table_row(genome: Any, result: dict[str, Any], target: float) -> dict[str, Any]:
+    """One row of the table for a compared genome (see the module docstring)."""
     from swingbullet.inspection.replay import peaks_with_times
+    from swingbullet.pump_metrics import pumping_metrics
+    rec = result["replay"].rec
+    t, a = peaks_with_times(rec)
+    m = pumping_metrics(rec)
+    spent, first = budgets(genome.run_dir, float(genome.doc["episode_s"]), target)
+    per_cycle = m["switches_per_cycle"]
+    return {"run": result["label"], "algo": genome.doc["algo"], "model": genome.doc["model"], "budget_s": spent,
+            "budget_to_target_s": first, "amplitude_deg": float(a.max()) if a.size else 0.0,
+            "t_to_target_s": next((float(ti) for ti, ai in zip(t, a) if ai >= target), None),
+            "metabolic_per_J_gained": m["effort_per_joule_gained"],
+            "switches_per_half_cycle": per_cycle / 2.0 if per_cycle is not None else None}
+
+
+def _cell(v: Any, digits: int) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.{digits}f}" if isinstance(v, float) else str(v)
+
+
+def markdown(rows: list[dict[str, Any]], duration: float) -> str:
+    digits = {"budget_s": 0, "budget_to_target_s": 0, "amplitude_deg": 1, "t_to_target_s": 1,
+              "metabolic_per_J_gained": 1, "switches_per_half_cycle": 2}
+    lines = ["| " + " | ".join(h.format(d=duration) for h in HEADER) + " |", "|" + " --- |" * len(HEADER)]
+    lines += ["| " + " | ".join(_cell(r[c], digits.get(c, 0)) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", type=Path, help="evolution or RL run directories (or best.json / best.zip)")
+    ap.add_argument("--duration", type=float, default=60.0, help="replayed episode, s (default 60)")
+    ap.add_argument("--theta0", type=float, default=None, help="start angle of every replay, deg "
+                    "(default: each run's own)")
+    ap.add_argument("--target", type=float, default=None, help="deg (default: 30 seated, 60 standing)")
+    ap.add_argument("--csv", type=Path, help="also write the rows as CSV here")
+    args = ap.parse_args(argv)
+    from swingbullet.cli import describe_error
+    from swingbullet.errors import UserError
+    from swingbullet.inspection.comparison import compare
     from swingbullet.inspection.source import load_genome
-    genomes = [load_genome(p) for p in args.runs]
-    results = compare(genomes, args.duration, args.theta0)
-    print(f"| run | algo | budget, simulated s | amplitude after {args.duration:g} s, deg | "
-          f"s to {args.target:g} deg | metabolic J per J gained | switches per half cycle |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
-    for g, r in zip(genomes, results):
-        rec = r["replay"].rec
-        t, a = peaks_with_times(rec)
-        reach = next((float(ti) for ti, ai in zip(t, a) if ai >= args.target), math.nan)
-        gained = float(rec.energy[-1] - rec.energy[0])
-        meta = r["analysis"]["effort"]["metabolic_total_J"]
-        halves = max(1, len(a))
-        events = len(r["replay"].events)
-        b = budget_s(g)
-        print(f"| {r['label']} | {g.doc['algo']} | {b:.0f} | {float(np.max(a)) if a.size else 0:.1f} | "
-              f"{'-' if math.isnan(reach) else f'{reach:.1f}'} | "
-              f"{meta / gained if gained > 0 else float('nan'):.2f} | {events / halves:.2f} |"
-              if b is not None else f"| {r['label']} | {g.doc['algo']} | - | ... |")
+    try:
+        if not args.duration > 0:
+            raise UserError(f"--duration must be positive (s), got {args.duration}")
+        genomes = [load_genome(p) for p in args.runs]
+        results = compare(genomes, args.duration, args.theta0)
+    except (UserError, OSError, ValueError) as exc:
+        message, code = describe_error(exc)
+        print(f"compare_table: error: {message}", file=sys.stderr)
+        return code
+    rows = [table_row(g, r, args.target or TARGET_DEG[g.doc["model"]]) for g, r in zip(genomes, results)]
+    sys.stdout.write(markdown(rows, args.duration))
+    if args.csv:
+        with open(args.csv, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(COLUMNS))
+            w.writeheader()
+            w.writerows(rows)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

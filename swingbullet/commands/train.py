@@ -48,6 +48,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fitness", help="fitness preset used as reward (default: evolution's for the model)")
     p.add_argument("--actions", choices=("discrete", "continuous"), help="action space (default: dqn discrete, "
                    "the others continuous)")
+    p.add_argument("--action-repeat", type=_positive_int, metavar="K",
+                   help="frame skip: hold each action for K control steps (default 1)")
     p.add_argument("--episode", type=float, help="episode length, s")
     p.add_argument("--theta0", type=float, help="start angle, deg")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
@@ -71,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
     cfg = None
     if args.resume:
-        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "episode", "theta0", "seed")
+        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "episode", "theta0",
+                             "seed")
                  if getattr(args, n) is not None] + (["param"] if args.param else [])
         if fixed:
             raise UserError(f"--resume continues the run as it was configured; drop "
@@ -79,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         cfg = load_config(args.config)
         over = {k: v for k, v in (("algo", args.algo), ("model", args.model), ("fitness", args.fitness),
-                                  ("action_type", args.actions), ("episode_s", args.episode),
+                                  ("action_type", args.actions), ("action_repeat", args.action_repeat),
+                                  ("episode_s", args.episode),
                                   ("theta0_deg", args.theta0), ("steps", args.steps), ("seed", args.seed),
                                   ("workers", args.workers)) if v is not None}
         params = dict(cfg.params)

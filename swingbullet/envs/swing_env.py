@@ -24,6 +24,14 @@ of the episode. ``info`` holds ``fitness`` (the prefix's value, the return so
 far), its ``terms``, ``amplitude_deg`` (uncapped turning-point amplitude), and
 ``status``. An episode lasts ``episode_s`` seconds (truncated) or ends early
 when the simulation blows up (terminated, ``status`` says why).
+
+Action repeat (frame skip, ``action_repeat=k``): one env step holds the chosen
+action for ``k`` control steps of the world (a discrete seated action moves its
+joint's target for ``k`` steps), and its reward is the sum of the ``k`` control
+steps' shares, so the return is still the preset's fitness. Decisions come every
+``k / sim.control_hz`` s: with ``k`` = 6 at 60 Hz, a discount gamma = 0.97 per
+decision looks about 3 s (one swing period) ahead rather than 0.5 s. The episode's
+last step may hold the action for fewer than ``k`` control steps.
 """
 
 from __future__ import annotations
@@ -68,6 +76,7 @@ class SwingEnv(gym.Env):
         action_type: "continuous" | "discrete".
         reward_interval: control steps between evaluations of presets without a streaming
             form (default: 0.25 s worth); ignored for streaming presets (every step).
+        action_repeat: control steps each env action is held for (frame skip; 1: every step).
         render_mode: None | "rgb_array" (320x240 TinyRenderer frames, the GIF camera).
     """
 
@@ -77,7 +86,7 @@ class SwingEnv(gym.Env):
                  episode_s: float | None = None, theta0_deg: float | None = None, theta0_noise_deg: float = 0.0,
                  fitness: str | None = None, weights: dict[str, float] | None = None,
                  action_type: str = "continuous", reward_interval: int | None = None,
-                 render_mode: str | None = None) -> None:
+                 action_repeat: int = 1, render_mode: str | None = None) -> None:
         if model not in DEFAULTS:
             raise UserError(f"unknown model {model!r}: choose one of {', '.join(DEFAULTS)}")
         d_fit, d_ep, d_th = DEFAULTS[model]
@@ -90,6 +99,10 @@ class SwingEnv(gym.Env):
         self.theta0_deg = float(theta0_deg if theta0_deg is not None else d_th)
         self.theta0_noise_deg = float(theta0_noise_deg)
         self.action_type = action_type
+        if isinstance(action_repeat, bool) or not isinstance(action_repeat, int) or action_repeat < 1:
+            raise UserError(f"action_repeat must be a whole number >= 1 (control steps per action), "
+                            f"got {action_repeat!r}")
+        self.action_repeat = action_repeat
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
@@ -101,7 +114,8 @@ class SwingEnv(gym.Env):
         w = self.world
         self.world.reset(math.radians(self.theta0_deg))
         self.world.save()
-        self.max_steps = int(round(self.episode_s / w.control_dt))
+        self.max_steps = int(round(self.episode_s / w.control_dt))  # control steps
+        self.decisions = -(-self.max_steps // self.action_repeat)  # env steps per episode
         interval = reward_interval or max(1, int(round(GENERIC_INTERVAL_S / w.control_dt)))
         self.score = PrefixScore(self.fitness, self.weights, interval)
         self._needs_com = self.fitness in NEEDS_COM and self.world.rider.effort_needs_com
@@ -202,6 +216,23 @@ class SwingEnv(gym.Env):
     def step(self, action: Any):
         if self._status != "ok" or self._k >= self.max_steps:
             raise RuntimeError("step() after the episode ended: call reset()")
+        prev_terms, ret0 = self._terms, self._return
+        for _ in range(self.action_repeat):
+            res, ended = self._control_step(action)
+            if res is not None:
+                self._fitness, self._terms = res.total, dict(res.terms)
+            if ended or self._k == self.max_steps:
+                break
+        terminated = self._status != "ok"
+        reward = float(self._fitness - ret0)
+        self._return = ret0 + reward
+        step_terms = {k: v - prev_terms.get(k, 0.0) for k, v in self._terms.items()}
+        obs = self.world.observation()
+        truncated = not terminated and self._k == self.max_steps
+        return self._clip(obs), reward, terminated, truncated, self._info(self._fitness, step_terms)
+
+    def _control_step(self, action: Any):
+        """One world step under ``action``: (the prefix's fitness or None, blew up)."""
         a = self.world_action(action)
         k = self._k
         self._buf["action"][k] = a
@@ -209,29 +240,14 @@ class SwingEnv(gym.Env):
             tau, work, tau_sq, fwork = self.world.step(a)
         except SimulationBlowup as exc:
             self._status = f"blowup: {exc}"
-            res = self.score.update(self._prefix(), final=True)  # the episode ends at row k
-            return self._finish(res, terminated=True)
+            return self.score.update(self._prefix(), final=True), True  # the episode ends at row k
         b = self._buf
         b["tau"][k + 1], b["work"][k + 1], b["tau_sq"][k + 1], b["friction_work"][k + 1] = tau, work, tau_sq, fwork
         b["target"][k + 1] = self.world.target
         obs = self.world.observation()
         self._k = k + 1
         self._record_state(k + 1, obs)
-        last = self._k == self.max_steps
-        res = self.score.update(self._prefix(), final=last)
-        obs_c, reward, _, _, info = self._finish(res, terminated=False, obs=obs)
-        return obs_c, reward, False, last, info
-
-    def _finish(self, res, terminated: bool, obs: np.ndarray | None = None):
-        prev_terms = self._terms
-        if res is not None:
-            self._fitness, self._terms = res.total, dict(res.terms)
-        reward = float(self._fitness - self._return)
-        self._return += reward
-        step_terms = {k: v - prev_terms.get(k, 0.0) for k, v in self._terms.items()}
-        if obs is None:
-            obs = self.world.observation()
-        return self._clip(obs), reward, terminated, False, self._info(self._fitness, step_terms)
+        return self.score.update(self._prefix(), final=self._k == self.max_steps), False
 
     def _info(self, fitness: float, step_terms: dict[str, float]) -> dict[str, Any]:
         return {"fitness": fitness, "terms": dict(self._terms), "reward_terms": step_terms,

@@ -10,6 +10,7 @@ A config file (``swingbullet train --config FILE``) has up to four tables::
     theta0_deg = 0.0              # deg
     theta0_noise_deg = 0.0        # deg, uniform start-angle jitter per episode
     action_type = "discrete"      # discrete | continuous (default: dqn discrete, others continuous)
+    action_repeat = 1             # control steps each action is held for (frame skip)
     steps = 100000                # environment steps (all workers together)
     eval_every = 20000            # steps between deterministic evaluations (best.zip)
     checkpoint_every = 20000      # steps between checkpoints (--resume)
@@ -49,6 +50,7 @@ class TrainConfig:
     theta0_deg: float | None = None  # deg; None: evolution's start angle for the model
     theta0_noise_deg: float = 0.0  # deg
     action_type: str | None = None  # None: the algorithm's (dqn discrete, the others continuous)
+    action_repeat: int = 1  # control steps each action is held for (frame skip)
     steps: int = 100_000
     seed: int = 1
     workers: int = 1
@@ -69,7 +71,8 @@ class TrainConfig:
         from .algos import ACTION_TYPE
         return {"params": dict(self.params), "episode_s": self.episode_s, "theta0_deg": self.theta0_deg,
                 "theta0_noise_deg": self.theta0_noise_deg, "fitness": self.fitness,
-                "weights": dict(self.weights), "action_type": self.action_type or ACTION_TYPE[self.algo]}
+                "weights": dict(self.weights), "action_type": self.action_type or ACTION_TYPE[self.algo],
+                "action_repeat": self.action_repeat}
 
     def as_dict(self) -> dict[str, Any]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -79,9 +82,8 @@ class TrainConfig:
         return cls(**{f.name: d[f.name] for f in fields(cls) if f.name in d})
 
 
-_TRAIN_KEYS = ("model", "algo", "fitness", "episode_s", "theta0_deg", "theta0_noise_deg", "action_type", "steps",
-               "seed",
-               "eval_every", "checkpoint_every", "reward_scale")
+_TRAIN_KEYS = ("model", "algo", "fitness", "episode_s", "theta0_deg", "theta0_noise_deg", "action_type",
+               "action_repeat", "steps", "seed", "eval_every", "checkpoint_every", "reward_scale")
 
 
 def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConfig:
@@ -108,6 +110,9 @@ def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConf
                    weights={**cfg.weights, **data.get("fitness", {})})
 
 
+_FLAGS = ("steps", "seed", "workers", "action_repeat")  # fields with a command-line flag of that name
+
+
 def check(cfg: TrainConfig) -> TrainConfig:
     """Validate every field; UserError naming the bad one and what to do."""
     if cfg.algo not in ALGOS:
@@ -124,12 +129,13 @@ def check(cfg: TrainConfig) -> TrainConfig:
     if cfg.algo in ("ddpg", "sac") and cfg.action_type == "discrete":
         raise UserError(f"{cfg.algo} needs a continuous action space: set action_type = \"continuous\", or pick "
                         f"dqn or ppo for the discrete actions")
-    for name in ("steps", "seed", "workers", "eval_every", "checkpoint_every"):
+    for name in ("steps", "seed", "workers", "action_repeat", "eval_every", "checkpoint_every"):
         v = getattr(cfg, name)
         if v is None and name in ("eval_every", "checkpoint_every"):
             continue
         if not isinstance(v, int) or isinstance(v, bool) or v < (0 if name == "seed" else 1):
-            raise UserError(f"{'--' if name in ('steps', 'seed', 'workers') else ''}{name} must be a whole number "
+            flag = "--" + name.replace("_", "-") if name in _FLAGS else name
+            raise UserError(f"{flag} must be a whole number "
                             f"{'>= 0' if name == 'seed' else '>= 1'}, got {v!r}")
     for name in ("episode_s", "theta0_deg", "theta0_noise_deg", "reward_scale"):
         v = getattr(cfg, name)

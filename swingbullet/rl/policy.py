@@ -18,20 +18,28 @@ class PolicyController:
     """``act(obs)``: the policy's deterministic action (``predict(deterministic=True)``) as a world action.
 
     The observation is clipped to the env's bounds and the action goes through the
-    env's action map, so the world sees exactly what it saw in training.
+    env's action map, so the world sees exactly what it saw in training. With
+    ``action_repeat`` k the policy decides every k control steps from the first one
+    after :meth:`reset`, and its action is held in between, as in the env.
     """
 
-    def __init__(self, model: Any, world: Any, action_type: str) -> None:
+    def __init__(self, model: Any, world: Any, action_type: str, action_repeat: int = 1) -> None:
         self.model = model
         self._space = observation_space(world, world.params)
         self._map = ActionMap(world, world.params, action_type)
+        self.action_repeat = int(action_repeat)
+        self.reset()
 
     def reset(self) -> None:
         self._map.reset()
+        self._k = 0
+        self._action: Any = None
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        action, _ = self.model.predict(clip_observation(obs, self._space), deterministic=True)
-        return self._map(action)
+        if self._k % self.action_repeat == 0:
+            self._action, _ = self.model.predict(clip_observation(obs, self._space), deterministic=True)
+        self._k += 1
+        return self._map(self._action)
 
 
 def network_summary(model: Any) -> dict[str, Any]:
@@ -57,6 +65,7 @@ def rl_document(run_dir: Path, which: str = "best") -> tuple[dict[str, Any], Any
            "inputs": {"names": list(run["observation_names"])},
            "outputs": {"names": list(run["joint_names"])},
            "policy_actions": list(run["action_names"]), "action_type": run["action_type"],
+           "action_repeat": int(run.get("action_repeat", 1)),
            "network": {"kind": "sb3-rate" if rate else "sb3", "policy": f"{which}.zip", **network_summary(model)},
            "fitness": {"preset": run["fitness"], "total": (result or {}).get("return"), "weights": run["weights"],
                        "terms": {}, "info": {}},

@@ -241,7 +241,8 @@ class Trainer:
                "fitness": env.fitness, "episode_s": env.episode_s, "theta0_deg": env.theta0_deg,
                "action_type": env.action_type, "observation_names": list(env.observation_names),
                "action_names": list(env.action_names), "joint_names": list(env.world.joint_names),
-               "control_dt_s": env.world.control_dt,
+               "control_dt_s": env.world.control_dt, "action_repeat": env.action_repeat,
+               "decision_dt_s": env.world.control_dt * env.action_repeat,
                "parameters": env.params.as_dict(), "weights": env.weights.__dict__,
                "steps_done": self.last_ckpt if not complete else self.cfg.steps, "episodes": self.episodes,
                "best": self.best if math.isfinite(self.best["return"]) else None, "last": last,
@@ -257,7 +258,7 @@ class Trainer:
         th.set_num_threads(1)  # small networks: more threads only contend with the simulation
         cfg = self.cfg
         self.eval_env = make_env(cfg.model, cfg.env_kwargs())
-        steps_per_episode = self.eval_env.max_steps * cfg.workers
+        steps_per_episode = self.eval_env.decisions * cfg.workers
         self.steps_per_episode = steps_per_episode
         self._boundary = False
         self.eval_every = cfg.eval_every or EPISODES_PER_EVENT * steps_per_episode
