@@ -16,8 +16,7 @@ prints one markdown row per run:
 - metabolic J per J gained and posture switches per half cycle
   (:func:`swingbullet.pump_metrics.pumping_metrics`: switches per cycle / 2).
 
-The target defaults to the model's (swingbullet.rl.training.TARGET_DEG: 30 deg seated, 60 deg
-standing). A path that is not a run is one line on stderr and exit code 2.
+The target defaults to the rider's ``target_amplitude_deg`` (30 deg seated, 60 deg standing). A path that is not a run is one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -34,7 +33,6 @@ COLUMNS = ("run", "algo", "model", "budget_s", "budget_to_target_s", "amplitude_
            "metabolic_per_J_gained", "switches_per_half_cycle")
 HEADER = ("run", "algo", "model", "budget, simulated s", "budget to target, simulated s",
           "amplitude after {d:g} s, deg", "s to target", "metabolic J per J gained", "switches per half cycle")
-TARGET_DEG = {"pendulum": 90.0, "standing": 60.0, "seated": 30.0}  # as swingbullet.rl.training.TARGET_DEG
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -114,7 +112,9 @@ def main(argv: list[str] | None = None) -> int:
         message, code = describe_error(exc)
         print(f"compare_table: error: {message}", file=sys.stderr)
         return code
-    rows = [table_row(g, r, args.target or TARGET_DEG[g.doc["model"]]) for g, r in zip(genomes, results)]
+    from swingbullet.riders import get_rider
+    rows = [table_row(g, r, args.target or get_rider(g.doc["model"]).target_amplitude_deg)
+            for g, r in zip(genomes, results)]
     sys.stdout.write(markdown(rows, args.duration))
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
