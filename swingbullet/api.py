@@ -9,24 +9,22 @@
 >>> run = sb.load_run("runs/first"); ctrl = run.best_controller()
 >>> rec = sb.replay(run, duration=30)
 
-Everything here is what the command line uses underneath (episode.run_episode,
-evolution.runner.evolve, inspection.source.load_genome); errors are
+The command line is a thin layer over these: ``swingbullet simulate`` calls :func:`simulate`,
+``replay`` :func:`replay` (with ``analyse=True``), ``evolve`` :func:`evolve`, and then writes the
+files; so a notebook gets the numbers the files hold. Errors are
 :class:`swingbullet.errors.UserError` with the same one-line messages.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import math
-import re
-import tempfile
-from dataclasses import dataclass, field
+from contextlib import nullcontext
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from .errors import UserError
 from .recording import Recording
+from .runs import Run, evolve, load_run  # noqa: F401  (the API's evolution half)
 
 
 def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
@@ -37,189 +35,130 @@ def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
     return out
 
 
-def simulate(model: str = "pendulum", controller: str = "heuristic", duration: float | None = None,
-             params: Mapping[str, Any] | None = None, theta0: float | None = None, config: str | Path | None = None,
-             video: str | Path | None = None) -> Recording:
-    """Run one model with one built-in controller, headless; returns the :class:`Recording`.
-
-    model: pendulum, standing or seated. controller: none, heuristic or bangbang. duration: s
-    (default the model's sim.duration). params: dotted overrides, e.g. {"swing.length": 2.2}.
-    theta0: start angle, deg. config: a TOML file of parameters. video: also write FILE.mp4 or
-    FILE.gif of the run (see swingbullet.video).
-    """
-    from .controllers import make_controller
-    from .episode import run_episode
-    from .params import load_params
-    from .world import SwingWorld
-    over = _overrides(params)
-    if duration is not None:
-        over["sim.duration"] = str(duration)
-    if theta0 is not None:
-        over["sim.theta0_deg"] = str(theta0)
-    p = load_params(model, config, over)
-    if controller == "keyboard":
-        raise UserError("the keyboard controller needs the GUI: use `swingbullet simulate --gui`")
-    clip = _check_clip(video)
-    with SwingWorld(p) as world:
-        ctrl = make_controller(controller, world)
-        world.reset(math.radians(p.sim.theta0_deg))
-        frames = _frames(world, clip)
-        rec = run_episode(world, ctrl, p.sim.duration, progress=frames)
-    rec.meta["controller"] = controller
-    _write_clip(clip, frames, world, f"{model} / {controller}")
-    return rec
-
-
-def _check_clip(video: str | Path | None) -> tuple[Path, float] | None:
-    if video is None:
-        return None
-    from .video import check_video_path
-    return check_video_path(video)
-
-
-def _frames(world: Any, clip: tuple[Path, float] | None):
-    if clip is None:
-        return None
-    from .render import FrameLog
-    return FrameLog(world, clip[1])
-
-
-def _write_clip(clip, frames, world, title: str) -> None:
-    if clip is None:
-        return
-    from .video import render_clip
-    render_clip(clip[0], [(frames, title)], clip[1])
-
-
-@dataclass
-class Run:
-    """An evolution run directory (``swingbullet evolve --out DIR``) as objects.
-
-    Attributes: path; run (run.json); best (best.json); stats (stats.csv rows, numbers as floats).
-    """
-    path: Path
-    run: dict[str, Any]
-    best: dict[str, Any]
-    stats: list[dict[str, Any]] = field(default_factory=list)
-
-    @property
-    def model(self) -> str:
-        return self.best["model"]
-
-    @property
-    def best_fitness(self) -> float:
-        return float(self.best["fitness"]["total"])
-
-    def best_controller(self):
-        """The best genome as a controller (``act(observation) -> action``) for a world of its model."""
-        from .evolution.genome_io import controller_from_best
-        return controller_from_best(self.best)
-
-    def stats_dataframe(self):
-        """stats.csv as a pandas DataFrame (needs pandas)."""
-        return _pandas().DataFrame(self.stats)
-
-    def plot(self):
-        """Best, median and percentile bands of fitness per generation (a matplotlib Figure)."""
-        from .evolution.reporting import fitness_figure
-        return fitness_figure(self.stats, self.path.name, self.best.get("fitness", {}).get("preset"))
-
-    def __repr__(self) -> str:
-        return (f"Run({str(self.path)!r}, {self.best.get('algo')} {self.model}, {len(self.stats)} generations, "
-                f"best fitness {self.best_fitness:.6g})")
-
-
-def _number(v: str) -> Any:
-    try:
-        return int(v)
-    except ValueError:
-        try:
-            return float(v)
-        except ValueError:
-            return v
-
-
-def load_run(path: str | Path) -> Run:
-    """The run in directory ``path`` (best.json, run.json, stats.csv); UserError if it is not one."""
-    from .inspection.source import load_genome
-    path = Path(path)
-    genome = load_genome(path)
-    if genome.run_dir is None or not (path / "run.json").is_file():
-        raise UserError(f"{path} is not a run directory of `swingbullet evolve` (no run.json / stats.csv)")
-    run = json.loads((path / "run.json").read_text())
-    with open(path / "stats.csv", newline="") as fh:
-        stats = [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(fh)]
-    return Run(path, run, genome.doc, stats)
-
-
-def evolve(out: str | Path, model: str = "pendulum", algo: str = "neat", config: str | Path | None = None,
-           generations: int | None = None, population: int | None = None, episode: float | None = None,
-           fitness: str | None = None, seed: int = 1, workers: int | None = 1,
-           params: Mapping[str, Any] | None = None, network: str | None = None, resume: bool = False) -> Run:
-    """Evolve a controller into the new directory ``out`` (as ``swingbullet evolve``); returns its :class:`Run`.
-
-    config: an INI file (default neat_configs/<algo>_<model>.ini). population: genomes per
-    generation (replaces the config's pop_size / population_size). episode: s per genome.
-    fitness: a preset (eq70, eq71, eq73, eq74, effort). workers: processes (1 = serial, None = all cores).
-    """
-    from .evolution.run_config import default_config_path, load_run_config
-    from .evolution.runner import Callbacks, RunOptions, evolve as run_evolution
-    path = Path(config) if config is not None else default_config_path(algo, model, network or "feedforward")
-    rc = None
-    if not resume:
-        if population is not None:
-            if population < 2:
-                raise UserError(f"population must be at least 2, got {population}")
-            text = Path(path).read_text() if Path(path).is_file() else None
-            if text is None:
-                raise UserError(f"config {path} not found")
-            text = re.sub(r"(?m)^(pop_size|population_size)\s*=.*$", rf"\1 = {population}", text)
-            with tempfile.TemporaryDirectory() as tmp:
-                tmp_cfg = Path(tmp) / Path(path).name
-                tmp_cfg.write_text(text)
-                rc = load_run_config(tmp_cfg)
-        else:
-            rc = load_run_config(path)
-        over = dict(rc.param_overrides)
-        over.update(_overrides(params))
-        rc = rc.with_overrides(fitness=fitness, episode_s=episode, network=network, param_overrides=over)
-    opts = RunOptions(out=Path(out), seed=seed, workers=workers, resume=resume,
-                      command=["swingbullet.evolve", f"out={out}", f"model={model}", f"algo={algo}"])
-    run_evolution(rc, opts, Callbacks(), generations=generations)
-    return load_run(out)
-
-
-def replay(run: Run | str | Path, duration: float | None = None, theta0: float | None = None,
-           params: Mapping[str, Any] | None = None, video: str | Path | None = None) -> Recording:
-    """Run an evolved genome (a :class:`Run`, a run directory or a best.json) in its world.
-
-    Defaults are the genome's evolution episode (duration, start angle, parameters); the
-    arguments override them. Returns the :class:`Recording` (controller "genome").
-    """
-    from .episode import run_episode
-    from .evolution.genome_io import controller_from_best
-    from .inspection.replay import check_fits, genome_overrides
-    from .inspection.source import load_genome
-    from .params import load_params
-    from .world import SwingWorld
-    genome = load_genome(run.path if isinstance(run, Run) else run)
-    over = genome_overrides(genome)
+def _world_params(model: str, config, params, duration: float | None, theta0: float | None,
+                  base: Mapping[str, str] | None = None):
+    """A Params given as is, or the model's parameters from ``config``, ``base`` then ``params`` overrides."""
+    from .params import Params, load_params
+    if isinstance(params, Params):
+        if duration is not None or theta0 is not None or config is not None:
+            raise UserError("give duration, theta0 and config as parameters of the Params object, not beside it")
+        return params
+    over = dict(base or {})
     over.update(_overrides(params))
     if duration is not None:
         over["sim.duration"] = str(duration)
     if theta0 is not None:
         over["sim.theta0_deg"] = str(theta0)
-    p = load_params(genome.doc["model"], overrides=over)
-    clip = _check_clip(video)
-    with SwingWorld(p) as world:
-        check_fits(genome, world)
-        ctrl = controller_from_best(genome.doc)
+    return load_params(model, config, over)
+
+
+def _clips(video: str | Path | None, clips: Sequence[Any] | None) -> list:
+    """The clips to write: ``clips`` (swingbullet.video.Clip, checked by the caller) or one from ``video``."""
+    from .video import Clip, check_video_path
+    out = list(clips or [])
+    if video is not None:
+        out.append(Clip(*check_video_path(video)))
+    return out
+
+
+def _episode(world, controller, duration: float, title: str, clips: Sequence[Any], progress: bool,
+             gui: bool, keyboard: bool = False, desc: str = "simulate") -> tuple[Recording, dict]:
+    """The one way simulate and replay (API and command line) run an episode in an open world, from its
+    current state: the window set up (``gui``), frames kept for ``clips``, a progress bar (``progress``), a
+    GUI run paced to real time. Returns the Recording and the frame logs (to draw after the world closes)."""
+    from .episode import check_episode_size, run_episode
+    from .gui import real_time_pacer, setup_window, window_close_is_an_error
+    from .progress import progress_bar
+    from .video import frame_logs, hook_all
+    if gui:
+        setup_window(world, title, keyboard)
+    logs = frame_logs(world, clips)
+    frames = hook_all(logs)
+    pace = real_time_pacer(world) if gui else None
+    steps = check_episode_size(world, duration)
+    bar_cm = progress_bar(steps, desc, unit="step") if progress else nullcontext(None)
+    with bar_cm as bar, window_close_is_an_error(world, gui):
+        hooks = [h for h in (bar.update if bar is not None else None, frames,
+                             (lambda n: pace()) if pace is not None else None) if h is not None]
+
+        def hook(n: int) -> None:
+            for h in hooks:
+                h(n)
+        rec = run_episode(world, controller, duration, progress=hook if hooks else None)
+    return rec, logs
+
+
+def simulate(model: str = "pendulum", controller: str = "heuristic", duration: float | None = None,
+             params: Mapping[str, Any] | Any = None, theta0: float | None = None, config: str | Path | None = None,
+             video: str | Path | None = None, *, gui: bool = False, urdf: str | Path | None = None,
+             progress: bool = False, clips: Sequence[Any] | None = None) -> Recording:
+    """Run one model with one built-in controller; returns the :class:`Recording` (what ``swingbullet simulate`` runs).
+
+    model: pendulum, standing or seated. controller: none, heuristic, bangbang (keyboard: with gui).
+    duration: s (default the model's sim.duration). params: dotted overrides, e.g. {"swing.length": 2.2},
+    or a ready swingbullet.params.Params. theta0: start angle, deg. config: a TOML file of parameters.
+    video: also write FILE.mp4 or FILE.gif of the run (see swingbullet.video). gui: run in PyBullet's
+    window (needs a display). urdf: a URDF to load instead of the one built from the parameters.
+    progress: a progress bar on stderr. clips: swingbullet.video.Clip list (the command line's).
+    """
+    from .controllers import make_controller
+    from .world import SwingWorld
+    p = _world_params(model, config, params, duration, theta0)
+    if controller == "keyboard" and not gui:
+        raise UserError("the keyboard controller needs the GUI window: add --gui (API: gui=True)")
+    todo = _clips(video, clips)
+    if gui:
+        from ._display import check_display
+        check_display()
+    title = f"{p.model} / {controller}"
+    with SwingWorld(p, gui=gui, urdf_path=urdf) as world:
+        ctrl = make_controller(controller, world, gui=gui)
         world.reset(math.radians(p.sim.theta0_deg))
-        frames = _frames(world, clip)
-        rec = run_episode(world, ctrl, p.sim.duration, progress=frames)
-    rec.meta["controller"] = "genome"
-    _write_clip(clip, frames, world, genome.label)
+        rec, logs = _episode(world, ctrl, p.sim.duration, title, todo, progress, gui,
+                             keyboard=controller == "keyboard", desc=f"simulate {p.model}")
+    rec.meta["controller"] = controller
+    _write_clips(todo, logs, title)
     return rec
+
+
+def _write_clips(clips, logs, title: str) -> None:
+    if clips:
+        from .video import write_clips
+        write_clips(clips, logs, title)
+
+
+def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: float | None = None,
+           params: Mapping[str, Any] | Any = None, video: str | Path | None = None, *, gui: bool = False,
+           urdf: str | Path | None = None, progress: bool = False, clips: Sequence[Any] | None = None,
+           analyse: bool = False):
+    """Run an evolved genome (a :class:`Run`, a run directory, a best.json or a loaded Genome) in its world.
+
+    Defaults are the genome's evolution episode (duration, start angle, parameters); the
+    arguments override them (params: dotted overrides, or a ready Params). Returns the
+    :class:`Recording` (controller "genome"); with ``analyse`` the
+    swingbullet.inspection.replay.Replay that ``swingbullet replay`` writes (the genome's episode, the
+    reference rider's from the same start in the same world, pump events and the action map).
+    gui, urdf, progress, clips: as for :func:`simulate`.
+    """
+    from .inspection import replay as rp
+    from .inspection.source import Genome, load_genome
+    from .world import SwingWorld
+    genome = run if isinstance(run, Genome) else load_genome(run.path if isinstance(run, Run) else run)
+    p = _world_params(genome.doc["model"], None, params, duration, theta0, base=rp.genome_overrides(genome))
+    todo = _clips(video, clips)
+    if gui:
+        from ._display import check_display
+        check_display()
+    with SwingWorld(p, gui=gui, urdf_path=urdf) as world:
+        rp.check_fits(genome, world)
+        ctrl = rp.controller_for(genome, world)
+        world.reset(math.radians(p.sim.theta0_deg))
+        rec, logs = _episode(world, ctrl, p.sim.duration, genome.label, todo, progress, gui,
+                             desc=f"replay {genome.label}")
+        rec.meta["controller"] = "genome"
+        result = rp.complete(genome, world, p, rec, ctrl) if analyse else rec
+    _write_clips(todo, logs, genome.label)
+    return result
 
 
 def _pandas():

@@ -18,8 +18,9 @@ from __future__ import annotations
 import logging
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Iterator, Sequence
+from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -223,3 +224,34 @@ def render_clip(path: str | Path, logs: Sequence[tuple[FrameLog, str]], fps: flo
             sc.close()
     log.info("wrote %s: %d frames at %g fps, %d x %d px per panel", path, n, fps, *size)
     return n
+
+
+@dataclass(frozen=True)
+class Clip:
+    """One requested clip: where, at what rate (frames per simulated second) and panel size (px; None: default)."""
+    path: Path
+    fps: float
+    size: tuple[int, int] | None = None
+
+
+def frame_logs(world, clips: Sequence[Clip]) -> dict[float, FrameLog]:
+    """One FrameLog per distinct frame rate of ``clips``."""
+    return {fps: FrameLog(world, fps) for fps in dict.fromkeys(c.fps for c in clips)}
+
+
+def hook_all(logs: dict[float, FrameLog]) -> Callable[[int], None] | None:
+    """One per-control-step hook feeding every FrameLog (None when there is none)."""
+    if not logs:
+        return None
+
+    def hook(n: int) -> None:
+        for fl in logs.values():
+            fl(n)
+    return hook
+
+
+def write_clips(clips: Sequence[Clip], logs: dict[float, FrameLog], title: str) -> None:
+    """Draw every clip from its FrameLog (after the run; the world may be closed)."""
+    for c in clips:
+        c.path.parent.mkdir(parents=True, exist_ok=True)
+        render_clip(c.path, [(logs[c.fps], title)], c.fps, c.size)

@@ -70,7 +70,7 @@ def test_killed_mid_generation_and_resumed_matches(neat_cfg, serial_neat, tmp_pa
         cb.evaluation = evaluation
         return cb
 
-    monkeypatch.setattr("swingbullet.commands.evolve.Callbacks", killing_callbacks)
+    monkeypatch.setattr("swingbullet.evolution.runner.Callbacks", killing_callbacks)
     assert evolve("--config", str(neat_cfg), "--workers", "1", "--seed", "7", "--out", str(out)) == 130
     monkeypatch.undo()
     assert len(stats(out).splitlines()) == 1 + 2  # header + generations 0, 1
@@ -92,7 +92,7 @@ def test_global_random_use_does_not_change_the_run(neat_cfg, serial_neat, tmp_pa
         cb.evaluation = evaluation
         return cb
 
-    monkeypatch.setattr("swingbullet.commands.evolve.Callbacks", noisy)
+    monkeypatch.setattr("swingbullet.evolution.runner.Callbacks", noisy)
     random.seed(12345)
     assert evolve("--config", str(neat_cfg), "--workers", "1", "--seed", "7", "--out", str(tmp_path / "n")) == 0
     assert stats(tmp_path / "n") == serial_neat

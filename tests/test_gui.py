@@ -38,15 +38,18 @@ def test_gui_keyboard_rider_follows_the_keys(tmp_path):
         proc = subprocess.Popen([sys.executable, "-m", "swingbullet", "simulate", "--model", "pendulum",
                                  "--controller", "keyboard", "--gui", "--duration", "600", "--out", str(out)],
                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        watch = StepWatcher(proc.stderr)
         try:
-            watch = StepWatcher(proc.stderr)
             window = find_window(display, proc=proc, timeout_s=120)
             marks = [watch.wait_for(10)]  # the episode is running; no key pressed yet
             for key in ("Down", "Up", "Down"):
                 hold_key(display, window, key, 0.3)
                 marks.append(watch.wait_for(marks[-1] + GAP))  # the key lands at or after the previous mark
-            hold_key(display, window, "q", 0.3)
+            subprocess.run(["xdotool", "key", "--window", window, "q"], env=env, check=True)  # the window closes
             rc = proc.wait(timeout=120)
+        except (subprocess.SubprocessError, RuntimeError) as exc:
+            raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "
+                                 f"{watch.tail[-800:]}") from exc
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -75,12 +78,15 @@ def test_gui_escape_closes_the_window_with_one_line(tmp_path):
         proc = subprocess.Popen([sys.executable, "-m", "swingbullet", "simulate", "--model", "pendulum",
                                  "--controller", "keyboard", "--gui", "--duration", "600", "--out", str(out)],
                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        watch = StepWatcher(proc.stderr)
         try:
-            watch = StepWatcher(proc.stderr)
             window = find_window(display, proc=proc, timeout_s=120)
             watch.wait_for(10)
             subprocess.run(["xdotool", "key", "--window", window, "Escape"], env=env, check=True)
             rc = proc.wait(timeout=120)
+        except (subprocess.SubprocessError, RuntimeError) as exc:
+            raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "
+                                 f"{watch.tail[-800:]}") from exc
         finally:
             if proc.poll() is None:
                 proc.kill()

@@ -15,14 +15,13 @@ from pathlib import Path
 from ..errors import UserError
 from ..params import parse_override
 from ..riders import model_help, rider_names
-from ..progress import Progress
 from ..evolution.fitness import PRESETS
 from ..evolution.neat_run import NETWORKS
-from ..evolution.run_config import ALGOS, default_config_path, load_run_config
-from ..evolution.runner import Callbacks, RunOptions, evolve, read_run
+from ..evolution.run_config import ALGOS, load_run_config
+from ..evolution.runner import read_run
+from ..runs import DEFAULT_SEED
 
 log = logging.getLogger(__name__)
-DEFAULT_SEED = 1
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -47,16 +46,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="run directory (stats.csv, best.json, checkpoints)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.set_defaults(func=run)
-
-
-def _config_seed(rc) -> int | None:
-    if rc.neat_text is None:
-        return None
-    import configparser
-    cp = configparser.ConfigParser(interpolation=None)
-    cp.read_string(rc.neat_text)
-    s = cp["NEAT"].get("seed", "").strip()
-    return int(s) if s else None
 
 
 def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list[str]:
@@ -87,48 +76,24 @@ def _same_value(a: str, b: str) -> bool:
         return str(a).strip().lower() == str(b).strip().lower()
 
 
-def _fresh_config(args: argparse.Namespace):
-    """The RunConfig of a new run from the flags, and the command-line overrides to record in run.json."""
-    if args.config is not None:
-        rc = load_run_config(args.config)
-        for name in ("algo", "model"):
-            given = getattr(args, name)
-            if given is not None and given != getattr(rc, name):
-                raise UserError(f"--{name} {given} does not match {args.config} ({name} = {getattr(rc, name)})")
-    else:
-        rc = load_run_config(default_config_path(args.algo or "neat", args.model or "pendulum",
-                                                 args.network or "feedforward"))
-    overrides = dict(rc.param_overrides)
-    overrides.update(parse_override(t) for t in args.param)
-    if args.swing:
-        overrides["swing.kind"] = args.swing
-    recorded = {"fitness": args.fitness, "episode_s": args.episode, "network": args.network,
-                "param_overrides": overrides}
-    rc = rc.with_overrides(fitness=args.fitness, episode_s=args.episode, network=args.network,
-                           param_overrides=overrides)
-    return rc, {k: v for k, v in recorded.items() if v is not None}
-
-
 def run(args: argparse.Namespace) -> int:
-    opts = RunOptions(out=args.out, seed=DEFAULT_SEED, workers=args.workers, cluster=args.cluster,
-                      resume=args.resume, command=["swingbullet"] + sys.argv[1:])
+    from .. import api
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
-    rc = None
     if args.resume:
         run_doc, run_rc = read_run(args.out)
         diff = _resume_conflicts(args, run_rc, run_doc.seed)
         if diff:
             raise UserError(f"--resume continues {args.out} as it was started; these differ from it: "
                             f"{'; '.join(diff)}. Drop them (only --generations, --workers, --cluster may change)")
-    else:
-        rc, opts.overrides = _fresh_config(args)
-        seed = args.seed if args.seed is not None else _config_seed(rc)
-        opts.seed = seed if seed is not None else DEFAULT_SEED
-    with Progress() as progress:
-        summary = evolve(rc, opts, progress.callbacks(Callbacks), generations=args.generations)
+    params = dict(parse_override(t) for t in args.param)
+    run = api.evolve(args.out, model=args.model, algo=args.algo, config=args.config, generations=args.generations,
+                     episode=args.episode, fitness=args.fitness, seed=args.seed, workers=args.workers,
+                     params=params, network=args.network, resume=args.resume, swing=args.swing,
+                     cluster=args.cluster, progress=True, command=["swingbullet"] + sys.argv[1:])
+    summary = run.summary
     info = summary["best_info"]
     out = summary["out"]
     log.info("best fitness %.6g (generation %s): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
@@ -137,4 +102,3 @@ def run(args: argparse.Namespace) -> int:
              info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)), out, out,
              Path(out) / "replay")
     return 0
-

@@ -19,10 +19,9 @@ from pathlib import Path
 from ..errors import UserError
 from .._display import check_display
 from ..outputs import EPISODE_FILES, check_results_dir, log_budget, results_dir, write_episode
-from ..progress import progress_bar
 from .inspect import add_trust_argument
-from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
-from .simulate import add_world_arguments, check_urdf, params_from_args, step_hook
+from .video_args import add_video_arguments, clips_from_args
+from .simulate import add_world_arguments, check_urdf, params_from_args
 
 log = logging.getLogger(__name__)
 REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png", "pump_phase_amplitude.png")
@@ -49,9 +48,9 @@ def genome_params(args: argparse.Namespace, genome):
 
 
 def run(args: argparse.Namespace) -> int:
+    from .. import api
     from ..inspection import replay as rp_mod
     from ..inspection.source import load_genome
-    from ..world import SwingWorld
 
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
     params = genome_params(args, genome)
@@ -61,20 +60,12 @@ def run(args: argparse.Namespace) -> int:
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
-    world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
-    try:
-        rp_mod.check_fits(genome, world)
-        logs = frame_logs(world, clips)
-        steps = int(round(params.sim.duration / world.control_dt))
-        with progress_bar(steps, f"replay {genome.label}", unit="step") as bar:
-            replay = rp_mod.run(genome, world, params, step_hook(bar, world, hook_all(logs), args.gui))
-        analysis = rp_mod.analyse(replay)
-        with results_dir(out):
-            summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
-            rp_mod.write_analysis(replay, out, analysis)
-    finally:
-        world.close()
-    write_clips(clips, logs, genome.label)
+    replay = api.replay(genome, params=params, gui=args.gui, urdf=args.urdf, progress=True, clips=clips,
+                        analyse=True)
+    analysis = rp_mod.analyse(replay)
+    with results_dir(out):
+        summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
+        rp_mod.write_analysis(replay, out, analysis)
     amp = analysis["amplitude"]
     log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
              genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],

@@ -4,20 +4,16 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 from pathlib import Path
 from typing import Any
 
 from ..controllers import NAMES as CONTROLLERS
-from ..controllers import make_controller
 from .._display import check_display
-from ..episode import check_episode_size, run_episode
 from ..errors import UserError
 from ..outputs import check_results_dir, log_budget, results_dir, write_episode
 from ..params import load_params, parse_override
 from ..riders import RIDERS, get_rider, model_help, rider_names
-from ..progress import progress_bar
-from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
+from .video_args import add_video_arguments, clips_from_args
 
 log = logging.getLogger(__name__)
 
@@ -104,20 +100,6 @@ def check_urdf(path: str | None) -> None:
         raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
 
 
-def step_hook(bar, world, frames, gui: bool):
-    """Per-control-step callback: advance the progress bar, keep video frames, pace a GUI run to real time."""
-    from ..gui import real_time_pacer
-    pace = real_time_pacer(world) if gui else None
-
-    def hook(n: int) -> None:
-        bar.update(n)
-        if frames is not None:
-            frames(n)
-        if pace is not None:
-            pace()
-    return hook
-
-
 def stopped_by_user(rec, out: Path) -> bool:
     """Log and say so when the user stopped the run (q in the GUI): the results are kept, marked incomplete."""
     if not rec.status.startswith("stopped"):
@@ -141,7 +123,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..world import SwingWorld
+    from .. import api
+    from ..inspection.phase import pump_events
+    from ..pump_metrics import channels_from_meta
 
     params = params_from_args(args)
     check_urdf(args.urdf)
@@ -150,26 +134,10 @@ def run(args: argparse.Namespace) -> int:
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
-    world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
-    try:
-        controller = make_controller(args.controller, world, gui=args.gui)
-        world.reset(math.radians(params.sim.theta0_deg))
-        if args.gui:
-            from ..gui import setup_window
-            setup_window(world, f"{params.model} / {args.controller}", keyboard=args.controller == "keyboard")
-        logs = frame_logs(world, clips)
-        steps = check_episode_size(world, params.sim.duration)
-        from ..gui import window_close_is_an_error
-        with progress_bar(steps, f"simulate {params.model}", unit="step") as bar, \
-                window_close_is_an_error(world, args.gui):
-            rec = run_episode(world, controller, params.sim.duration,
-                              progress=step_hook(bar, world, hook_all(logs), args.gui))
-        from ..inspection.phase import channels_for, pump_events
-        with results_dir(out):
-            summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
-    finally:
-        world.close()
-    write_clips(clips, logs, f"{params.model} / {args.controller}")
+    rec = api.simulate(params.model, args.controller, params=params, gui=args.gui, urdf=args.urdf,
+                       progress=True, clips=clips)
+    with results_dir(out):
+        summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_from_meta(rec.meta)))
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])

@@ -3,19 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
-
 from ..errors import UserError
-
-
-@dataclass(frozen=True)
-class Clip:
-    """One requested clip: where, at what rate (frames per simulated second) and panel size (px)."""
-    path: Path
-    fps: float
-    size: tuple[int, int] | None
+from ..video import Clip
 
 
 def add_video_arguments(p: argparse.ArgumentParser, gif: bool = True, what: str = "the run") -> None:
@@ -49,27 +39,3 @@ def clips_from_args(args: argparse.Namespace, out: Path | None = None) -> list[C
         path, fps = check_video_path(out / "animation.gif", args.video_fps if not args.video else None)
         clips.append(Clip(path, fps, size if not args.video else None))
     return clips
-
-
-def frame_logs(world, clips: list[Clip]) -> dict[float, object]:
-    """One FrameLog per distinct frame rate."""
-    from ..render import FrameLog
-    return {fps: FrameLog(world, fps) for fps in dict.fromkeys(c.fps for c in clips)}
-
-
-def hook_all(logs: dict[float, object]) -> Callable[[int], None] | None:
-    if not logs:
-        return None
-
-    def hook(n: int) -> None:
-        for fl in logs.values():
-            fl(n)
-    return hook
-
-
-def write_clips(clips: list[Clip], logs: dict[float, object], title: str) -> None:
-    """Draw every clip from its FrameLog (after the run; the world may be closed)."""
-    from ..video import render_clip
-    for c in clips:
-        c.path.parent.mkdir(parents=True, exist_ok=True)
-        render_clip(c.path, [(logs[c.fps], title)], c.fps, c.size)

@@ -1,8 +1,8 @@
 """Replay a genome in its world and analyse the episode (what ``replay`` and ``compare`` share).
 
-:func:`prepare` checks that the genome fits the world (same model, same
-observation and action names) before anything is written; :func:`run`
-records the genome's episode and, from the same start in the same world, the
+:func:`check_fits` checks that the genome fits the world (same model, same
+observation and action names) before anything is written; swingbullet.api.replay
+records the genome's episode and :func:`complete` adds, from the same start in the same world, the
 reference rider's (``Rider.reference_controller``: bang-bang, time-optimal for
 the variable-length pendulum; the seated model has no length to switch, so its
 reference is the lean-and-tuck heuristic); :func:`analyse` turns both into the numbers of summary.json.
@@ -14,7 +14,7 @@ import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -75,14 +75,20 @@ class Replay:
     policy: tuple | None
 
 
-def run(genome: Genome, world: Any, params: Params, hook: Callable[[int], None] | None = None) -> Replay:
-    """Run the genome (``hook`` per control step, for progress / GIF) then the reference rider."""
-    from .action_map import episode_ranges, policy_grid
+def run(genome: Genome, world: Any, params: Params, hook: Any = None) -> Replay:
+    """The genome's episode in ``world`` (``hook`` per control step), then :func:`complete` (for compare)."""
     check_fits(genome, world)
-    theta0 = math.radians(params.sim.theta0_deg)
     controller = controller_for(genome, world)
-    world.reset(theta0)
+    world.reset(math.radians(params.sim.theta0_deg))
     rec = run_episode(world, controller, params.sim.duration, progress=hook)
+    return complete(genome, world, params, rec, controller)
+
+
+def complete(genome: Genome, world: Any, params: Params, rec: Recording, controller: Any) -> Replay:
+    """The genome's recorded episode ``rec`` (swingbullet.api.replay) with the reference rider's from the same
+    start in the same ``world``, the pump events and (memoryless networks) the action map."""
+    from .action_map import episode_ranges, policy_grid
+    theta0 = math.radians(params.sim.theta0_deg)
     ref_name = world.rider.reference_controller
     world.reset(theta0)
     ref = run_episode(world, make_controller(ref_name, world), params.sim.duration)

@@ -1,0 +1,173 @@
+"""Evolution runs as objects: :func:`evolve` (what ``swingbullet evolve`` runs), :func:`load_run`, :class:`Run`."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import UserError
+
+
+@dataclass
+class Run:
+    """An evolution run directory (``swingbullet evolve --out DIR``) as objects.
+
+    Attributes: path; run (run.json); best (best.json); stats (stats.csv rows, numbers as floats);
+    summary (from :func:`evolve` only: best fitness, its generation and replayed amplitude).
+    """
+    path: Path
+    run: dict[str, Any]
+    best: dict[str, Any]
+    stats: list[dict[str, Any]] = field(default_factory=list)
+    summary: dict[str, Any] = field(default_factory=dict)  # evolve() only: the session's summary (runner.evolve)
+
+    @property
+    def model(self) -> str:
+        return self.best["model"]
+
+    @property
+    def best_fitness(self) -> float:
+        return float(self.best["fitness"]["total"])
+
+    def best_controller(self):
+        """The best genome as a controller (``act(observation) -> action``) for a world of its model."""
+        from .evolution.genome_io import controller_from_best
+        return controller_from_best(self.best)
+
+    def stats_dataframe(self):
+        """stats.csv as a pandas DataFrame (needs pandas)."""
+        from .api import _pandas
+        return _pandas().DataFrame(self.stats)
+
+    def plot(self):
+        """Best, median and percentile bands of fitness per generation (a matplotlib Figure)."""
+        from .evolution.reporting import fitness_figure
+        return fitness_figure(self.stats, self.path.name, self.best.get("fitness", {}).get("preset"))
+
+    def __repr__(self) -> str:
+        return (f"Run({str(self.path)!r}, {self.best.get('algo')} {self.model}, {len(self.stats)} generations, "
+                f"best fitness {self.best_fitness:.6g})")
+
+
+def _number(v: str) -> Any:
+    try:
+        return int(v)
+    except ValueError:
+        try:
+            return float(v)
+        except ValueError:
+            return v
+
+
+def load_run(path: str | Path) -> Run:
+    """The run in directory ``path`` (best.json, run.json, stats.csv); UserError if it is not one."""
+    from .inspection.source import load_genome
+    path = Path(path)
+    genome = load_genome(path)
+    if genome.run_dir is None or not (path / "run.json").is_file():
+        raise UserError(f"{path} is not a run directory of `swingbullet evolve` (no run.json / stats.csv)")
+    run = json.loads((path / "run.json").read_text())
+    with open(path / "stats.csv", newline="") as fh:
+        stats = [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+    return Run(path, run, genome.doc, stats)
+
+
+def new_run_config(config: str | Path | None = None, algo: str | None = None, model: str | None = None,
+                   network: str | None = None, fitness: str | None = None, episode: float | None = None,
+                   params: Mapping[str, Any] | None = None, swing: str | None = None,
+                   population: int | None = None):
+    """The RunConfig of a new run, and the overrides of its config to record in run.json.
+
+    config: an INI file (default neat_configs/<algo>_<model>.ini, algo neat, model pendulum); algo and
+    model, if given with it, must match it. params: world parameter overrides; swing: swing.kind.
+    population: genomes per generation (replaces the config's pop_size / population_size).
+    """
+    from .evolution.run_config import default_config_path, load_run_config
+    if config is not None:
+        rc = _load_config(Path(config), population)
+        for name, given in (("algo", algo), ("model", model)):
+            if given is not None and given != getattr(rc, name):
+                raise UserError(f"--{name} {given} does not match {config} ({name} = {getattr(rc, name)})")
+    else:
+        rc = _load_config(default_config_path(algo or "neat", model or "pendulum", network or "feedforward"),
+                          population)
+    from .api import _overrides
+    overrides = dict(rc.param_overrides)
+    overrides.update(_overrides(params))
+    if swing:
+        overrides["swing.kind"] = swing
+    recorded = {"fitness": fitness, "episode_s": episode, "network": network, "param_overrides": overrides}
+    if population is not None:
+        recorded["population"] = population
+    rc = rc.with_overrides(fitness=fitness, episode_s=episode, network=network, param_overrides=overrides)
+    return rc, {k: v for k, v in recorded.items() if v is not None}
+
+
+def _load_config(path: Path, population: int | None):
+    from .evolution.run_config import load_run_config
+    if population is None:
+        return load_run_config(path)
+    if population < 2:
+        raise UserError(f"population must be at least 2, got {population}")
+    if not path.is_file():
+        raise UserError(f"config {path} not found")
+    text = re.sub(r"(?m)^(pop_size|population_size)\s*=.*$", rf"\1 = {population}", path.read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_cfg = Path(tmp) / path.name
+        tmp_cfg.write_text(text)
+        return load_run_config(tmp_cfg)
+
+
+def config_seed(rc) -> int | None:
+    """The [NEAT] seed of a NEAT config, or None."""
+    if rc.neat_text is None:
+        return None
+    import configparser
+    cp = configparser.ConfigParser(interpolation=None)
+    cp.read_string(rc.neat_text)
+    s = cp["NEAT"].get("seed", "").strip()
+    return int(s) if s else None
+
+
+DEFAULT_SEED = 1
+
+
+def evolve(out: str | Path, model: str | None = None, algo: str | None = None, config: str | Path | None = None,
+           generations: int | None = None, population: int | None = None, episode: float | None = None,
+           fitness: str | None = None, seed: int | None = None, workers: int | None = 1,
+           params: Mapping[str, Any] | None = None, network: str | None = None, resume: bool = False, *,
+           swing: str | None = None, cluster: str | None = None, progress: bool = False,
+           command: list[str] | None = None) -> Run:
+    """Evolve a controller into the new directory ``out`` (what ``swingbullet evolve`` runs); returns its :class:`Run`.
+
+    model, algo: default pendulum and neat, or those of ``config`` (an INI file; default
+    neat_configs/<algo>_<model>.ini). population: genomes per generation (replaces the config's
+    pop_size / population_size). episode: s per genome. fitness: a preset (eq70, eq71, eq73, eq74,
+    effort). seed: default the config's [NEAT] seed, else 1. workers: processes (1 = serial,
+    None = all cores); cluster: a Dask address or local:K instead. resume: continue the run in
+    ``out`` (only generations, workers and cluster apply). progress: bars on a terminal, else a line
+    per generation. command: recorded in run.json (default the call).
+    """
+    from .evolution.runner import Callbacks, RunOptions, evolve as run_evolution
+    rc, recorded = (None, {}) if resume else new_run_config(config, algo, model, network, fitness, episode,
+                                                            params, swing, population)
+    if seed is None:
+        seed = config_seed(rc) if rc is not None else None
+    cmd = command or ["swingbullet.evolve", f"out={out}"] + [f"{k}={v}" for k, v in (
+        ("model", model), ("algo", algo), ("config", config), ("seed", seed)) if v is not None]
+    opts = RunOptions(out=Path(out), seed=seed if seed is not None else DEFAULT_SEED, workers=workers,
+                      cluster=cluster, resume=resume, command=cmd, overrides=recorded)
+    if progress:
+        from .progress import Progress
+        with Progress() as bars:
+            summary = run_evolution(rc, opts, bars.callbacks(Callbacks), generations=generations)
+    else:
+        summary = run_evolution(rc, opts, Callbacks(), generations=generations)
+    run = load_run(summary["out"])
+    run.summary = summary
+    return run
