@@ -1,16 +1,13 @@
 """The physics layer: one PyBullet simulation of one swing model.
 
-Only this module touches PyBullet indices and tuples; everything else asks it
-by name (``swing_angle()``, ``joint_names``). One
-``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live
-side by side in one process. Measured PyBullet 3.2.7 traps are handled in the
-physics layer: inertia from the URDF, default motors and link damping off, links
-looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
-under torque control. The muscles: PyBullet's servos (``sim.muscles = bullet``,
-:mod:`.bullet_muscles`, with planar kinematics for the swing angle, :mod:`.kinematics`)
-or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
-Everything that differs between swing models comes from the world's rider
-(:mod:`.riders`).
+Only this module touches PyBullet indices and tuples; everything else asks it by name (``swing_angle()``,
+``joint_names``). One ``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live side by
+side in one process. Measured PyBullet 3.2.7 traps are handled here: inertia from the URDF, default motors
+and link damping off, links looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
+under torque control, a chain too fast for the physics step refused (:mod:`.chain_modes`). The muscles:
+PyBullet's servos (``sim.muscles = bullet``, :mod:`.bullet_muscles`, with planar kinematics for the swing
+angle, :mod:`.kinematics`) or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
+Everything that differs between swing models comes from the world's rider (:mod:`.riders`).
 """
 
 from __future__ import annotations
@@ -26,6 +23,7 @@ from ._bullet import BulletClient, connect, pb
 from .bullet_body import BulletBody
 from .constants import G
 from .bullet_muscles import BulletMuscles
+from .chain_modes import check_chain
 from .errors import SimulationBlowup
 from .kinematics import PlanarKinematics
 from .params import Params
@@ -89,10 +87,12 @@ class SwingWorld:
         self.total_mass = float(self._mass.sum())
         self._grip_constraint = self._body.grip_constraint
         self._kin: PlanarKinematics | None = None
-        self._kin_src = None
+        self._kin_src, self._saved = None, None
         self._setup_joints()
+        self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
+        passive = [j for j in self._body.movable_joints() if j not in self._jidx]
+        self.chain_omega = check_chain(c, self.body, passive, params)
         self.reset(math.radians(sim.theta0_deg))
-        self._saved = None
 
     # ------------------------------------------------------------------ set-up
     def _setup_joints(self) -> None:
@@ -260,7 +260,7 @@ class SwingWorld:
         """Actuated joint positions (rad, or m for the length), in ``joint_names`` order."""
         return np.array([s[0] for s in self._client.getJointStates(self.body, self._jidx)])
 
-    def joint_velocities(self) -> np.ndarray:
+    def joint_velocities(self) -> np.ndarray:  # rad/s (m/s), joint_names order
         return np.array([s[1] for s in self._client.getJointStates(self.body, self._jidx)])
 
     def all_joint_angles(self) -> dict[str, float]:

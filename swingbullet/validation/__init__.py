@@ -15,7 +15,9 @@
 - ``chain_modes``: two-link chain normal-mode frequencies vs the linear theory;
 - ``friction_viscous`` / ``friction_coulomb``: pivot friction decay vs the laws;
 - ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
-  variable pendulum cannot.
+  variable pendulum cannot;
+- ``convergence`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain``: the
+  simulation's own fidelity (time step, stops, long chains; :mod:`.fidelity_checks`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from functools import partial
 from typing import Callable, Iterable
 
 from ..errors import UserError
+from . import energy_checks as ec
+from . import fidelity_checks as fc
 from . import humanoid_checks as hc
 from . import pendulum_checks as pc
 from .base import Check, CheckResult, Curve, Plot, Row
@@ -36,8 +40,9 @@ PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks
 _CHECKS: list[Check] = [
     *(Check(f"period_{a}", f"pendulum period at {a} deg vs the exact period (rel 1e-3)",
             partial(pc.check_period, a)) for a in PERIOD_ANGLES_DEG),
-    *(Check(name, f"passive energy over 60 s, {model} {over or 'default'} (1 % of the swing energy)",
-            partial(hc.check_energy, name)) for name, (model, over) in hc.ENERGY_VARIANTS.items()),
+    *(Check(name, f"passive energy over 60 s, {model} {over or 'default'} (step-corrected 0.5 %, at step ends 1 % of "
+                  f"the swing energy)",
+            partial(ec.check_energy, name)) for name, (model, over) in ec.ENERGY_VARIANTS.items()),
     Check("bangbang_map", "bang-bang pendulum vs the exact half-cycle map (2 % per half cycle)",
           pc.check_bangbang_map),
     Check("bangbang_history", "bang-bang pendulum vs scipy with the same l(t) (1 deg over 20 s)",
@@ -55,6 +60,15 @@ _CHECKS: list[Check] = [
           pc.check_friction_coulomb),
     Check("seated_from_rest", "seated rider from rest gains amplitude", hc.check_seated_from_rest),
     Check("pendulum_rest", "variable pendulum at exactly 0 stays at 0", pc.check_pendulum_rest),
+    Check("convergence", "every built-in rider's half-cycle amplitudes over 12 s, default rate vs 4x (2 % or 0.5 deg)",
+          fc.check_convergence),
+    Check("convergence_genome", "an evolved pendulum GA genome's fitness, default rate vs 4x (5 %)",
+          fc.check_convergence_genome),
+    Check("joint_stops", "joints pushed into their stops: 3 deg past at most, 0.25 deg once pressed (3 / 1 cm)",
+          fc.check_joint_stops),
+    Check("long_chain", "a 16-link chain at the least rate the chain check allows: stable, step-corrected energy "
+          "within 0.5 %",
+          fc.check_long_chain),
 ]
 
 CHECKS: dict[str, Check] = {c.name: c for c in _CHECKS}

@@ -1,4 +1,4 @@
-"""Checks on the humanoid riders: energy, standing growth, seated eq. 58, chain modes, pumping from rest.
+"""Checks on the humanoid riders: standing growth, seated eq. 58, chain modes, pumping from rest (energy: energy_checks).
 
 Body rotation of a non-rigid rider. Eq. 58 and the fast-rotation increment are
 written for a rigid body turning by beta about its own centre of mass relative
@@ -23,20 +23,9 @@ from .. import analytic
 from ..controllers import make_controller
 from ..theory import BodyHistoryParams, run_body_history
 from ..recording import half_cycle_peaks
-from .base import (CheckResult, Curve, FunctionController, Plot, deg, make_world, record, row, swing_energy,
+from .base import (CheckResult, Curve, FunctionController, Plot, deg, make_world, record, row,
                    system_com_state)
 
-ENERGY_TOL = 0.01  # share of the swing energy: drift / energy balance over 60 s, friction off (issue)
-ENERGY_THETA0_DEG = 10.0  # deg, release angle of the energy checks
-ENERGY_VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
-    "energy_pendulum": ("pendulum", {}),
-    "energy_standing_rod": ("standing", {"swing.kind": "rod"}),
-    "energy_standing_chain": ("standing", {"swing.kind": "chain", "swing.links": "2"}),
-    "energy_seated_rod": ("seated", {"swing.kind": "rod"}),
-    "energy_seated_chain": ("seated", {"swing.kind": "chain", "swing.links": "2"}),
-    "energy_seated_arms": ("seated", {"swing.kind": "chain", "seated.arms": "true"}),
-}
-RAW_DRIFT_CHECKS = {"energy_pendulum"}  # no muscle holds a posture against the swing: raw drift is the check
 
 CONTROL_HZ = "240"  # control and sampling rate of the humanoid scenarios, Hz
 RIGID_TOL = 0.015  # relative, full-cycle (1 - cos) ratio vs the rigid-rider formula (measured 0.6 %: the stand
@@ -73,41 +62,6 @@ MODES_THETA0_DEG = 2.0  # deg: small amplitude (linear)
 # ~3 Hz spring that couples with the ~2 Hz fast mode and pulls it 12 % low.
 STIFF_RIDER = {"seated.kp": "200000", "seated.kd": "100"}
 FROM_REST_MIN_DEG = 2.0  # deg: the seated rider from rest must reach at least this amplitude
-
-
-# --------------------------------------------------------------------------- energy
-
-def check_energy(name: str, quick: bool) -> CheckResult:
-    """Body held, friction off: E(t) - E(0) - muscle work (and the raw drift) over 60 s vs the swing energy.
-
-    For the pendulum (length pressed on its stop) the raw drift is the check. For the
-    humanoids the PD muscles that hold the posture do work as the swing's forces
-    flex the joints, so the energy balance is the check and the raw drift is
-    reported as information.
-    """
-    model, over = ENERGY_VARIANTS[name]
-    duration = 10.0 if quick else 60.0
-    world = make_world(model, **over)
-    with world:
-        e_swing = swing_energy(world, math.radians(ENERGY_THETA0_DEG))
-        rec = record(world, make_controller("none", world), duration)
-    raw = float(np.max(np.abs(rec.energy - rec.energy[0])) / e_swing)
-    bal = float(np.max(np.abs(rec.energy_balance_error())) / e_swing)
-    work = float(rec.work.sum())
-    notes = f"{duration:.0f} s from {ENERGY_THETA0_DEG:g} deg, swing energy {e_swing:.2f} J, share of it"
-    rows = []
-    if name in RAW_DRIFT_CHECKS:
-        rows.append(row(name, raw, 0.0, ENERGY_TOL, "-", kind="share", error=raw, notes="raw drift; " + notes))
-    else:
-        rows.append(row(name, bal, 0.0, ENERGY_TOL, "-", kind="share", error=bal,
-                        notes="E - E0 - muscle work; " + notes))
-        rows.append(row(name + ".raw", raw, 0.0, None, "-", kind="share", error=raw,
-                        notes=f"raw drift (info: muscles did {work:+.3f} J net); " + notes))
-    plot = Plot(f"{name}: energy change", "time (s)", "J", [
-        Curve("E - E0", rec.t, rec.energy - rec.energy[0]),
-        Curve("E - E0 - muscle work", rec.t, rec.energy_balance_error()),
-        Curve("conserved", rec.t, 0 * rec.t, reference=True)])
-    return CheckResult(rows, [plot])
 
 
 # --------------------------------------------------------------------------- standing rigid rider
