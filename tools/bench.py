@@ -10,6 +10,11 @@ For each model and each ``sim.muscles`` setting it times, on the same world:
 the defaults (240 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
+    python tools/bench.py --chains [--seconds 20] [--repeat 3]
+
+``--chains`` prints the cost of long chains instead: the seated heuristic on 2-64 links, each at the
+least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU s and in
+CPU us per link and physics step.
 
 Not imported by the package.
 """
@@ -95,15 +100,51 @@ def bench(model: str, over: dict, muscles: str, seconds: float, repeat: int = 3)
     return out
 
 
+CHAIN_LINKS = (2, 4, 8, 16, 32, 64)
+
+
+def chains(seconds: float, repeat: int) -> dict[str, dict[str, float]]:
+    """Seated heuristic per chain length at the least rate its chain allows: speed and cost per link-step."""
+    from swingbullet.chain_modes import needed_rate
+    print(f"{'links':>5} {'Hz':>6} {'mode Hz':>8} {'sim s/CPU s':>12} {'us/step':>8} {'us/link-step':>13}")
+    out = {}
+    for links in CHAIN_LINKS:
+        probe = SwingWorld(load_params("seated", overrides={"swing.links": str(links), "sim.physics_hz": "12000"}))
+        omega = probe.chain_omega
+        probe.close()
+        hz = max(240.0, needed_rate(omega, 60.0))
+        world = SwingWorld(load_params("seated", overrides={"swing.links": str(links), "sim.physics_hz": f"{hz:g}"}))
+        ctrl = make_controller("heuristic", world)
+
+        def episode():
+            world.reset(math.radians(10))
+            run_episode(world, ctrl, seconds, energy=False)
+        speed = seconds / _best(episode, repeat)
+        world.close()
+        us = 1e6 / (speed * hz)
+        out[str(links)] = {"physics_hz": hz, "fastest_mode_hz": omega / (2 * math.pi), "episode": speed,
+                           "us_per_step": us, "us_per_link_step": us / links}
+        print(f"{links:>5} {hz:>6.0f} {omega / (2 * math.pi):>8.1f} {speed:>12.1f} {us:>8.1f} {us / links:>13.2f}",
+              flush=True)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs per measurement; the fastest counts")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
     args = ap.parse_args(argv)
     if not args.seconds > 0 or args.repeat < 1:
         sys.stderr.write("--seconds must be > 0 and --repeat at least 1\n")
         return 2
+    if args.chains:
+        doc = chains(args.seconds, args.repeat)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump({"seconds": args.seconds, "chains": doc}, fh, indent=2)
+        return 0
     print(f"simulated s per CPU s ({args.seconds:g} s each, fastest of {args.repeat}; "
           f"10 s evaluations/s = episode / 10; speed-up = episode bullet / python)")
     print(f"{'model':<24} {'muscles':<7} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
