@@ -45,7 +45,7 @@ def posture_switches(rec: Recording) -> list:
 
 def switches_per_half_cycle(rec: Recording, events: Sequence | None = None) -> np.ndarray:
     """(H,) number of posture switches in each complete half cycle (between bottom crossings)."""
-    from .effort import half_periods
+    from .segmentation import half_periods
     events = posture_switches(rec) if events is None else events
     times = np.array([e.t for e in events])
     ranges = half_periods(rec.theta)[1:-1]  # drop the partial first and last half cycles

@@ -350,20 +350,17 @@ class SwingWorld:
         """(n, 3) principal moments of inertia of every link about its COM, in its inertial frame, kg m^2."""
         return self._inertia.copy()
 
-    def rider_com(self) -> np.ndarray:
-        """Rider (or bob) centre of mass, world (x, y, z), m."""
-        pos = self.link_states()[0]
-        m = self._mass * self._rider_mask
-        return (m @ pos) / m.sum()
+    @property
+    def rider_mask(self) -> np.ndarray:
+        """(n,) True for the rider's (or bob's) links, in ``link_states`` order."""
+        return self._rider_mask.copy()
 
     def com_radius(self) -> float:
-        """Distance from the pivot to the rider's centre of mass, m."""
-        com = self.rider_com()
+        """Distance from the pivot to the rider's (or bob's) centre of mass, m."""
+        pos = self.link_states()[0]
+        m = self._mass * self._rider_mask
+        com = (m @ pos) / m.sum()
         return float(math.hypot(com[0], com[2] - self.pivot_height))
-
-    def out_of_plane(self) -> float:
-        """Largest |y| of any link COM, m (0 for an exactly planar model)."""
-        return float(np.max(np.abs(self.link_states()[0][:, 1])))
 
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
@@ -371,21 +368,6 @@ class SwingWorld:
             pts = self._kin_points()[0]
             return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
         return self._body.hand_gap()
-
-    def inertia_about_com(self) -> tuple[float, float, np.ndarray]:
-        """Rider mass (kg), moment of inertia about its COM about y (kg m^2), COM (x, z) world, m."""
-        pos, _, _, orn = self.link_states()
-        m = self._mass * self._rider_mask
-        com = (m @ pos) / m.sum()
-        inertia = 0.0
-        for k in range(len(self._links)):
-            if not self._rider_mask[k]:
-                continue
-            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
-            inertia += float((r @ np.diag(self._inertia[k]) @ r.T)[1, 1])
-            d = pos[k] - com
-            inertia += float(self._mass[k] * (d[0] ** 2 + d[2] ** 2))
-        return float(m.sum()), inertia, np.array([com[0], com[2]])
 
     @property
     def client(self) -> BulletClient:

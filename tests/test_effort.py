@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from swingbullet import effort
+from swingbullet import effort, segmentation
 from swingbullet.constants import G
 from swingbullet.recording import Recording
 
@@ -45,7 +45,7 @@ def assert_total_is_sum(e: effort.Effort):
 def test_movements_linear_ramps():
     t = np.arange(0, 4 + DT / 2, DT)
     q = ramp(t, 1.0, 1.5, 0.0, 0.5) + ramp(t, 2.5, 3.25, 0.0, -1.0)
-    moves = effort.movements(t, q, math.radians(2))
+    moves = segmentation.movements(t, q, math.radians(2))
     assert [round(m.delta, 9) for m in moves] == [0.5, -1.0]
     assert [m.duration for m in moves] == pytest.approx([0.5, 0.75], rel=1e-9)
 

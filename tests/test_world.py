@@ -11,6 +11,7 @@ from scipy.special import ellipk
 from swingbullet.constants import G
 from swingbullet.controllers import make_controller
 from swingbullet.episode import run_episode
+from swingbullet.mass_properties import out_of_plane
 from swingbullet.params import load_params
 from swingbullet.recording import half_cycle_peaks
 from swingbullet.world import SwingWorld
@@ -35,7 +36,7 @@ def test_planar_under_control(variant):
         for k in range(240):  # 4 s of random full-strength torques
             world.step(rng.uniform(-1, 1, len(world.joint_names)))
             if k % 10 == 0:
-                worst = max(worst, world.out_of_plane())
+                worst = max(worst, out_of_plane(world))
     assert worst < PLANAR_TOL
 
 

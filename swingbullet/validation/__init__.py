@@ -25,7 +25,7 @@ from functools import partial
 from typing import Callable, Iterable
 
 from ..errors import UserError
-from . import humanoid_checks as hc
+from . import chain_checks, humanoid_checks as hc
 from . import pendulum_checks as pc
 from .base import Check, CheckResult, Curve, Plot, Row
 
@@ -48,7 +48,7 @@ _CHECKS: list[Check] = [
           hc.check_seated_history),
     Check("seated_increment", "fast lean vs the corrected seated increment (5 %)", hc.check_seated_increment),
     Check("chain_modes", "two-link chain normal-mode frequencies vs the linear analysis (2 %)",
-          hc.check_chain_modes),
+          chain_checks.check_chain_modes),
     Check("friction_viscous", "viscous pivot friction decay vs exp(-2 pi zeta/sqrt(1-zeta^2)) (5 %)",
           pc.check_friction_viscous),
     Check("friction_coulomb", "Coulomb pivot friction drop vs 4 tau_f/(M g d) per cycle (5 %)",
