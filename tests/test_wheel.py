@@ -23,8 +23,10 @@ def installed(tmp_path_factory) -> Path:
     """The wheel built from this tree, installed (without dependencies) into a directory of its own."""
     base = tmp_path_factory.mktemp("wheel")
     dist = base / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps",
-                    "-w", str(dist), str(ROOT)], check=True, capture_output=True)
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-v", "--no-deps", "-w", str(dist), str(ROOT)],
+                           check=True, capture_output=True, text=True)
+    # setuptools warns of data directories it would leave out of a later release ("package would be ignored")
+    assert "would be ignored" not in build.stdout + build.stderr
     (wheel,) = dist.glob("swingbullet-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "swingbullet/data/neat_configs/neat_pendulum.ini" in names
