@@ -1,8 +1,8 @@
 """Closed-form swing physics: the anchors the simulators are held to.
 
-Pure functions, SI units (m, kg, s, rad). Every result cites the seed report
-(``seed/000_61f77200d2f5ecb9.txt``, section and equation numbers) or
-DESIGN.md section 3, and says where the seed is wrong.
+Pure functions, SI units (m, kg, s, rad). Every result cites the group's report
+(README, References: section and equation numbers) or a published source, or is
+derived in its docstring, and says where the report is wrong.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ def small_period(length: float, g: float = G) -> float:
 def exact_period(length: float, theta0: float, g: float = G) -> float:
     """Exact period of a simple pendulum released from rest at ``theta0``, s.
 
-    T = 4 sqrt(l/g) K(m), m = sin^2(theta0/2) (DESIGN.md section 3); K is the
+    T = 4 sqrt(l/g) K(m), m = sin^2(theta0/2) (the exact pendulum period); K is the
     complete elliptic integral of the first kind, and ``scipy.special.ellipk``
     takes the *parameter* m (not the modulus k = sqrt(m)).
 
@@ -57,12 +57,12 @@ def standing_half_cycle(theta_n: float, l_squat: float, l_stand: float) -> float
     Point-mass rider, instantaneous length changes: squat (l_stand -> l_squat)
     at the turning point theta_n, where theta_dot = 0 so no energy changes; fall
     to the bottom; stand (l_squat -> l_stand) at theta = 0 conserving the angular
-    momentum m l^2 theta_dot (seed eq. 4-7); rise to theta_{n+1}. Energy on each
-    leg gives the exact map (DESIGN.md section 3)::
+    momentum m l^2 theta_dot (report eq. 4-7); rise to theta_{n+1}. Energy on each
+    leg gives the exact map (Wirkus, Rand & Ruina 1998, College Math. J. 29, 266)::
 
         1 - cos(theta_{n+1}) = (l_squat / l_stand)^3 (1 - cos(theta_n)).
 
-    The seed's eq. 7 is the angular-velocity step of this map; its small
+    The report's eq. 7 is the angular-velocity step of this map; its small
     amplitude form is theta_{n+1} = (l_squat/l_stand)^(3/2) theta_n
     (:func:`standing_small_amplitude_factor`). If the right-hand side exceeds 2
     the swing goes over the top and ``pi`` is returned.
@@ -88,7 +88,7 @@ def rigid_rider_ratio(l_squat: float, l_stand: float, k: float) -> float:
     The rider is a rigid body of radius of gyration ``k`` (m) about its own
     centre of mass, turning with the rope; ``l_squat``/``l_stand`` are the pivot
     to centre-of-mass distances (m). Angular momentum M (l^2 + k^2) theta_dot is
-    conserved through the stand at the bottom, so (DESIGN.md section 3)::
+    conserved through the stand at the bottom, so::
 
         ratio = (l_s / l_t) (l_s^2 + k^2) / (l_t^2 + k^2),
 
@@ -112,7 +112,7 @@ class PumpCount:
     Attributes:
         half_cycles: number of half cycles (one squat at a turning point plus one
             stand at the bottom each) until the amplitude reaches the target.
-        length_changes: the seed's n (eq. 70/71, ML1 section 3): the number of
+        length_changes: the report's n (eq. 70/71, ML1 section 3): the number of
             length changes, squats plus stands, = 2 * half_cycles for a rider who
             starts standing at rest at theta0 (the first act is the squat).
     """
@@ -150,7 +150,7 @@ def sinusoidal_growth_rate(eps: float, omega0: float) -> float:
     """Exponential growth rate s of the amplitude under l = l0 (1 + eps cos(2 omega0 t)), 1/s.
 
     Small amplitude, small eps, best phase: theta ~ exp(s t) with
-    s = (3/4) eps omega0 (DESIGN.md section 3; averaging the corrected equation
+    s = (3/4) eps omega0 (averaging the corrected equation
     theta'' + 2 (l'/l) theta' + (g/l) theta = 0: the Mathieu term gives eps w0/4,
     the Coriolis term 2 (l'/l) theta' gives eps w0/2).
 
@@ -167,14 +167,14 @@ def seated_increment(d_beta: float, i_body: float, total_mass: float, length: fl
     """Change of swing angle when the body turns fast by ``d_beta`` relative to the rope, rad.
 
     Angular momentum about the pivot, (M l^2 + I_b) theta_dot + I_b beta_dot, is
-    conserved through a rotation too fast for gravity to act (seed eq. 49-53,
+    conserved through a rotation too fast for gravity to act (report eq. 49-53,
     corrected), so::
 
         d_theta = -d_beta I_b / (I_b + M l^2).
 
     Done at a turning point, |d_theta| is the gain in amplitude; the sign says
-    the rope swings opposite to the body. DESIGN.md section 3 quotes the
-    magnitude.
+    the rope swings opposite to the body (Case & Swanson 1990, Am. J. Phys. 58,
+    463, give the magnitude).
 
     Args:
         d_beta: body rotation relative to the rope, rad.
@@ -192,8 +192,8 @@ def barbell_increment(d_beta: float, end_mass: float, arm: float, length: float,
                       central_mass: float = 0.0) -> float:
     """:func:`seated_increment` for a barbell: central mass M_c, end masses m at +-a, rad.
 
-    d_theta = -d_beta 2 m a^2 / ((M_c + 2 m) l^2 + 2 m a^2) (DESIGN.md section 3).
-    The seed's barbell (fig. 20) has three equal masses, i.e. M_c = m.
+    d_theta = -d_beta 2 m a^2 / ((M_c + 2 m) l^2 + 2 m a^2) (Case & Swanson 1990).
+    The report's barbell (fig. 20) has three equal masses, i.e. M_c = m.
 
     Args:
         d_beta: body rotation relative to the rope, rad.
@@ -208,10 +208,10 @@ def barbell_increment(d_beta: float, end_mass: float, arm: float, length: float,
 
 
 def seed_eq54_increment(arm: float, length: float, d_beta: float = math.pi / 2) -> float:
-    """The seed's eq. 54, |d_theta| = d_beta a^2 / (l^2 + a^2), rad (d_beta = pi/2 in the seed).
+    """The report's eq. 54, |d_theta| = d_beta a^2 / (l^2 + a^2), rad (d_beta = pi/2 in the report).
 
     Erratum: eq. 50 writes the angular momentum as m (l^2 + a^2) theta_dot + m a^2
-    alpha_dot, which is the barbell *without* its central mass; the seed's own
+    alpha_dot, which is the barbell *without* its central mass; the report's own
     barbell has three equal masses. Eq. 54 is therefore the special case M_c = 0
     of :func:`barbell_increment` and overstates the gain otherwise (with M_c = m
     the right answer is d_beta 2 a^2 / (3 l^2 + 2 a^2)).
@@ -255,7 +255,7 @@ def double_pendulum_modes(m1: float, m2: float, l1: float, l2: float, I1: float,
         K = diag((m1 c1 + m2 l1) g, m2 c2 g)
 
     and det(K - w^2 M) = 0 is solved as a generalised symmetric eigenproblem
-    (scipy.linalg.eigh). DESIGN.md section 3.
+    (scipy.linalg.eigh).
 
     Args:
         m1, m2: link masses, kg.
@@ -293,7 +293,7 @@ def damping_ratio(viscous: float, inertia: float, stiffness: float) -> float:
 def viscous_decay_ratio(zeta: float) -> float:
     """Ratio of successive same-side peaks per cycle under viscous damping, -.
 
-    exp(-2 pi zeta / sqrt(1 - zeta^2)) (DESIGN.md section 3), 0 <= zeta < 1.
+    exp(-2 pi zeta / sqrt(1 - zeta^2)) (the damped harmonic oscillator), 0 <= zeta < 1.
     """
     if not 0.0 <= zeta < 1.0:
         raise ValueError(f"zeta must be in [0, 1), got {zeta}")
@@ -306,7 +306,7 @@ def coulomb_drop_per_cycle(tau_f: float, mass: float, d: float, g: float = G) ->
     For a compound pendulum I theta'' + m g d theta + tau_f sign(theta') = 0
     each half cycle is a harmonic half-oscillation about the offset
     -+tau_f/(m g d), so the amplitude falls by 2 tau_f/(m g d) per half cycle and
-    by 4 tau_f / (m g d) per cycle (DESIGN.md section 3; m g d is the
+    by 4 tau_f / (m g d) per cycle (m g d is the
     gravitational stiffness, N m/rad). Small-amplitude (linear) result; the swing
     sticks once the amplitude is below tau_f/(m g d).
 
@@ -326,7 +326,7 @@ def quadratic_drag_amplitude(theta0: float, t: np.ndarray | float, beta: float,
 
     Averaging the energy loss over a cycle (<|sin|^3> = 4/(3 pi)) gives
     dA/dt = -(4/(3 pi)) beta omega A^2, so A(t) = A0 / (1 + c t) with
-    c = 4 beta omega A0 / (3 pi) (DESIGN.md section 3: "1/(1 + c t) decay").
+    c = 4 beta omega A0 / (3 pi): a 1/(1 + c t) decay.
 
     Args:
         theta0: initial amplitude A0, rad. t: time, s.

@@ -1,8 +1,8 @@
 """Body geometry: segment lengths, masses and inertias of the riders (SI units).
 
-Standing stickman: seed table 1 (relative masses are per limb; the planar model
+Standing stickman: report table 1 (relative masses are per limb; the planar model
 lumps both legs and both arms into one segment each, which makes the masses sum
-to 100 %). Seated rider: seed table 5 (Plagenhoef et al. 1983). Inertias are
+to 100 %). Seated rider: report table 5 (Plagenhoef et al. 1983). Inertias are
 those of uniform rods (head: solid sphere).
 """
 
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-# Seed table 1: relative mass (% of body mass, per limb) and relative length.
+# Report table 1: relative mass (% of body mass, per limb) and relative length.
 _STANDING_MASS = {"shank": 2 * 6.43, "thigh": 2 * 11.13, "torso": 46.02,
                   "upper_arm": 2 * 3.08, "forearm": 2 * 2.30, "head": 8.23}
 _STANDING_LENGTH = {"shank": 44.0, "thigh": 48.0, "torso": 65.0, "upper_arm": 35.0,
                     "forearm": 30.0, "head": 5.0}  # head: radius
 _STANDING_HEIGHT_UNITS = 44.0 + 48.0 + 65.0 + 2 * 5.0  # shank + thigh + torso + head diameter
 
-# Seed table 5 (Plagenhoef): % of height and % of mass, per leg.
+# Report table 5 (Plagenhoef): % of height and % of mass, per leg.
 _SEATED_LENGTH = {"trunk": 40.75, "thigh": 23.2, "shank": 24.7}
 _SEATED_MASS = {"trunk": 63.36, "thigh": 2 * 10.5, "shank": 2 * 6.18}
 # Arms (optional) take the standing table's arm shares out of the trunk.
@@ -49,7 +49,7 @@ class Segment:
 
 
 def standing_segments(height: float, mass: float) -> dict[str, Segment]:
-    """Seed table 1 scaled to ``height`` (m) and ``mass`` (kg), masses normalised to sum to ``mass``."""
+    """Report table 1 scaled to ``height`` (m) and ``mass`` (kg), masses normalised to sum to ``mass``."""
     total = sum(_STANDING_MASS.values())
     unit = height / _STANDING_HEIGHT_UNITS
     segs = {}
@@ -63,7 +63,7 @@ def standing_segments(height: float, mass: float) -> dict[str, Segment]:
 
 
 def seated_segments(height: float, mass: float, arms: bool) -> dict[str, Segment]:
-    """Seed table 5 scaled to ``height`` and ``mass``; with ``arms`` the arm shares leave the trunk."""
+    """Report table 5 scaled to ``height`` and ``mass``; with ``arms`` the arm shares leave the trunk."""
     shares = dict(_SEATED_MASS)
     if arms:
         shares.update(_SEATED_ARM_MASS)

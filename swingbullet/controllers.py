@@ -73,7 +73,7 @@ class BangBangController(TwoPostureController):
 
 
 class KeyboardController:
-    """``keyboard`` (needs ``--gui``): the seed's arrow keys.
+    """``keyboard`` (needs ``--gui``): the report's arrow keys.
 
     Up: stand / sit up. Down: squat / lean back. Left / right: lean the torso
     back / forward. Space: motors off (go limp) until the next arrow key.

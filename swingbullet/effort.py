@@ -21,8 +21,8 @@ from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
 from .recording import Recording, split_work
 from .segmentation import Movement, half_periods, movements, swings
 
-THIGH_MASS_FRACTION = 0.21  # seed eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
-ARM_MASS_FRACTION = 0.114  # seed eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
+THIGH_MASS_FRACTION = 0.21  # report eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
+ARM_MASS_FRACTION = 0.114  # report eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
 DEFAULT_MOVE_THRESHOLD = math.radians(2.0)  # rad: smaller joint wiggles are not movements
 DEFAULT_MIN_DH = 0.01  # m: smaller centre-of-mass radius changes are not stands or squats
 
@@ -65,7 +65,7 @@ def standing_effort_arrays(t: np.ndarray, theta: np.ndarray, com_radius: np.ndar
                            seat_distance: float, efficiency: float = MUSCLE_EFFICIENCY_SEED,
                            move_threshold: float = DEFAULT_MOVE_THRESHOLD, min_dh: float = DEFAULT_MIN_DH,
                            g: float = G) -> Effort:
-    """Standing effort, seed eq. 19, from arrays; every term is divided by ``efficiency``.
+    """Standing effort, report eq. 19, from arrays; every term is divided by ``efficiency``.
 
     Terms (J, metabolic):
 
@@ -79,14 +79,14 @@ def standing_effort_arrays(t: np.ndarray, theta: np.ndarray, com_radius: np.ndar
     - ``balance``: eq. 31 integrated step by step, sum of m g (h/2) |cos th_k+1 - cos th_k|
       with h/2 = seat_distance - com_radius the height of the centre of mass above the
       feet. (Eq. 32, (h/2) m g (1 - cos Dtheta), is this integral only for a swing that
-      starts at the vertical; the step sum counts 1 - cos A for a swing 0 -> A as the seed does.)
+      starts at the vertical; the step sum counts 1 - cos A for a swing 0 -> A as the report does.)
 
     Args:
         t: (T,) s. theta: (T,) swing angle, rad. com_radius: (T,) pivot to centre of mass, m.
         thigh_angle, arm_angle: (T,) angles of thigh and upper arm (any fixed reference), rad.
         mass: rider mass m, kg. thigh_radius, arm_radius: r_th and r_a, m (joint to segment
             centre of mass, the radius of the rotation). seat_distance: pivot to feet, m.
-        efficiency: muscle efficiency, - (seed 0.15: the factor 100/15).
+        efficiency: muscle efficiency, - (report 0.15: the factor 100/15).
         move_threshold: rad; min_dh: m (see the module docstring).
     """
     if not 0 < efficiency <= 1:
@@ -156,15 +156,15 @@ class Limb:
 def seated_effort_arrays(t: np.ndarray, theta: np.ndarray, limb_angles: Mapping[str, np.ndarray],
                          limbs: Sequence[Limb], *, efficiency: float = 1.0,
                          move_threshold: float = DEFAULT_MOVE_THRESHOLD, g: float = G) -> Effort:
-    """Seated effort, seed eq. 61: sum_i m_i (r_i^2 Dtheta_i^2/Dt_i^2 + g r_i Dcos(theta'_i)).
+    """Seated effort, report eq. 61: sum_i m_i (r_i^2 Dtheta_i^2/Dt_i^2 + g r_i Dcos(theta'_i)).
 
     For each limb i two terms (J): ``<name>_rotation``, the sum over its movements of
     m_i r_i^2 Dtheta_i^2 / Dt_i^2, and ``<name>_gravity``, the sum over half periods
     of m_i g r_i |Dcos theta'_i|, theta'_i = limb angle (+ offset) + theta, the change
     taken from the start to the end of each half period, i.e. between successive
-    turning points of theta (:func:`swings`; the seed's signed Dcos would telescope to
+    turning points of theta (:func:`swings`; the report's signed Dcos would telescope to
     a single difference over an episode, so the work against gravity is counted
-    positive in each half period). The seed applies no muscle efficiency; ``efficiency`` (default 1)
+    positive in each half period). The report applies no muscle efficiency; ``efficiency`` (default 1)
     divides every term.
 
     Args:
@@ -198,12 +198,12 @@ def seated_effort(rec: Recording, limbs: Sequence[Limb], *, efficiency: float = 
 def barbell_effort(t: np.ndarray, theta: np.ndarray, alpha: np.ndarray, *, end_mass: float, arm: float,
                    efficiency: float = 1.0, move_threshold: float = DEFAULT_MOVE_THRESHOLD,
                    g: float = G) -> Effort:
-    """Seed eq. 62 for the barbell: e = m (2 a^2 Dalpha^2/Dt^2 + 2 g a Dcos(theta)), J.
+    """Report eq. 62 for the barbell: e = m (2 a^2 Dalpha^2/Dt^2 + 2 g a Dcos(theta)), J.
 
     Terms: ``rotation``, the sum over body movements of 2 m a^2 Dalpha^2/Dt^2 (two end
     masses m at radius a), and ``gravity``, the sum over half periods (turning point to
     turning point, :func:`swings`) of 2 m g a |Dcos theta|.
-    ``efficiency`` (default 1, as the seed) divides both.
+    ``efficiency`` (default 1, as the report) divides both.
 
     Args:
         t: (T,) s. theta: (T,) swing angle, rad. alpha: (T,) body angle relative to the rope, rad.
@@ -227,12 +227,12 @@ def joint_accelerations(rec: Recording) -> np.ndarray:
 
 
 def step_effort(rec: Recording, b: Mapping[str, float], c: Mapping[str, float]) -> Effort:
-    """Seed eq. 72 summed over the episode: sum_t sum_i (B_i alpha_dot_i^2 + C_i alpha_ddot_i^2).
+    """Report eq. 72 summed over the episode: sum_t sum_i (B_i alpha_dot_i^2 + C_i alpha_ddot_i^2).
 
     Terms ``B_<joint>`` = B_i sum_t alpha_dot^2 and ``C_<joint>`` = C_i sum_t alpha_ddot^2
     for each joint named in ``b`` / ``c`` (joints not named carry no weight). The sum is
     over control steps, as in the seed, so it depends on the control rate; B_i is in
-    effort units s^2/rad^2 and C_i in effort units s^4/rad^2 (unit "-": the seed's
+    effort units s^2/rad^2 and C_i in effort units s^4/rad^2 (unit "-": the report's
     weights are tuned, not physical).
 
     Raises:
@@ -275,7 +275,7 @@ def metabolic_energy(rec: Recording, efficiency: float = MUSCLE_EFFICIENCY_SEED,
     """Metabolic estimate W+/efficiency + |W-|/1.2 (Margaria), J.
 
     Terms ``positive`` = W+/efficiency and ``negative`` = |W-|/negative_efficiency.
-    Default efficiency is the seed's 0.15 (Margaria used 0.25; cycling 0.20-0.26).
+    Default efficiency is the report's 0.15 (Margaria used 0.25; cycling 0.20-0.26).
     """
     if not 0 < efficiency <= 1 or negative_efficiency <= 0:
         raise ValueError("efficiencies must be positive (and efficiency <= 1)")

@@ -32,7 +32,7 @@ steps (semi-implicit Euler: q_{i+1} = q_i + v_{i+1} dt) when the torque is
 constant over the control step (a saturated muscle, or a held posture). How
 exact it is overall is measured by the energy-balance checks of
 ``swingbullet validate`` (``energy_*``) and by ``tools/bench.py --work-error``
-against the per-physics-step sum. The seed's explicit PD stays as
+against the per-physics-step sum. The report's explicit PD stays as
 ``sim.muscles = python`` (swingbullet.world) for validation and comparison.
 
 Source of the servo law: the velocity-constraint motor of Featherstone

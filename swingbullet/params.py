@@ -52,8 +52,8 @@ class SimParams:
                                    maximum=MAX_SOLVER_ITERATIONS)
     control_mode: str = param("target", "-", "target: actions are joint targets for a PD law; torque: actions are torques",
                               choices=("target", "torque"))
-    ragdoll: bool = param(False, "-", "seed ragdollEnabled: all body motors off (limbs go limp)")
-    limits: bool = param(True, "-", "seed constrainJointAngles: enforce anatomical joint limits")
+    ragdoll: bool = param(False, "-", "report ragdollEnabled: all body motors off (limbs go limp)")
+    limits: bool = param(True, "-", "the report's constrainJointAngles: enforce anatomical joint limits")
     muscles: str = param("bullet", "-", "bullet: joint servos solved inside PyBullet, Python once per control step "
                          "(swingbullet.muscles); python: the explicit PD law in Python at every physics step",
                          choices=("bullet", "python"))

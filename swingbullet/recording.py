@@ -196,7 +196,7 @@ def summary(rec: Recording) -> dict[str, Any]:
 def count_pumps(action: np.ndarray, threshold: float = 0.0) -> int:
     """Number of changes of the first action channel between its two halves.
 
-    For the pendulum this is the seed's n (eq. 70/71): the number of length
+    For the pendulum this is the report's n (eq. 70/71): the number of length
     changes (stand <-> squat). For humanoids it counts posture switches of the
     first actuated joint.
     """

@@ -193,7 +193,7 @@ def _lim(limits_on: bool, lo_deg: float, hi_deg: float) -> tuple[float, float] |
 
 
 def build_pendulum(params: Params) -> ModelGeometry:
-    """The seed's variable-length pendulum: rope angle, prismatic length, optional flywheel."""
+    """The report's variable-length pendulum: rope angle, prismatic length, optional flywheel."""
     p = params.pendulum
     u = UrdfWriter("swingbullet_pendulum")
     u.link("pivot", 0.0, (0, 0, 0), (0, 0, 0), box((0.3, 0.6, 0.05), (0, 0, 0.03), "0.3 0.3 0.3 1"))

@@ -114,7 +114,7 @@ class SwingWorld:
         # PD targets span the joint range (the pendulum's length targets reach past its stops).
         over = np.array(gains.overdrive, dtype=float)
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
-        # Ragdoll (seed ragdollEnabled): the rider's limp muscles off.
+        # Ragdoll (report ragdollEnabled): the rider's limp muscles off.
         limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
         self._pivot = self._joint_index["pivot"]
         fr = rider.friction(p)

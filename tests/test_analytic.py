@@ -42,7 +42,7 @@ def test_exact_period_matches_integration(deg):
 
 @pytest.mark.parametrize("deg,ratio", [(10, 1.00191), (30, 1.01741), (60, 1.07318), (90, 1.18034)])
 def test_period_ratio_table(deg, ratio):
-    # DESIGN.md section 3 quotes 5 decimals.
+    # T/T0 of the exact period (elliptic integral), to 5 decimals
     assert analytic.period_ratio(math.radians(deg)) == pytest.approx(ratio, abs=6e-6)
 
 

@@ -41,7 +41,7 @@ COMPARE_FILES = ("compare.csv", "compare.json", "amplitude.png", "fitness.png")
 
 def run(args: argparse.Namespace) -> int:
     from ..outputs import check_results_dir, results_dir
-    from ..evolution.checkpoint import write_atomic, write_json_atomic
+    from ..rundir import write_atomic, write_json_atomic
     from ..inspection.comparison import compare, format_table, plot_comparison, rows_csv
     from ..inspection.source import load_genome
 

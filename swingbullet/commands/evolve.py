@@ -1,7 +1,7 @@
 """``swingbullet evolve``: evolve a swing rider with NEAT or the fixed-structure GA.
 
 With only ``--out DIR`` it runs the default: NEAT on the variable-length
-pendulum with the seed's eq. 71 fitness (neat_configs/neat_pendulum.ini).
+pendulum with the report's eq. 71 fitness (neat_configs/neat_pendulum.ini).
 """
 
 from __future__ import annotations

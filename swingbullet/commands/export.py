@@ -31,7 +31,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..evolution.checkpoint import write_atomic
+    from ..rundir import write_atomic
     from ..inspection.export import export_network
     from ..inspection.source import load_genome
 

@@ -1,7 +1,7 @@
 """``swingbullet model NAME --out DIR [--param KEY=VALUE ...]``: run one scipy model.
 
 Writes ``trajectory.csv`` (units in the header), ``summary.json`` (parameters,
-event times, peak amplitude, energy) and the seed's plots as PNGs into DIR.
+event times, peak amplitude, energy) and the report's plots as PNGs into DIR.
 ``swingbullet model --list`` lists the models with their parameters and units.
 Every input is checked before anything is written.
 """
@@ -25,7 +25,7 @@ log = logging.getLogger(__name__)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    p = subparsers.add_parser("model", help="run one scipy model of the seed's modelling section and plot it",
+    p = subparsers.add_parser("model", help="run one scipy model of the report's modelling section and plot it",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("name", nargs="?", help="model name (see --list)")
     p.add_argument("--list", action="store_true", help="list the models and their parameters")

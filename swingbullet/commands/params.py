@@ -1,4 +1,4 @@
-"""``swingbullet params``: list a model's parameters with units and defaults."""
+"""``swingbullet params``: list a rider's parameters with units and defaults."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from ..riders import model_help, rider_names
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("params", help="list a model's parameters (dotted names, defaults, units)",
+    p = sub.add_parser("params", help="list a rider's parameters (dotted names, defaults, units)",
                        description="List every parameter of a model: its dotted name (for --param and "
                                    "TOML files), default, unit and meaning.")
     p.add_argument("--model", choices=rider_names(), required=True, help=model_help())

@@ -44,7 +44,7 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     def default(key: str, genome_text: str) -> str:
         return genome_text if from_genome else f"default {_model_default(key)}"
     p.add_argument("--model", choices=rider_names(), required=model_required,
-                   help=model_help() + ("; default: the genome's model" if from_genome else ""))
+                   help=model_help() + ("; default: the genome's rider" if from_genome else ""))
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
                    f"({default('swing.kind', 'default: as evolved')}; standing/seated only)")
     p.add_argument("--links", type=int, metavar="N",
@@ -117,14 +117,14 @@ def step_hook(bar, world, frames, gui: bool):
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("simulate", help="run a model with a controller and write trajectory, summary, plots",
+    p = sub.add_parser("simulate", help="run a rider with a controller and write trajectory, summary, plots",
                        description="Run one swing model with one controller in PyBullet (headless DIRECT "
                                    "mode unless --gui) and write trajectory.csv, summary.json, angle.png, "
                                    "energy.png to DIR, and with --video a video of the run (MP4 or GIF).")
     add_world_arguments(p)
     add_video_arguments(p)
     p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
-                   help="none: hold the start posture; heuristic: the seed's makeDecision (standing) or "
+                   help="none: hold the start posture; heuristic: the report's makeDecision (standing) or "
                         "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
                         "keyboard: arrow keys (needs --gui)")
     p.set_defaults(func=run)

@@ -1,6 +1,6 @@
-"""``swingbullet sweep``: a grid of config overrides x seeds, each an ordinary evolve run; the seed's Table 4.
+"""``swingbullet sweep``: a grid of config overrides x seeds, each an ordinary evolve run; the report's Table 4.
 
-Example (the seed's Table 3 permutations, section 3.7.1)::
+Example (the report's Table 3 permutations, section 3.7.1)::
 
     swingbullet sweep --algo ga --model pendulum --grid GA.random_enabled=true,false \\
         --grid GA.elitist_enabled=true,false --grid GA.crossover_method=uniform,average \\
@@ -8,8 +8,8 @@ Example (the seed's Table 3 permutations, section 3.7.1)::
 
 Every cell-seed pair is a run directory DIR/runs/<cell>/seed-<n> that inspect,
 replay and compare read. DIR/sweep.csv has the best genome of every generation
-of every run, DIR/table.md the final generation as the seed's Table 4 (mean +-
-sd/sqrt(n)), DIR/sweep.png the seed's Figure 40. --resume skips finished runs
+of every run, DIR/table.md the final generation as the report's Table 4 (mean +-
+sd/sqrt(n)), DIR/sweep.png the report's Figure 40. --resume skips finished runs
 and resumes a killed one from its checkpoint. Keys are SECTION.key of the
 config file (GA.crossover_method, NEAT.pop_size, swingbullet.episode, ...),
 checked, with every cell's config, before anything runs.
@@ -39,7 +39,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="values to cross (repeatable): every combination is a cell")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.key=VALUE",
                    help="override for every cell (repeatable), e.g. GA.population_size=100")
-    p.add_argument("--seeds", type=int, default=9, help="seeds per cell (default 9, as the seed report)")
+    p.add_argument("--seeds", type=int, default=9, help="seeds per cell (default 9, as the report)")
     p.add_argument("--seed-start", type=int, default=1, help="first seed (default 1): seeds start..start+N-1")
     p.add_argument("--generations", type=int, help="generations per run (default: the config's)")
     par = p.add_mutually_exclusive_group()

@@ -1,8 +1,8 @@
 """``swingbullet train``: train a rider with reinforcement learning (Stable-Baselines3).
 
-Algorithms (presets in swingbullet.rl.algos): dqn (the seed's DQN, section 4.4,
+Algorithms (presets in swingbullet.rl.algos): dqn (the report's DQN, section 4.4,
 discrete actions: table 8 for the seated rider, stand / squat otherwise), ddpg
-(the seed's, section 4.5), ppo and sac (SB3 defaults), the last three on the
+(the report's, section 4.5), ppo and sac (SB3 defaults), the last three on the
 world's continuous actions. The reward is the fitness preset split over the
 steps, so an episode's return is the preset's fitness of the episode.
 

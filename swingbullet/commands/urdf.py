@@ -11,7 +11,7 @@ from ..rundir import check_file_writable, write_atomic
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("urdf", help="write a model's URDF file (open it in any URDF viewer)",
+    p = sub.add_parser("urdf", help="write a rider's URDF file (open it in any URDF viewer)",
                        description="Write the URDF that `simulate` would load for these parameters. "
                                    "The files in urdf/ are these with default parameters.")
     p.add_argument("--model", choices=rider_names(), required=True, help=model_help())

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
-from ..rundir import write_atomic, write_json_atomic  # noqa: F401 - re-exported for older imports
+from ..rundir import write_atomic
 from .documents import CHECKPOINT_FORMAT, MAX_CHECKPOINT_BYTES, Checkpoint, RunDocument, sha256
 
 FORMAT = CHECKPOINT_FORMAT  # the format tag inside a checkpoint (inspection recognises checkpoints by it)
@@ -141,4 +141,4 @@ def latest_checkpoint(out: Path, run: RunDocument) -> Checkpoint | None:
 
 
 __all__ = ["KEEP", "checkpoint_dir", "latest_checkpoint", "list_checkpoints", "load_checkpoint", "prune",
-           "safe_loads", "save_checkpoint", "write_atomic", "write_json_atomic"]
+           "safe_loads", "save_checkpoint"]

@@ -25,8 +25,6 @@ import os
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Iterable
 
-import numpy as np
-
 from ..errors import SimulationBlowup, UserError
 
 log = logging.getLogger(__name__)
@@ -340,4 +338,4 @@ def worst_fitness(results: Iterable[EvalResult]) -> float:
 
 
 __all__ = ["EvalSpec", "EvalResult", "Evaluator", "SerialEvaluator", "PoolEvaluator", "DaskEvaluator",
-           "make_evaluator", "evaluate_task", "worst_fitness", "np"]
+           "make_evaluator", "evaluate_task", "worst_fitness"]

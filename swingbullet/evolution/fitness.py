@@ -9,14 +9,14 @@ Amplitude is the swing's turning-point amplitude: the largest half-cycle peak
 of the swing angle after a centred moving average over ``smooth_s`` seconds.
 The average removes limb-shaking jitter (tens of Hz) and leaves the swing
 itself (period ~3 s) almost untouched, so a rider who shakes to fake amplitude
-(the seed's DQN, section 4.4.6) gains nothing; the pump count (eq. 70/71) and
+(the report's DQN, section 4.4.6) gains nothing; the pump count (eq. 70/71) and
 the rate and jerk terms (eq. 72) penalise the shaking on top.
 
 Presets (weights are keys of the config's ``[fitness]`` section):
 
 ============  ==========================================================
 eq70          (theta_max - theta_init) / n, degrees, n = pumps (length changes)
-eq71          (theta_max - theta_init)^2 / sqrt(n)   (the seed's final choice)
+eq71          (theta_max - theta_init)^2 / sqrt(n)   (the report's final choice)
 eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddot^2 (eq. 72)
 eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
 effort        A theta_max^2 - W_model * the rider's model effort (eq. 19 standing, 61
@@ -44,7 +44,7 @@ from ..recording import Recording, count_pumps, half_cycle_peaks
 @dataclass(frozen=True)
 class FitnessWeights:
     """Weights of the presets (config section ``[fitness]``), with units."""
-    amplitude_cap_deg: float = 90.0  # deg: amplitude counted up to this (seed: 90)
+    amplitude_cap_deg: float = 90.0  # deg: amplitude counted up to this (report: 90)
     smooth_s: float = 0.1  # s: moving-average window applied to theta before peak finding
     A: float = 1.0  # 1/deg^2: amplitude weight (eq. 73/74, effort)
     B: float = 0.01  # s^2/rad^2 per control step: rate weight of eq. 72
@@ -54,7 +54,7 @@ class FitnessWeights:
     W_work: float = 0.0  # 1/J: weight of metabolic energy (effort.metabolic_energy)
     W_switch: float = 0.0  # fitness per posture switch (pump event, swingbullet.pump_metrics)
     W_step: float = 0.0  # weight of the per-step effort of eq. 72 (with B, C) in the effort preset
-    muscle_efficiency: float = 0.15  # -: mechanical / metabolic energy of positive work (seed 0.15; 0.20-0.26 cycling)
+    muscle_efficiency: float = 0.15  # -: mechanical / metabolic energy of positive work (report 0.15; 0.20-0.26 cycling)
 
     @classmethod
     def from_mapping(cls, values: dict[str, Any], where: str = "[fitness]") -> "FitnessWeights":

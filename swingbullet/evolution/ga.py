@@ -1,4 +1,4 @@
-"""The seed's fixed-structure genetic algorithm (section 3.6.3, table 3), done right.
+"""The report's fixed-structure genetic algorithm (section 3.6.3, table 3), done right.
 
 A population of weight vectors of one fixed MLP (:mod:`.network`); what the
 network sees and what its outputs mean is the ``[GA]`` representation
@@ -8,17 +8,17 @@ network sees and what its outputs mean is the ``[GA]`` representation
 - the best ``selection_percentile`` of the population form the parent pool;
   parents are drawn from it with probability proportional to fitness (shifted
   so the worst genome of the generation has weight zero; equal fitness ->
-  uniform, so an all-zero generation is fine: the seed's code crashed there);
+  uniform, so an all-zero generation is fine: the report's code crashed there);
 - a child of two *distinct* parents (whenever the pool holds two) is their
   ``crossover_method``: ``uniform`` (each weight from either parent), ``average``
-  (the mean of the two; the seed's "mean" crossover returned a copy of parent
+  (the mean of the two; the report's "mean" crossover returned a copy of parent
   two) or ``none`` (a copy of parent one); then each weight is perturbed with
   probability ``mutation_rate`` by a normal step of ``mutation_power`` (the
-  seed's code added one uniform +-0.25 scalar to a whole weight matrix);
+  report's code added one uniform +-0.25 scalar to a whole weight matrix);
 - with ``elitist_enabled`` the best ``elite_count`` genomes pass unchanged
-  (the seed: one);
+  (the report: one);
 - with ``random_enabled`` a ``random_share`` of the population are fresh
-  random genomes. The report describes newcomers as a minority; the seed's code
+  random genomes. The report describes newcomers as a minority; the report's code
   made 16 children, 183 newcomers and 1 elite of 200 (``random_share = 0.915``
   reproduces that split).
 
@@ -44,7 +44,7 @@ from .representation import Representation
 
 CROSSOVERS = ("uniform", "average", "none")
 
-# The seed's configuration names (table 3) accepted as aliases of ours.
+# The report's configuration names (table 3) accepted as aliases of ours.
 _SEED_ALIASES = {
     "populationSize": "population_size", "hiddenLayers": "hidden_layers", "randomEnabled": "random_enabled",
     "mutationRate": "mutation_rate", "selectionPercentile": "selection_percentile",
@@ -54,10 +54,10 @@ _SEED_ALIASES = {
 
 @dataclass(frozen=True)
 class GAConfig:
-    """``[GA]`` section of a GA config file (seed table 3 defaults)."""
+    """``[GA]`` section of a GA config file (report table 3 defaults)."""
     population_size: int = 200  # genomes per generation
-    hidden_layers: tuple[int, ...] = (25, 25)  # nodes per hidden layer (seed [2, 25]: two layers of 25)
-    hidden_activation: str = "sigmoid"  # seed: sigmoid
+    hidden_layers: tuple[int, ...] = (25, 25)  # nodes per hidden layer (the report's [2, 25]: two layers of 25)
+    hidden_activation: str = "sigmoid"  # the report: sigmoid
     output_activation: str = "tanh"  # outputs in [-1, 1] = the action range
     weight_init_std: float = 1.0  # standard deviation of initial / newcomer weights
     mutation_rate: float = 0.005  # probability that one weight is perturbed
@@ -71,7 +71,7 @@ class GAConfig:
     inputs: str = "full"  # full | seed (representation.py)
     seed_scale: str = "unit"  # seed inputs: radians | unit
     output: str = "continuous"  # continuous | binary
-    binary_read: str = "sign"  # binary output: sign (one output) | argmax (two, the seed's)
+    binary_read: str = "sign"  # binary output: sign (one output) | argmax (two, the report's)
 
     def __post_init__(self) -> None:
         if not 2 <= self.population_size <= 100_000:
@@ -116,7 +116,7 @@ class GAConfig:
         kw: dict[str, Any] = {}
         for raw_key in section:
             key = _SEED_ALIASES.get(raw_key, raw_key)
-            # configparser lower-cases keys: map the seed's camelCase too
+            # configparser lower-cases keys: map the report's camelCase too
             key = {k.lower(): v for k, v in _SEED_ALIASES.items()}.get(key, key)
             if key not in known:
                 raise UserError(f"{where}: unknown key {raw_key!r} in [GA] (known: {', '.join(known)})")

@@ -7,7 +7,7 @@ best.json fields:
 - ``fitness``: ``preset``, ``total``, ``terms`` (sum to total), ``info``, ``weights``;
 - ``episode_s``, ``theta0_deg``, ``param_overrides``, ``params`` (every world parameter);
 - ``inputs``: ``names`` (the observation the controller reads), ``centre``, ``scale``,
-  ``encoding`` ("full": network input = (obs - centre) * scale; "seed": the seed's four
+  ``encoding`` ("full": network input = (obs - centre) * scale; "seed": the report's four
   sign-free inputs, with ``seed_scale`` and ``control_dt``, see :mod:`.representation`),
   ``network_names`` (the network's inputs);
   ``outputs``: ``names`` (actions), ``decoding`` ("continuous": outputs clipped to [-1, 1];
@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import UserError
-from .checkpoint import write_atomic, write_json_atomic
+from ..rundir import write_atomic, write_json_atomic
 from .network import MLP, MLPSpec
 from .representation import RepresentedController, controller_from_blocks
 

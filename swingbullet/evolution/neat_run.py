@@ -1,6 +1,6 @@
 """neat-python 2.0.0 evolution, with its determinism bugs worked around.
 
-neat-python breaks "one seed, one run" three ways (DESIGN.md section 5):
+neat-python breaks "one seed, one run" three ways (measured with neat-python 2.0.0):
 
 1. Pickling a genome config or species set advances their ID counters
    (``__getstate__`` calls ``next``), so ParallelEvaluator and Checkpointer

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .checkpoint import write_atomic
+from ..rundir import write_atomic
 from .evaluate import EvalResult
 
 TIMING_COLUMNS = ("generation", "wall_s", "evaluations_per_s")

@@ -5,7 +5,7 @@ Inputs (``inputs``):
 - ``full``: the world's whole observation (swing angle and rate, every actuated
   joint's position and rate), centred and scaled to order one
   (:func:`.network.input_transform`).
-- ``seed``: the seed report's four sign-free inputs (its section 3.7):
+- ``seed``: the report's four sign-free inputs (its section 3.7):
   ``|theta|``, ``|theta - theta_prev|`` (the change over one control step),
   ``|theta_prev|`` and the running maximum of ``|theta|`` over the episode.
   With ``seed_scale = radians`` they are in radians, as the seed fed them;
@@ -20,7 +20,7 @@ Outputs (``output``):
 - ``binary``: the rider takes one of its two named postures (pendulum and
   standing rider: stand / squat; seated rider: upright / lean), the decision
   read from the network as ``binary_read = sign`` (one output: > 0 stands /
-  sits up, otherwise squats / leans back) or ``argmax`` (two outputs, the seed's
+  sits up, otherwise squats / leans back) or ``argmax`` (two outputs, the report's
   softmax pair: the larger one wins, output 0 = stand, ties go to output 0).
 
 The controller (:class:`RepresentedController`) is rebuilt from the ``inputs``
@@ -108,7 +108,7 @@ def io_blocks(rep: Representation, world: Any, centre: np.ndarray, scale: np.nda
 
 
 class SeedFeatures:
-    """The seed's four sign-free inputs from the observation (theta = obs[0], rad); keeps theta_prev and the max."""
+    """The report's four sign-free inputs from the observation (theta = obs[0], rad); keeps theta_prev and the max."""
 
     memoryless = False
 

@@ -25,7 +25,7 @@ from ..errors import UserError
 from ..params import parse_override
 from ..resources import data_dir
 from ..riders import RIDERS
-from .fitness import PRESETS, FitnessWeights, get_preset
+from .fitness import FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
 from .species_control import SpeciesControl
@@ -153,5 +153,5 @@ def parse_run_config(text: str, where: str) -> RunConfig:
     return rc
 
 
-__all__ = ["ALGOS", "PRESETS", "RunConfig", "config_dir", "default_config_path", "load_run_config",
+__all__ = ["ALGOS", "RunConfig", "config_dir", "default_config_path", "load_run_config",
            "parse_run_config"]

@@ -1,4 +1,4 @@
-"""Action maps: what each joint does against swing angle and rate (the seed's figures 55/56).
+"""Action maps: what each joint does against swing angle and rate (the report's figures 55/56).
 
 Two views, one figure (``action_map.png``):
 

@@ -1,4 +1,4 @@
-"""Pump-phase analysis: where in the swing the rider stands up and squats (the seed's figure 42).
+"""Pump-phase analysis: where in the swing the rider stands up and squats (the report's figure 42).
 
 A *channel* is one way of pumping, measured on the action: the projection of
 the action onto the line from a low posture to a high one (0 at the low

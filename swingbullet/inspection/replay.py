@@ -190,7 +190,7 @@ def write_analysis(rp: Replay, out: Path, analysis: dict[str, Any]) -> None:
     """pump_phase.png, pump_events.csv, action_map.png, amplitude.png, pump_phase_amplitude.png into ``out``."""
     from .action_map import plot_action_map
     label = rp.genome.label
-    plot_phase(rp.events, analysis["pump_phase"], out / "pump_phase.png", title=f"{label}: pump phase, where in the swing each decision falls (seed fig. 42)")
+    plot_phase(rp.events, analysis["pump_phase"], out / "pump_phase.png", title=f"{label}: pump phase, where in the swing each decision falls (report fig. 42)")
     write_events_csv(rp.events, out / "pump_events.csv")
     plot_action_map(rp.rec, out / "action_map.png", rp.policy, title=f"{label}: action map, what each joint does against swing angle and rate")
     plot_amplitude(rp, out / "amplitude.png")

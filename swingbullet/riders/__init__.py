@@ -8,7 +8,8 @@
 from __future__ import annotations
 
 from ..errors import UserError
-from .base import Channel, Friction, MuscleGains, Rider, ServoConstants, SwingRider
+from .base import (Channel, EpisodeDefaults, Friction, MuscleGains, PhaseStatement, RateAction, Rider, ServoConstants,
+                   SwingRider)
 from .pendulum import PendulumRider
 from .seated import SeatedRider
 from .standing import StandingRider
@@ -52,5 +53,5 @@ def model_help(prefix: str = "the rider") -> str:
 for _rider in (PendulumRider(), StandingRider(), SeatedRider()):
     register(_rider)
 
-__all__ = ["RIDERS", "Channel", "Friction", "MuscleGains", "Rider", "ServoConstants", "SwingRider", "get_rider",
-           "register", "model_help", "rider_names", "unregister"]
+__all__ = ["RIDERS", "Channel", "EpisodeDefaults", "Friction", "MuscleGains", "PhaseStatement", "RateAction", "Rider",
+           "ServoConstants", "SwingRider", "get_rider", "register", "model_help", "rider_names", "unregister"]

@@ -1,4 +1,4 @@
-"""The seed's variable-length pendulum (ML1, section 3.4): a bob on a prismatic length joint, optional flywheel."""
+"""The report's variable-length pendulum (ML1, section 3.4): a bob on a prismatic length joint, optional flywheel."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from .base import Channel, EpisodeDefaults, Friction, MuscleGains, PhaseStatemen
 
 @dataclass(frozen=True)
 class PendulumParams:
-    """The seed's variable-length pendulum (ML1, section 3.4)."""
+    """The report's variable-length pendulum (ML1, section 3.4)."""
     l_stand: float = param(2.5, "m", "pivot-to-bob length when standing (short)", positive=True)
     l_squat: float = param(3.5, "m", "pivot-to-bob length when squatting (long)", positive=True)
     mass: float = param(70.0, "kg", "bob mass", positive=True)
@@ -31,7 +31,7 @@ class PendulumParams:
                                 "bullet): it slows before its target instead of hitting it", positive=True)
     length_tau: float = param(0.02, "s", "time constant of the length servo (sim.muscles = bullet): the muscle "
                               "closes its distance to the target at distance / tau", positive=True)
-    flywheel: bool = param(False, "-", "add the seed's rotating disk with a torque motor")
+    flywheel: bool = param(False, "-", "add the report's rotating disk with a torque motor")
     flywheel_mass: float = param(10.0, "kg", "flywheel disk mass", positive=True)
     flywheel_radius: float = param(0.2, "m", "flywheel disk radius", positive=True)
     flywheel_torque: float = param(50.0, "N m", "flywheel motor torque cap", positive=True)
@@ -46,7 +46,7 @@ class PendulumRider(Rider):
     """A point-mass bob whose distance from the pivot the controller sets (stand 2.5 m, squat 3.5 m)."""
 
     name = "pendulum"
-    description = "the seed's variable-length pendulum"
+    description = "the report's variable-length pendulum"
     sections = {"sim": SimParams, "pendulum": PendulumParams}
     postures = ("stand", "squat")
     start_posture = "stand"

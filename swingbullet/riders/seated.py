@@ -1,4 +1,4 @@
-"""Seated rider (seed table 5, Plagenhoef proportions): lean back and kick going forward."""
+"""Seated rider (report table 5, Plagenhoef proportions): lean back and kick going forward."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from .base import Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRid
 
 @dataclass(frozen=True)
 class SeatedParams:
-    """Seated rider (seed table 5, Plagenhoef proportions)."""
+    """Seated rider (report table 5, Plagenhoef proportions)."""
     height: float = param(1.75, "m", "rider height (sets segment lengths, table 5)", positive=True)
     mass: float = param(70.0, "kg", "rider mass (sets segment masses, table 5)", positive=True)
     arms: bool = param(False, "-", "arms gripping the chain (closes a loop through the hands)")
@@ -69,7 +69,7 @@ class SeatedRider(SwingRider):
     """Thigh on the seat, trunk + head on the hip, shank + foot on the knee; arms on the chain optional."""
 
     name = "seated"
-    description = "seated rider (seed table 5), arms on the chain optional"
+    description = "seated rider (report table 5), arms on the chain optional"
     sections = {"sim": HumanoidSimParams, "swing": SwingParams, "seated": SeatedParams}
     postures = ("upright", "lean")
     start_posture = "upright"
@@ -129,7 +129,7 @@ class SeatedRider(SwingRider):
         return out
 
     def model_effort(self, rec) -> float:
-        """Seed eq. 61 with the legs (shank at the knee) and the body (trunk at the hip)."""
+        """Report eq. 61 with the legs (shank at the knee) and the body (trunk at the hip)."""
         from .. import effort
         seg = rec.meta["segments"]
         limbs = [effort.Limb("legs", "knee", seg["shank"]["mass_kg"], 0.5 * seg["shank"]["length_m"],

@@ -1,4 +1,4 @@
-"""Standing stickman on the seat, hands on the rope (seed tables 1 and 2), and the seed's makeDecision."""
+"""Standing stickman on the seat, hands on the rope (report tables 1 and 2), and the report's makeDecision."""
 
 from __future__ import annotations
 
@@ -17,9 +17,9 @@ from .base import EpisodeDefaults, PhaseStatement, SwingRider
 
 @dataclass(frozen=True)
 class StandingParams:
-    """Standing stickman (seed tables 1 and 2), scaled to height and mass."""
-    height: float = param(1.75, "m", "rider height (sets all segment lengths, seed table 1)", positive=True)
-    mass: float = param(70.0, "kg", "rider mass (sets all segment masses, seed table 1)", positive=True)
+    """Standing stickman (report tables 1 and 2), scaled to height and mass."""
+    height: float = param(1.75, "m", "rider height (sets all segment lengths, report table 1)", positive=True)
+    mass: float = param(70.0, "kg", "rider mass (sets all segment masses, report table 1)", positive=True)
     grip_height: float = param(1.9, "m", "height of the hands on the rope above the seat", positive=True)
     kp: float = param(3000.0, "N m/rad", "PD stiffness of ankle, knee and hip (target mode)", nonneg=True)
     kd: float = param(20.0, "N m s/rad", "PD damping of ankle, knee and hip (explicit: keep kd*physics_dt/I < 2)",
@@ -54,13 +54,13 @@ class StandingParams:
 
 _DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
 _DEAD_BAND_RATE = 1.0  # rad/s: with _DEAD_BAND, the least |theta * theta_dot| that counts as falling
-_SQUAT_FRACTION = 0.9  # seed makeDecision: squat once |theta| passes this share of the last peak
+_SQUAT_FRACTION = 0.9  # report makeDecision: squat once |theta| passes this share of the last peak
 _SQUAT_HIP_RATIO = 0.7  # hip flexion of the squat posture, share of the knee's
 _ARM_JOINTS = ("shoulder", "elbow")
 
 
 class StandingHeuristic(TwoPostureController):
-    """``heuristic`` (standing): the seed's makeDecision.
+    """``heuristic`` (standing): the report's makeDecision.
 
     Stand when the swing passes the vertical; squat near the turning point, i.e.
     once |theta| reaches 90 % of the previous peak or the swing starts to fall.
@@ -136,7 +136,7 @@ class StandingRider(SwingRider):
             raise UserError(f"{exc}: change standing.grip_height or standing.squat_knee_deg") from None
 
     def model_effort(self, rec) -> float:
-        """Seed eq. 19 (thigh = hip joint, arm = shoulder joint, radii half the segment lengths, feet at the seat)."""
+        """Report eq. 19 (thigh = hip joint, arm = shoulder joint, radii half the segment lengths, feet at the seat)."""
         from .. import effort
         seg = rec.meta["segments"]
         return effort.standing_effort(

@@ -1,18 +1,18 @@
-"""Stable-Baselines3 algorithms and their presets: the seed's DQN and DDPG, PPO and SAC defaults.
+"""Stable-Baselines3 algorithms and their presets: the report's DQN and DDPG, PPO and SAC defaults.
 
 =====  ========  ==============================================================
 algo   actions   preset
 =====  ========  ==============================================================
-dqn    discrete  seed section 4.4, table 6: Q-network one hidden layer of 100 ReLU, linear
+dqn    discrete  report section 4.4, table 6: Q-network one hidden layer of 100 ReLU, linear
                  output; learning rate 0.01 x 0.65 per episode (floor ``lr_min``), epsilon
                  1 -> 0.1 x 0.97 per episode, gamma 0.97
-ddpg   box       seed section 4.5: actor and critic 3 hidden SELU layers, softsign actor
+ddpg   box       report section 4.5: actor and critic 3 hidden SELU layers, softsign actor
                  output, gamma 0.8, learning rate 1e-4 (actor and critic)
 ppo    box       SB3 / rl-zoo defaults (64-64 tanh, gamma 0.99, GAE 0.95, clip 0.2)
 sac    box       SB3 defaults (256-256 ReLU, automatic entropy), a 300k buffer
 =====  ========  ==============================================================
 
-The seed gives no layer width for DDPG (64 here) and no floor for its decaying
+The report gives no layer width for DDPG (64 here) and no floor for its decaying
 DQN learning rate (without one it is 2e-6 after 20 episodes; ``lr_min`` = 1e-4).
 """
 
@@ -30,7 +30,7 @@ from stable_baselines3.td3.policies import TD3Policy
 
 
 class SeedDQN(DQN):
-    """DQN with the seed's per-episode decays (table 6) instead of SB3's linear schedules."""
+    """DQN with the report's per-episode decays (table 6) instead of SB3's linear schedules."""
 
     def __init__(self, *args: Any, lr_decay: float = 0.65, lr_min: float = 1e-4, eps_decay: float = 0.97,
                  **kwargs: Any) -> None:
@@ -55,7 +55,7 @@ class SeedDQN(DQN):
 
 
 class SoftsignTD3Policy(TD3Policy):
-    """TD3/DDPG policy whose actor ends in softsign (seed section 4.5) instead of tanh."""
+    """TD3/DDPG policy whose actor ends in softsign (report section 4.5) instead of tanh."""
 
     def make_actor(self, features_extractor=None):
         actor = super().make_actor(features_extractor)

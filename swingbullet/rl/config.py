@@ -119,7 +119,7 @@ def check(cfg: TrainConfig) -> TrainConfig:
     if cfg.action_type not in (None, "discrete", "continuous"):
         raise UserError(f"action_type must be discrete or continuous, got {cfg.action_type!r}")
     if cfg.algo == "dqn" and cfg.action_type == "continuous":
-        raise UserError("dqn needs a discrete action space: set action_type = \"discrete\" (the seed's actions), "
+        raise UserError("dqn needs a discrete action space: set action_type = \"discrete\" (the report's actions), "
                         "or pick ddpg, ppo or sac for continuous actions")
     if cfg.algo in ("ddpg", "sac") and cfg.action_type == "discrete":
         raise UserError(f"{cfg.algo} needs a continuous action space: set action_type = \"continuous\", or pick "

@@ -1,20 +1,20 @@
-"""A sweep's summary: ``sweep.csv``, ``table.md`` (the seed's Table 4) and ``sweep.png`` (its Figure 40).
+"""A sweep's summary: ``sweep.csv``, ``table.md`` (the report's Table 4) and ``sweep.png`` (its Figure 40).
 
 - ``sweep.csv``: one row per cell, seed and generation: the generation's best
   fitness and its terms, amplitude (deg) and pumps (length changes over the
   episode) of that genome, the best so far, and for eq. 70 / 71 the same
-  genome's fitness on the seed's angle scale (below).
+  genome's fitness on the report's angle scale (below).
 - ``table.md``: mean +- sd/sqrt(n) over seeds of the best fitness so far at the
   final generation, per cell; when the grid crosses ``GA.elitist_enabled`` and
-  ``GA.random_enabled`` it is laid out as the seed's Table 4 (rows Base /
+  ``GA.random_enabled`` it is laid out as the report's Table 4 (rows Base /
   Elitist Selection / Random Individuals / Both, one column per value of the
   other keys). A second table gives, per cell, the seeds that reached 90 deg,
   the median number of length changes until the best genome first reached
-  90 deg (its episode replayed) and the seed-scale fitness.
+  90 deg (its episode replayed) and the fitness on the report's angle scale (``seed_scale_fitness``).
 - ``sweep.png``: mean best fitness so far per generation with sd/sqrt(n) error
   bars, one line per cell.
 
-The seed measured the swing angle as arctan(2x/y) (x, y the bob's offsets from
+The report measured the swing angle as arctan(2x/y) (x, y the bob's offsets from
 the pivot), which reads a true angle theta as arctan(2 tan theta): 9.46 deg
 reads 18.43 deg, 90 deg reads 90 deg. Its eq. 71 ceiling was therefore
 (90 - 18.43)^2 / sqrt(n) = 5122 / sqrt(n) against ours (90 - 10)^2 / sqrt(n) =
@@ -35,17 +35,17 @@ import numpy as np
 from ..rundir import write_atomic
 from .run import SweepPlan
 
-TARGET_DEG = 90.0  # deg: the amplitude the seed's runs aimed at (pi/2)
+TARGET_DEG = 90.0  # deg: the amplitude the report's runs aimed at (pi/2)
 
 
 def seed_angle_deg(theta_deg: float) -> float:
-    """A true swing angle as the seed's arctan(2x/y) read it, deg (90 stays 90)."""
+    """A true swing angle as the report's arctan(2x/y) read it, deg (90 stays 90)."""
     t = math.radians(min(abs(theta_deg), 90.0))
     return 90.0 if t >= math.pi / 2 else math.degrees(math.atan(2.0 * math.tan(t)))
 
 
 def seed_scale_fitness(preset: str, theta_max_deg: float, theta_init_deg: float, pumps: float) -> float:
-    """eq. 70 / 71 on the seed's angle scale (NaN for other presets)."""
+    """eq. 70 / 71 on the report's angle scale (NaN for other presets)."""
     if preset not in ("eq70", "eq71"):
         return math.nan
     if pumps <= 0:
@@ -158,7 +158,7 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
                 cells.append(_mean_se(per_cell[match[0]]) + f" (n={len(per_cell[match[0]])})" if match else "-")
             out.append(f"| {label} | " + " | ".join(cells) + " |")
         out.append("")
-    out += ["| cell | n | best so far | same genome, seed's scale | reached 90 deg | median length changes to 90 deg |",
+    out += ["| cell | n | best so far | same genome, report's scale | reached 90 deg | median length changes to 90 deg |",
             "| --- | --- | --- | --- | --- | --- |"]
     for c, _, _ in plan.cells:
         seeds = [s for s in plan.seeds if (c.name, s) in last]

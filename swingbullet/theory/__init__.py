@@ -1,4 +1,4 @@
-"""scipy models of the seed's modelling section (2.4-2.10), SI units.
+"""scipy models of the report's modelling section (2.4-2.10), SI units.
 
 ``MODELS`` maps a name to a :class:`~swingbullet.theory.base.ModelSpec`
 (params dataclass with units, run function, plot function); ``swingbullet model``
@@ -19,23 +19,23 @@ from .seated import (BarbellParams, BodyHistoryParams, SeedSeatedParams, run_bar
                      run_body_history_cli, run_seed_seated)
 
 _SPECS = (
-    ModelSpec("damped_pendulum", "damped simple pendulum (seed 2.6.1, fig. 7)",
+    ModelSpec("damped_pendulum", "damped simple pendulum (report 2.6.1, fig. 7)",
               DampedPendulumParams, run_damped_pendulum, plot_trajectory),
-    ModelSpec("pendulum_sine", "pendulum with sinusoidal length (seed 2.6.2, figs 8-9)",
+    ModelSpec("pendulum_sine", "pendulum with sinusoidal length (report 2.6.2, figs 8-9)",
               SinePendulumParams, run_sine_pendulum, plot_trajectory),
-    ModelSpec("pendulum_square", "pendulum with the smooth square-wave length of eq. 18 (seed 2.6.3-2.6.4, "
+    ModelSpec("pendulum_square", "pendulum with the smooth square-wave length of eq. 18 (report 2.6.3-2.6.4, "
               "figs 11-14; delta = 0.01 / 0.1 / 0.5)", SquarePendulumParams, run_square_pendulum, plot_trajectory),
     ModelSpec("pendulum_adaptive", "pendulum switching length on its turning points and zero crossings "
-              "(seed 2.6.5, fig. 15)", AdaptivePendulumParams, run_adaptive_pendulum, plot_trajectory),
+              "(report 2.6.5, fig. 15)", AdaptivePendulumParams, run_adaptive_pendulum, plot_trajectory),
     ModelSpec("pendulum_history", "pendulum driven by a recorded length history (CSV)",
               LengthHistoryParams, run_length_history_cli, plot_trajectory),
     ModelSpec("hinged_standing", "hinged double-pendulum standing model, driven lower length "
-              "(seed 2.5, 2.6.6, figs 16-17; derived afresh)", HingedParams, run_hinged, plot_trajectory),
-    ModelSpec("barbell", "seated barbell, eq. 58, driven by sine / square body rotation (seed 2.10, figs 21-25)",
+              "(report 2.5, 2.6.6, figs 16-17; derived afresh)", HingedParams, run_hinged, plot_trajectory),
+    ModelSpec("barbell", "seated barbell, eq. 58, driven by sine / square body rotation (report 2.10, figs 21-25)",
               BarbellParams, run_barbell, plot_trajectory),
     ModelSpec("body_history", "seated rigid body, eq. 58, driven by a recorded body angle (CSV)",
               BodyHistoryParams, run_body_history_cli, plot_trajectory),
-    ModelSpec("seated_seed_lagrangian", "the seed's seated Lagrangian model (2.8, eq. 36/47 corrected)",
+    ModelSpec("seated_seed_lagrangian", "the report's seated Lagrangian model (2.8, eq. 36/47 corrected)",
               SeedSeatedParams, run_seed_seated, plot_trajectory),
 )
 

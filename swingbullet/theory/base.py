@@ -148,9 +148,9 @@ def sine_drive(mean: float, amplitude: float, omega: float, phase: float = 0.0) 
 
 def smooth_square_drive(mean: float, half_range: float, omega: float, delta: float,
                         phase: float = 0.0) -> Drive:
-    """Seed eq. 18: q = A atan(sin(omega t + phase)/delta) + q0, normalised so q spans mean +- half_range.
+    """Report eq. 18: q = A atan(sin(omega t + phase)/delta) + q0, normalised so q spans mean +- half_range.
 
-    The seed's A is ``half_range / atan(1/delta)``; smaller delta is a sharper square wave.
+    The report's A is ``half_range / atan(1/delta)``; smaller delta is a sharper square wave.
     """
     c = half_range / math.atan(1.0 / delta)
 
@@ -232,7 +232,7 @@ class ModelSpec:
 
     Attributes:
         name: registry key (``swingbullet model NAME``).
-        summary: one line, with the seed section it reproduces.
+        summary: one line, with the report section it reproduces.
         params: the params dataclass (fields with units).
         run: ``run(params) -> Trajectory``.
         plot: ``plot(trajectory, out_dir) -> list[Path]`` writing PNGs.

@@ -1,9 +1,9 @@
-"""Hinged (double-pendulum) standing model with a driven lower length (seed 2.5, 2.6.6, figs 16-17).
+"""Hinged (double-pendulum) standing model with a driven lower length (report 2.5, 2.6.6, figs 16-17).
 
 A massless upper rod of length l1 from the pivot to a hinge of mass m1; from
 the hinge a massless lower rod of prescribed length l2(t) to the rider, mass m2.
 Angles theta1, theta2 are absolute, from the downward vertical. With
-d = theta1 - theta2, s = sin d, c = cos d, the Lagrangian is the seed's eq. 15
+d = theta1 - theta2, s = sin d, c = cos d, the Lagrangian is the report's eq. 15
 (which is right), and the Euler-Lagrange equations, derived here afresh, are::
 
     (m1+m2) l1^2 th1'' + m2 l1 l2 c th2'' = -m2 l1 l2 s th2'^2 - 2 m2 l1 l2' c th2'
@@ -12,7 +12,7 @@ d = theta1 - theta2, s = sin d, c = cos d, the Lagrangian is the seed's eq. 15
                                            - m2 g l2 sin th2 + Q2
 
 with viscous friction Q1 = -c_pivot th1' + c_hinge (th2' - th1'),
-Q2 = -c_hinge (th2' - th1'). **Seed erratum**: eq. 16 (th1'' = -(g/l1) sin th1)
+Q2 = -c_hinge (th2' - th1'). **Report erratum**: eq. 16 (th1'' = -(g/l1) sin th1)
 drops every coupling term, as if the rider did not hang from the hinge, and
 eq. 17 inherits that; the l2'' s term (the rider's push along the lower rod
 acting on the hinge) is missing from both.
@@ -61,7 +61,7 @@ class HingedParams:
     m1: float = param(5.0, "kg", "hinge mass", positive=True)
     m2: float = param(70.0, "kg", "rider mass", positive=True)
     c_pivot: float = param(0.0, "N m s/rad", "viscous friction at the pivot", nonneg=True)
-    c_hinge: float = param(50.0, "N m s/rad", "viscous friction at the hinge (the seed needed a lot)", nonneg=True)
+    c_hinge: float = param(50.0, "N m s/rad", "viscous friction at the hinge (the report needed a lot)", nonneg=True)
     drive: str = param("adaptive", "-", "square: eq. 18 at twice the small-amplitude frequency (fig. 16); "
                        "adaptive: switch on the rider's zero crossings and turning points (fig. 17); "
                        "constant: l2 = l_stand (for energy checks)", choices=("square", "adaptive", "constant"))

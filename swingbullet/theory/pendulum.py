@@ -1,12 +1,12 @@
-"""Simple and variable-length pendulum models (seed sections 2.4, 2.6.1-2.6.5).
+"""Simple and variable-length pendulum models (report sections 2.4, 2.6.1-2.6.5).
 
 Point mass ``m`` on a massless rod of prescribed length l(t) (pivot to bob), viscous
-damping ``gamma`` (1/s) on the swing angle. Equation of motion (DESIGN.md
-section 3 erratum)::
+damping ``gamma`` (1/s) on the swing angle. Equation of motion (the report's
+eq. 13/14 corrected, see below)::
 
     theta'' = -(g/l) sin(theta) - 2 (l'/l) theta' - gamma theta'
 
-from d/dt(m l^2 theta') = -m g l sin(theta). **Seed erratum**: eq. 13 writes the
+from d/dt(m l^2 theta') = -m g l sin(theta). **Report erratum**: eq. 13 writes the
 Lagrangian with l^2 theta''^2 where it should be l'^2 (the radial kinetic
 energy), and eq. 14 (theta' = sqrt((l'' - g cos theta)/(2 l))) is not an
 equation of motion of this system at all; neither is used here.
@@ -65,7 +65,7 @@ def _run_driven(model: str, p, drive: Drive, l_max: float, max_step: float = np.
 
 @dataclass(frozen=True)
 class DampedPendulumParams:
-    """Damped simple pendulum (seed 2.6.1, figure 7)."""
+    """Damped simple pendulum (report 2.6.1, figure 7)."""
     length: float = param(2.5, "m", "pivot to bob", positive=True)
     mass: float = param(70.0, "kg", "bob mass", positive=True)
     gamma: float = param(0.1, "1/s", "viscous damping rate: theta'' += -gamma theta'", nonneg=True)
@@ -76,7 +76,7 @@ class DampedPendulumParams:
 
 
 def run_damped_pendulum(p: DampedPendulumParams) -> Trajectory:
-    """theta'' = -(g/l) sin(theta) - gamma theta' (seed 2.6.1)."""
+    """theta'' = -(g/l) sin(theta) - gamma theta' (report 2.6.1)."""
     return _run_driven("damped_pendulum", p, constant_drive(p.length), p.length)
 
 
@@ -84,7 +84,7 @@ def run_damped_pendulum(p: DampedPendulumParams) -> Trajectory:
 
 @dataclass(frozen=True)
 class SinePendulumParams:
-    """Pendulum with sinusoidal length l = l_mean + l_amplitude sin(2 w t + phase) (seed 2.6.2, figs 8-9).
+    """Pendulum with sinusoidal length l = l_mean + l_amplitude sin(2 w t + phase) (report 2.6.2, figs 8-9).
 
     w = drive_ratio sqrt(g / l_mean): the length period is half the pendulum
     period. With phase 0 and a release from rest the rider is longest an eighth
@@ -108,7 +108,7 @@ class SinePendulumParams:
 
 
 def run_sine_pendulum(p: SinePendulumParams) -> Trajectory:
-    """Variable-length pendulum driven by a sinusoidal length (seed 2.6.2)."""
+    """Variable-length pendulum driven by a sinusoidal length (report 2.6.2)."""
     w = 2.0 * p.drive_ratio * math.sqrt(G / p.l_mean)
     drive = sine_drive(p.l_mean, p.l_amplitude, w, math.radians(p.phase_deg))
     return _run_driven("pendulum_sine", p, drive, p.l_mean + p.l_amplitude)
@@ -116,10 +116,10 @@ def run_sine_pendulum(p: SinePendulumParams) -> Trajectory:
 
 @dataclass(frozen=True)
 class SquarePendulumParams(SinePendulumParams):
-    """Pendulum with the smooth square-wave length of seed eq. 18 (2.6.3-2.6.4, figs 10-14).
+    """Pendulum with the smooth square-wave length of report eq. 18 (2.6.3-2.6.4, figs 10-14).
 
     l = l_mean + l_amplitude atan(sin(2 w t + phase)/delta) / atan(1/delta); the
-    seed's A = l_amplitude / atan(1/delta). The seed's cases: delta = 0.01, 0.1, 0.5.
+    report's A = l_amplitude / atan(1/delta). The report's cases: delta = 0.01, 0.1, 0.5.
     """
     delta: float = param(0.1, "-", "sharpness of the square wave (smaller = sharper)", positive=True)
 
@@ -136,7 +136,7 @@ def run_square_pendulum(p: SquarePendulumParams) -> Trajectory:
 
 @dataclass(frozen=True)
 class AdaptivePendulumParams:
-    """Pendulum whose length switches on its own turning points and zero crossings (seed 2.6.5, fig. 15).
+    """Pendulum whose length switches on its own turning points and zero crossings (report 2.6.5, fig. 15).
 
     Bang-bang: l_stand while rising, l_squat while falling; each switch is a
     quintic ramp of switch_time started at the event, or instantaneous for
@@ -164,7 +164,7 @@ def _jump(y: np.ndarray, l_old: float, l_new: float) -> np.ndarray:
 
 
 def run_adaptive_pendulum(p: AdaptivePendulumParams) -> Trajectory:
-    """Bang-bang variable-length pendulum with event-located switches (seed 2.6.5)."""
+    """Bang-bang variable-length pendulum with event-located switches (report 2.6.5)."""
     y0 = [math.radians(p.theta0_deg), p.theta_dot0]
     run = run_switched(lambda d: pendulum_rhs(d, p.gamma), y0, p.duration, p.l_stand, p.l_squat,
                        p.switch_time, 0, 1, _jump)

@@ -1,4 +1,4 @@
-"""PNG plots of a model trajectory, the figures the seed showed (figs 7-25).
+"""PNG plots of a model trajectory, the figures the report showed (figs 7-25).
 
 Uses the non-interactive Agg backend; each function writes files and returns their paths.
 """
@@ -25,7 +25,7 @@ def _drive_label(tr: Trajectory) -> str:
 def plot_trajectory(tr: Trajectory, out_dir: str | Path) -> list[Path]:
     """Write angle_velocity.png, energy.png, drive_overlay.png and power.png into ``out_dir``.
 
-    - angle_velocity: theta (deg) and theta_dot (rad/s) against time (seed figs 7, 8, 11-13);
+    - angle_velocity: theta (deg) and theta_dot (rad/s) against time (report figs 7, 8, 11-13);
     - energy: total mechanical energy against time (figs 9, 14, 15b, 17b, 22, 24);
     - drive_overlay: theta with the driven length / body angle (and body torque) overlaid
       (figs 15a, 16, 17a, 21, 23);

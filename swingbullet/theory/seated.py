@@ -1,4 +1,4 @@
-"""Seated models: the rotating barbell of eq. 56-58 (seed 2.10) and the seed's Lagrangian model (2.8).
+"""Seated models: the rotating barbell of eq. 56-58 (report 2.10) and the report's Lagrangian model (2.8).
 
 **Barbell (eq. 57-58, right as written).** A rigid body of mass M hangs on a
 massless rope of length l (pivot to the body's centre of mass); it turns by
@@ -10,18 +10,18 @@ alpha *relative to the rope*, so its absolute angle is theta + alpha::
 
 Eq. 56 (the unsimplified form) has typos (a theta without a dot, a cos(theta)
 that cannot be there); eq. 57 is what it should simplify to and is used. The
-seed's barbell has three equal masses, M = 3 m; here the central mass is a
+report's barbell has three equal masses, M = 3 m; here the central mass is a
 parameter. The body motor exerts tau = I2 (theta'' + alpha'') and delivers
 P = tau alpha'. Energy datum: the body's centre at its lowest,
 E = 1/2 I1 theta'^2 + 1/2 I2 (theta' + alpha')^2 + M g l (1 - cos theta).
 
-**Seed drives (eq. 59-60).** The seed prescribes alpha'' = -A sin(w0 t)
+**Report drives (eq. 59-60).** The report prescribes alpha'' = -A sin(w0 t)
 (A = 1 rad/s^2) or the smooth square wave -A atan(sin(w0 t)/0.01)/atan(100);
 started with alpha' = 0 the body angle then drifts at -A/w0 rad/s. Only alpha''
 enters the swing equation, so ``centred = true`` (default) starts with the
 alpha' that makes the body oscillate about its start instead; theta(t) is the same.
 
-**The seed's Lagrangian model (2.8).** Its positions (x2 = l sin th - a sin(al - th),
+**The report's Lagrangian model (2.8).** Its positions (x2 = l sin th - a sin(al - th),
 ...) make alpha - theta the barbell's *absolute* angle, so alpha is not the
 body-rope angle fig. 20 says it is. Taking the coordinates as written, eq. 33
 (V = -3 m g l cos th) and eq. 35-36 are right once the alpha^2 there is read as
@@ -71,26 +71,26 @@ def body_trajectory(model: str, t: np.ndarray, y: np.ndarray, alpha_ddot: np.nda
                       params=params)
 
 
-# --------------------------------------------------------------------------- barbell, seed drives
+# --------------------------------------------------------------------------- barbell, report drives
 
 @dataclass(frozen=True)
 class BarbellParams:
-    """Seated barbell of seed eq. 56-58 (figs 20-25): end masses at +-arm, a central mass."""
+    """Seated barbell of report eq. 56-58 (figs 20-25): end masses at +-arm, a central mass."""
     length: float = param(2.0, "m", "pivot to the barbell centre", positive=True)
     arm: float = param(0.4, "m", "centre to each end mass (a)", positive=True)
     end_mass: float = param(20.0, "kg", "each end mass (m)", positive=True)
-    central_mass: float = param(20.0, "kg", "central mass (the seed: equal to end_mass)", nonneg=True)
+    central_mass: float = param(20.0, "kg", "central mass (the report: equal to end_mass)", nonneg=True)
     gamma: float = param(0.0, "1/s", "air resistance / friction rate of eq. 58", nonneg=True)
     drive: str = param("sine", "-", "sine: eq. 59; square: eq. 60; fast: one quick rotation by d_beta_deg",
                        choices=("sine", "square", "fast"))
-    accel: float = param(1.0, "rad/s^2", "peak alpha'' of the sine / square drive (seed: 1)", positive=True)
+    accel: float = param(1.0, "rad/s^2", "peak alpha'' of the sine / square drive (report: 1)", positive=True)
     drive_ratio: float = param(1.0, "-", "drive angular frequency / sqrt(g/length)", positive=True)
-    delta: float = param(0.01, "-", "square-wave sharpness (seed eq. 60: 0.01)", positive=True)
+    delta: float = param(0.01, "-", "square-wave sharpness (report eq. 60: 0.01)", positive=True)
     centred: bool = param(True, "-", "start alpha' so the body oscillates about its start (false: seed, drifts)")
     d_beta_deg: float = param(-90.0, "deg", "rotation of the fast drive (relative to the rope)")
     rotation_time: float = param(0.05, "s", "duration of the fast rotation", positive=True)
     t_start: float = param(0.0, "s", "start of the fast rotation", nonneg=True)
-    theta0_deg: float = param(0.0, "deg", "initial swing angle (seed: 0, from rest)")
+    theta0_deg: float = param(0.0, "deg", "initial swing angle (report: 0, from rest)")
     theta_dot0: float = param(0.0, "rad/s", "initial swing rate")
     duration: float = param(60.0, "s", "simulated time", positive=True)
     sample_hz: float = param(100.0, "Hz", "output sample rate", positive=True)
@@ -113,7 +113,7 @@ def _square_profile(delta: float):
 
 
 def run_barbell(p: BarbellParams) -> Trajectory:
-    """Eq. 58 driven by the seed's sine (eq. 59) or square (eq. 60) alpha'', or one fast rotation."""
+    """Eq. 58 driven by the report's sine (eq. 59) or square (eq. 60) alpha'', or one fast rotation."""
     i1 = p.total_mass * p.length ** 2
     i2 = p.i_body
     mgl = p.total_mass * G * p.length
@@ -153,7 +153,7 @@ def run_barbell(p: BarbellParams) -> Trajectory:
 class BodyHistoryParams:
     """Eq. 58 for a rigid body driven by a recorded body angle beta(t) relative to the rope.
 
-    The defaults are the seed's barbell (M = 60 kg, I2 = 2 * 20 kg * (0.4 m)^2);
+    The defaults are the report's barbell (M = 60 kg, I2 = 2 * 20 kg * (0.4 m)^2);
     the validator passes PyBullet's rider mass, inertia about its centre of mass
     and pivot-to-centre distance.
     """
@@ -200,14 +200,14 @@ def run_body_history_cli(p: BodyHistoryParams) -> Trajectory:
         raise UserError(f"history file {p.history}: {exc}") from None
 
 
-# --------------------------------------------------------------------------- the seed's Lagrangian model
+# --------------------------------------------------------------------------- the report's Lagrangian model
 
 @dataclass(frozen=True)
 class SeedSeatedParams:
-    """The seed's three-mass barbell Lagrangian (section 2.8, eq. 33-47 corrected), alpha prescribed.
+    """The report's three-mass barbell Lagrangian (section 2.8, eq. 33-47 corrected), alpha prescribed.
 
     alpha(t) = alpha_amp sin(w t + phase), w = drive_ratio sqrt(g/l); alpha is the
-    seed's coordinate (barbell absolute angle + theta), see the module docstring.
+    report's coordinate (barbell absolute angle + theta), see the module docstring.
     """
     length: float = param(2.0, "m", "pivot to the central mass (l)", positive=True)
     arm: float = param(0.4, "m", "central to end mass (a)", positive=True)

@@ -1,6 +1,6 @@
-"""Adaptive bang-bang length switching driven by events found on the trajectory (seed 2.6.5).
+"""Adaptive bang-bang length switching driven by events found on the trajectory (report 2.6.5).
 
-The rule is the time-optimal one (Piccoli & Kulkarni, DESIGN.md section 3): the
+The rule is the time-optimal one (Piccoli & Kulkarni 2005, IEEE Control Systems Mag. 25(4), 48): the
 rider is *short* (standing) while the swing rises (theta * theta_dot > 0) and
 *long* (squatting) while it falls. Switches are located with solve_ivp events:
 a zero crossing of the angle (stand up) and a turning point, theta_dot = 0

@@ -27,11 +27,11 @@ from typing import Callable, Iterable
 from ..errors import UserError
 from . import chain_checks, humanoid_checks as hc
 from . import pendulum_checks as pc
-from .base import Check, CheckResult, Curve, Plot, Row
+from .base import Check, CheckResult, Plot, Row
 
 log = logging.getLogger(__name__)
 
-PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks (DESIGN.md 3 lists T/T0)
+PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks
 
 _CHECKS: list[Check] = [
     *(Check(f"period_{a}", f"pendulum period at {a} deg vs the exact period (rel 1e-3)",
@@ -95,4 +95,4 @@ def run_checks(checks: list[Check], quick: bool,
     return out
 
 
-__all__ = ["CHECKS", "Check", "CheckResult", "Curve", "Plot", "Row", "run_check", "run_checks", "select"]
+__all__ = ["CHECKS", "Check", "CheckResult", "Plot", "Row", "run_check", "run_checks", "select"]

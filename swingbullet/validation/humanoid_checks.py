@@ -313,7 +313,7 @@ def check_seated_increment(quick: bool) -> CheckResult:
 
 
 def check_seated_from_rest(quick: bool) -> CheckResult:
-    """The seated heuristic from rest at theta = 0 (seed 2.10): the amplitude grows."""
+    """The seated heuristic from rest at theta = 0 (report 2.10): the amplitude grows."""
     world = make_world("seated", **{"sim.theta0_deg": "0"})
     with world:
         world.reset(0.0)

@@ -33,7 +33,7 @@ FAST_MUSCLE = {"pendulum.length_force": "1e6", "pendulum.length_kp": "1e6", "pen
                "pendulum.length_accel": "1e5", "pendulum.length_tau": "0.005",
                "sim.physics_hz": "960", "sim.control_hz": SAMPLE_HZ}
 MAP_THETA0_DEG = 2.0  # deg: start small so several half cycles fit below MAP_MAX_DEG
-MAP_MAX_DEG = 90.0  # deg: a rope goes slack above 90 deg (DESIGN.md 3); the map is only compared below
+MAP_MAX_DEG = 90.0  # deg: a rope can go slack above 90 deg (tension < 0); the map is only compared below
 HISTORY_L_SQUAT = "2.9"  # m: milder pumping than the default 3.5 m so 20 s stay below ~50 deg
 HISTORY_THETA0_DEG = 3.0  # deg
 VISCOUS_ZETA = 0.02  # damping ratio of the viscous friction check, -
@@ -123,7 +123,7 @@ def check_bangbang_history(quick: bool) -> CheckResult:
 
 
 def check_pendulum_rest(quick: bool) -> CheckResult:
-    """A variable pendulum at exactly theta = 0, at rest, under bang-bang: cannot start (DESIGN.md 3)."""
+    """A variable pendulum at exactly theta = 0, at rest, under bang-bang: cannot start (l changes nothing at rest)."""
     rec, _ = _bangbang(quick, {}, 0.0, 5.0 if quick else 20.0)
     worst = float(deg(np.max(np.abs(rec.theta))))
     pumped = int(np.count_nonzero(np.diff(np.sign(rec.action[:, 0]))))
