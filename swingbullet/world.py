@@ -1,16 +1,13 @@
 """The physics layer: one PyBullet simulation of one swing model.
 
-Only this module touches PyBullet indices and tuples; everything else asks it
-by name (``swing_angle()``, ``joint_names``). One
-``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live
-side by side in one process. Measured PyBullet 3.2.7 traps are handled in the
-physics layer: inertia from the URDF, default motors and link damping off, links
-looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
-under torque control. The muscles: PyBullet's servos (``sim.muscles = bullet``,
-:mod:`.bullet_muscles`, with planar kinematics for the swing angle, :mod:`.kinematics`)
-or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
-Everything that differs between swing models comes from the world's rider
-(:mod:`.riders`).
+Only this module touches PyBullet indices and tuples; everything else asks it by name (``swing_angle()``,
+``joint_names``). One ``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live side by
+side in one process. Measured PyBullet 3.2.7 traps are handled here: inertia from the URDF, default motors
+and link damping off, links looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
+under torque control, a chain too fast for the physics step refused (:mod:`.chain_modes`). The muscles:
+PyBullet's servos (``sim.muscles = bullet``, :mod:`.bullet_muscles`, with planar kinematics for the swing
+angle, :mod:`.kinematics`) or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
+Everything that differs between swing models comes from the world's rider (:mod:`.riders`).
 """
 
 from __future__ import annotations
@@ -26,6 +23,7 @@ from ._bullet import BulletClient, connect, pb
 from .bullet_body import BulletBody
 from .constants import G
 from .bullet_muscles import BulletMuscles
+from .chain_modes import check_chain
 from .errors import SimulationBlowup
 from .kinematics import PlanarKinematics
 from .params import Params
@@ -89,10 +87,12 @@ class SwingWorld:
         self.total_mass = float(self._mass.sum())
         self._grip_constraint = self._body.grip_constraint
         self._kin: PlanarKinematics | None = None
-        self._kin_src = None
+        self._kin_src, self._saved = None, None
         self._setup_joints()
+        self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
+        passive = [j for j in self._body.movable_joints() if j not in self._jidx]
+        self.chain_omega = check_chain(c, self.body, passive, params)
         self.reset(math.radians(sim.theta0_deg))
-        self._saved = None
 
     # ------------------------------------------------------------------ set-up
     def _setup_joints(self) -> None:
@@ -114,7 +114,8 @@ class SwingWorld:
         # PD targets span the joint range (the pendulum's length targets reach past its stops).
         over = np.array(gains.overdrive, dtype=float)
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
-        # Ragdoll (report ragdollEnabled): the rider's limp muscles off.
+        self._any_torque = bool(self._torque_mask.any())
+        # Ragdoll (the report's ragdollEnabled): the rider's limp muscles off.
         limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
         self._pivot = self._joint_index["pivot"]
         fr = rider.friction(p)
@@ -243,22 +244,23 @@ class SwingWorld:
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
         self._muscles.set_action(action)
-        out = self._muscles.step()
+        tau, work, tau_sq, fwork = self._muscles.step()
         self._step_count += self.substeps
-        if not all(abs(v) < _STATE_LIMIT for v in self._muscles.last_rates):  # also False for NaN
-            raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+        for v in self._muscles.last_rates:
+            if not abs(v) < _STATE_LIMIT:  # also True for NaN
+                raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
             gap = self.hand_gap()
             if not gap < _GRIP_BREAK:
                 raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
-        return out
+        return np.array(tau), np.array(work), np.array(tau_sq), fwork
 
     # ---------------------------------------------------------- read-outs
     def joint_positions(self) -> np.ndarray:
         """Actuated joint positions (rad, or m for the length), in ``joint_names`` order."""
         return np.array([s[0] for s in self._client.getJointStates(self.body, self._jidx)])
 
-    def joint_velocities(self) -> np.ndarray:
+    def joint_velocities(self) -> np.ndarray:  # rad/s (m/s), joint_names order
         return np.array([s[1] for s in self._client.getJointStates(self.body, self._jidx)])
 
     def all_joint_angles(self) -> dict[str, float]:
@@ -278,8 +280,9 @@ class SwingWorld:
     @property
     def target(self) -> np.ndarray:
         """Current PD targets (nan for torque-driven joints)."""
-        t = self._muscles.target.copy()
-        t[self._torque_mask] = np.nan
+        t = np.array(self._muscles.target, dtype=float)
+        if self._any_torque:
+            t[self._torque_mask] = np.nan
         return t
 
     def swing_angle(self) -> tuple[float, float]:
