@@ -27,15 +27,16 @@ from functools import partial
 from typing import Callable, Iterable
 
 from ..errors import UserError
+from . import chain_checks
 from . import energy_checks as ec
 from . import fidelity_checks as fc
 from . import humanoid_checks as hc
 from . import pendulum_checks as pc
-from .base import Check, CheckResult, Curve, Plot, Row
+from .base import Check, CheckResult, Plot, Row
 
 log = logging.getLogger(__name__)
 
-PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks (DESIGN.md 3 lists T/T0)
+PERIOD_ANGLES_DEG = (10, 30, 60, 90)  # deg, release angles of the period checks
 
 _CHECKS: list[Check] = [
     *(Check(f"period_{a}", f"pendulum period at {a} deg vs the exact period (rel 1e-3)",
@@ -53,7 +54,7 @@ _CHECKS: list[Check] = [
           hc.check_seated_history),
     Check("seated_increment", "fast lean vs the corrected seated increment (5 %)", hc.check_seated_increment),
     Check("chain_modes", "two-link chain normal-mode frequencies vs the linear analysis (2 %)",
-          hc.check_chain_modes),
+          chain_checks.check_chain_modes),
     Check("friction_viscous", "viscous pivot friction decay vs exp(-2 pi zeta/sqrt(1-zeta^2)) (5 %)",
           pc.check_friction_viscous),
     Check("friction_coulomb", "Coulomb pivot friction drop vs 4 tau_f/(M g d) per cycle (5 %)",
@@ -109,4 +110,4 @@ def run_checks(checks: list[Check], quick: bool,
     return out
 
 
-__all__ = ["CHECKS", "Check", "CheckResult", "Curve", "Plot", "Row", "run_check", "run_checks", "select"]
+__all__ = ["CHECKS", "Check", "CheckResult", "Plot", "Row", "run_check", "run_checks", "select"]
