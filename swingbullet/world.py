@@ -1,16 +1,13 @@
 """The physics layer: one PyBullet simulation of one swing model.
 
-Only this module touches PyBullet indices and tuples; everything else asks it
-by name (``swing_angle()``, ``joint_names``). One
-``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live
-side by side in one process. Measured PyBullet 3.2.7 traps are handled in the
-physics layer: inertia from the URDF, default motors and link damping off, links
-looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
-under torque control. The muscles: PyBullet's servos (``sim.muscles = bullet``,
-:mod:`.bullet_muscles`, with planar kinematics for the swing angle, :mod:`.kinematics`)
-or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
-Everything that differs between swing models comes from the world's rider
-(:mod:`.riders`).
+Only this module touches PyBullet indices and tuples; everything else asks it by name (``swing_angle()``,
+``joint_names``). One ``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live side by
+side in one process. Measured PyBullet 3.2.7 traps are handled here: inertia from the URDF, default motors
+and link damping off, links looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
+under torque control, a chain too fast for the physics step refused (:mod:`.chain_modes`). The muscles:
+PyBullet's servos (``sim.muscles = bullet``, :mod:`.bullet_muscles`, with planar kinematics for the swing
+angle, :mod:`.kinematics`) or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
+Everything that differs between swing models comes from the world's rider (:mod:`.riders`).
 """
 
 from __future__ import annotations
@@ -26,6 +23,7 @@ from ._bullet import BulletClient, connect, pb
 from .bullet_body import BulletBody
 from .constants import G
 from .bullet_muscles import BulletMuscles
+from .chain_modes import check_chain
 from .errors import SimulationBlowup
 from .kinematics import PlanarKinematics
 from .params import Params
@@ -89,10 +87,12 @@ class SwingWorld:
         self.total_mass = float(self._mass.sum())
         self._grip_constraint = self._body.grip_constraint
         self._kin: PlanarKinematics | None = None
-        self._kin_src = None
+        self._kin_src, self._saved = None, None
         self._setup_joints()
+        self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
+        passive = [j for j in self._body.movable_joints() if j not in self._jidx]
+        self.chain_omega = check_chain(c, self.body, passive, params)
         self.reset(math.radians(sim.theta0_deg))
-        self._saved = None
 
     # ------------------------------------------------------------------ set-up
     def _setup_joints(self) -> None:
@@ -115,7 +115,7 @@ class SwingWorld:
         over = np.array(gains.overdrive, dtype=float)
         self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
         self._any_torque = bool(self._torque_mask.any())
-        # Ragdoll (seed ragdollEnabled): the rider's limp muscles off.
+        # Ragdoll (the report's ragdollEnabled): the rider's limp muscles off.
         limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
         self._pivot = self._joint_index["pivot"]
         fr = rider.friction(p)
@@ -260,7 +260,7 @@ class SwingWorld:
         """Actuated joint positions (rad, or m for the length), in ``joint_names`` order."""
         return np.array([s[0] for s in self._client.getJointStates(self.body, self._jidx)])
 
-    def joint_velocities(self) -> np.ndarray:
+    def joint_velocities(self) -> np.ndarray:  # rad/s (m/s), joint_names order
         return np.array([s[1] for s in self._client.getJointStates(self.body, self._jidx)])
 
     def all_joint_angles(self) -> dict[str, float]:
@@ -353,20 +353,17 @@ class SwingWorld:
         """(n, 3) principal moments of inertia of every link about its COM, in its inertial frame, kg m^2."""
         return self._inertia.copy()
 
-    def rider_com(self) -> np.ndarray:
-        """Rider (or bob) centre of mass, world (x, y, z), m."""
-        pos = self.link_states()[0]
-        m = self._mass * self._rider_mask
-        return (m @ pos) / m.sum()
+    @property
+    def rider_mask(self) -> np.ndarray:
+        """(n,) True for the rider's (or bob's) links, in ``link_states`` order."""
+        return self._rider_mask.copy()
 
     def com_radius(self) -> float:
-        """Distance from the pivot to the rider's centre of mass, m."""
-        com = self.rider_com()
+        """Distance from the pivot to the rider's (or bob's) centre of mass, m."""
+        pos = self.link_states()[0]
+        m = self._mass * self._rider_mask
+        com = (m @ pos) / m.sum()
         return float(math.hypot(com[0], com[2] - self.pivot_height))
-
-    def out_of_plane(self) -> float:
-        """Largest |y| of any link COM, m (0 for an exactly planar model)."""
-        return float(np.max(np.abs(self.link_states()[0][:, 1])))
 
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
@@ -374,21 +371,6 @@ class SwingWorld:
             pts = self._kin_points()[0]
             return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
         return self._body.hand_gap()
-
-    def inertia_about_com(self) -> tuple[float, float, np.ndarray]:
-        """Rider mass (kg), moment of inertia about its COM about y (kg m^2), COM (x, z) world, m."""
-        pos, _, _, orn = self.link_states()
-        m = self._mass * self._rider_mask
-        com = (m @ pos) / m.sum()
-        inertia = 0.0
-        for k in range(len(self._links)):
-            if not self._rider_mask[k]:
-                continue
-            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
-            inertia += float((r @ np.diag(self._inertia[k]) @ r.T)[1, 1])
-            d = pos[k] - com
-            inertia += float(self._mass[k] * (d[0] ** 2 + d[2] ** 2))
-        return float(m.sum()), inertia, np.array([com[0], com[2]])
 
     @property
     def client(self) -> BulletClient:
