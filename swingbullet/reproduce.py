@@ -1,9 +1,10 @@
 """``swingbullet reproduce``: regenerate the README's tables and figures and set them beside the README's numbers.
 
-Items (``--only``): ``validation`` (the validation table, whose ``energy_*`` rows are the
-energy table's balance column), ``controllers`` (the built-in controllers' table), ``evolution``
-(the default evolution run's result) and ``models`` (every scipy model's figures, from
-``swingbullet model``). Each item runs the same command a user would, in-process, into
+Items (``--only``): ``validation`` (the validation table), ``energy`` (the energy table: swing
+energy, balance and drift of each held rider), ``controllers`` (the built-in controllers' table),
+``evolution`` (the default evolution run's result), ``ga_study`` (Table 4 and Figure 40 from
+``swingbullet sweep``), ``speed`` (the speed table, from ``tools/bench.py``) and ``models`` (every
+scipy model's figures, from ``swingbullet model``). Each item runs the same command a user would, in-process, into
 ``OUT/<item>/``; ``OUT/report.md`` holds the numbers and images with the README's beside them.
 ``quick`` shortens every run (seconds instead of minutes): its numbers show that everything is
 produced, not the README's values.
@@ -19,7 +20,7 @@ from typing import Any, Callable
 
 log = logging.getLogger(__name__)
 
-ITEMS = ("validation", "controllers", "evolution", "models")
+ITEMS = ("validation", "energy", "controllers", "evolution", "ga_study", "speed", "models")
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 # (label, model, controller, extra args, README row text to find the reached amplitude in)
@@ -108,9 +109,10 @@ def run_models(out: Path, quick: bool, text: str) -> list[str]:
     return lines
 
 
-RUNNERS: dict[str, Callable[[Path, bool, str], list[str]]] = {
-    "validation": run_validation, "controllers": run_controllers, "evolution": run_evolution, "models": run_models,
-}
+def _items() -> dict[str, Callable[[Path, bool, str], list[str]]]:
+    from .reproduce_items import run_energy, run_ga_study, run_speed
+    return {"validation": run_validation, "energy": run_energy, "controllers": run_controllers,
+            "evolution": run_evolution, "ga_study": run_ga_study, "speed": run_speed, "models": run_models}
 
 
 def reproduce(out: Path, only: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
@@ -122,7 +124,7 @@ def reproduce(out: Path, only: list[str] | None = None, quick: bool = False) -> 
         log.info("reproduce: %s%s", item, " (quick)" if quick else "")
         d = out / item
         d.mkdir(parents=True, exist_ok=True)
-        sections[item] = RUNNERS[item](d, quick, text)
+        sections[item] = _items()[item](d, quick, text)
     md = ["# swingbullet reproduce" + (" --quick (shortened runs: not the README's numbers)" if quick else ""), ""]
     for item, lines in sections.items():
         md += [f"## {item}", "", *lines, ""]

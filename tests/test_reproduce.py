@@ -24,5 +24,17 @@ def test_reproduce_quick_produces_every_item(tmp_path, capsys):
         if line.startswith("!["):
             assert (out / line.split("](")[1].rstrip(")")).stat().st_size > 1000, line
     assert report.count("![") > 20
+    # the energy table: every row, with its swing energy beside the README's
+    for label in ("pendulum + flywheel", "standing, 3-link 2.5 m chain", "seated with arms on the chain"):
+        row = next(ln for ln in report.splitlines() if ln.startswith(f"| {label} |"))
+        assert row.count(" J (") == 1 and row.count(" % (") == 3, row
+    assert "| pendulum | 26.08 J (26.08 J) |" in report  # swing energy: quick or not, the same number
+    # the speed table from tools/bench.py, every model and muscle model, the README's episode speed beside
+    speed = [ln for ln in report.split("## speed", 1)[1].splitlines() if ln.startswith("| ") and " | bullet |" in ln]
+    assert len(speed) == 5 and all(not ln.endswith("| - |") for ln in speed), speed
+    # Table 4 from `swingbullet sweep` beside the README's, and Figure 40
+    ga = report.split("## ga_study", 1)[1].split("\n## ", 1)[0]
+    assert "| Both |" in ga and "here: average" in ga and "(exit code 0)" in ga
+    assert (out / "ga_study" / "sweep" / "sweep.png").stat().st_size > 5000
     assert main(["reproduce", "--only", "nonsense", "--out", str(tmp_path / "x")]) == 2
     assert "unknown item" in capsys.readouterr().err

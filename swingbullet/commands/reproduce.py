@@ -1,9 +1,11 @@
 """``swingbullet reproduce --out DIR``: regenerate the README's tables and figures, with the README's numbers beside them.
 
-Items: validation (the validation table; its energy rows are the energy table's balance),
-controllers (the built-in controllers' amplitudes), evolution (the default evolution run) and
-models (every scipy model's figures). Writes DIR/<item>/ and DIR/report.md. --quick shortens every
-run to seconds (CI uses it): it shows that every item is produced, not the README's values.
+Items: validation (the validation table), energy (the energy table: swing energy, balance and
+drift of each held rider), controllers (the built-in controllers' amplitudes), evolution (the
+default evolution run), ga_study (Table 4 and Figure 40 from swingbullet sweep), speed (the speed
+table from tools/bench.py; a source checkout only) and models (every scipy model's figures).
+Writes DIR/<item>/ and DIR/report.md. --quick shortens every run to seconds (CI uses it): it
+shows that every item is produced, not the README's values.
 """
 
 from __future__ import annotations
