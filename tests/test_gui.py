@@ -17,7 +17,7 @@ import pytest
 from xvfb_helpers import INSTALL_HINT, StepWatcher, find_window, hold_key, missing_tools, virtual_display
 
 STAND_M, SQUAT_M = 2.5, 3.5  # m: the pendulum's rope at its two postures (pendulum.l_stand, l_squat)
-GAP = 60  # control steps (1 s at 60 Hz) between key presses, counted from the progress bar
+GAP = 90  # control steps (1.5 s at 60 Hz) after a key press, counted from the progress bar, before the check
 
 
 def _crossings(q: list[float], level: float) -> tuple[int, int]:
@@ -43,9 +43,10 @@ def test_gui_keyboard_rider_follows_the_keys(tmp_path):
             window = find_window(display, proc=proc, timeout_s=120)
             marks = [watch.wait_for(10)]  # the episode is running; no key pressed yet
             for key in ("Down", "Up", "Down"):
-                hold_key(display, window, key, 0.3)
-                marks.append(watch.wait_for(marks[-1] + GAP))  # the key lands at or after the previous mark
-            subprocess.run(["xdotool", "key", "--window", window, "q"], env=env, check=True)  # the window closes
+                hold_key(display, window, key, 0.3)  # lands at or after the previous mark
+                # the bar lags the run by at most 0.5 s (30 steps): the key landed before steps + 30
+                marks.append(watch.wait_for(watch.steps + GAP))
+            hold_key(display, window, "q", 0.3)  # the run stops and the window closes
             rc = proc.wait(timeout=120)
         except (subprocess.SubprocessError, RuntimeError) as exc:
             raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "
@@ -82,7 +83,7 @@ def test_gui_escape_closes_the_window_with_one_line(tmp_path):
         try:
             window = find_window(display, proc=proc, timeout_s=120)
             watch.wait_for(10)
-            subprocess.run(["xdotool", "key", "--window", window, "Escape"], env=env, check=True)
+            hold_key(display, window, "Escape", 0.3)
             rc = proc.wait(timeout=120)
         except (subprocess.SubprocessError, RuntimeError) as exc:
             raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "

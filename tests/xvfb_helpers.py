@@ -67,11 +67,16 @@ def find_window(display: str, name: str = "Bullet", timeout_s: float = 60.0, pro
 
 
 def hold_key(display: str, window: str, key: str, seconds: float) -> None:
-    """Press ``key`` (an X keysym name: Up, Down, space) in ``window``, hold it ``seconds``, release it."""
+    """Focus ``window``, press ``key`` (an X keysym name: Up, Down, q), hold it ``seconds``, release it.
+
+    The keys go through XTEST to the focused window (real input events, not XSendEvent's synthetic
+    ones); a release after the window closed (q, Escape) is not an error.
+    """
     env = dict(os.environ, DISPLAY=display)
-    subprocess.run(["xdotool", "keydown", "--window", window, key], env=env, check=True)
+    subprocess.run(["xdotool", "windowfocus", "--sync", window, "keydown", key], env=env, check=True,
+                   capture_output=True)
     time.sleep(seconds)
-    subprocess.run(["xdotool", "keyup", "--window", window, key], env=env, check=True)
+    subprocess.run(["xdotool", "keyup", key], env=env, capture_output=True)
 
 
 def read_xwd(data: bytes) -> np.ndarray:
