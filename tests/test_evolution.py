@@ -49,15 +49,15 @@ def test_run_writes_every_file(neat_run):
 def test_best_json_rebuilds_the_rider(neat_run):
     """best.json alone (no pickle) reproduces the best genome's fitness exactly."""
     doc = read_best(neat_run / "best.json")
-    assert {"nodes", "connections", "input_keys", "output_keys"} <= set(doc["network"])
-    assert doc["fitness"]["total"] == sum(doc["fitness"]["terms"].values())
-    overrides = dict(doc["param_overrides"], **{"sim.duration": doc["episode_s"]})
-    world = SwingWorld(load_params(doc["model"], overrides=overrides))
-    world.reset(math.radians(doc["theta0_deg"]))
-    rec = run_episode(world, controller_from_best(doc), doc["episode_s"], energy=False)
-    assert score(doc["fitness"]["preset"], rec).total == doc["fitness"]["total"]
+    assert {"nodes", "connections", "input_keys", "output_keys"} <= set(doc.network)
+    assert doc.fitness["total"] == sum(doc.fitness["terms"].values())
+    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
+    world = SwingWorld(load_params(doc.model, overrides=overrides))
+    world.reset(math.radians(doc.theta0_deg))
+    rec = run_episode(world, controller_from_best(doc), doc.episode_s, energy=False)
+    assert score(doc.fitness["preset"], rec).total == doc.fitness["total"]
     genome = pickle.loads((neat_run / "best.pkl").read_bytes())
-    assert genome.key == doc["genome_key"]
+    assert genome.key == doc.genome_key
 
 
 def test_ga_run_and_best_json(tmp_path):
@@ -65,7 +65,7 @@ def test_ga_run_and_best_json(tmp_path):
     assert evolve("--config", str(tiny_config(tmp_path, "ga_pendulum.ini", generations=2)), "--workers", "1",
                   "--out", str(out)) == 0
     doc = read_best(out / "best.json")
-    assert doc["network"]["kind"] == "mlp" and doc["network"]["sizes"] == [4, 6, 1]
+    assert doc.network["kind"] == "mlp" and doc.network["sizes"] == [4, 6, 1]
     assert not (out / "species.png").exists()
 
 
@@ -204,14 +204,14 @@ def test_best_json_network_is_bit_identical(neat_run):
     # Scramble the genome's connection order as mutation does, so order matters for the sums.
     genome.connections = dict(reversed(list(genome.connections.items())))
     parser = configparser.ConfigParser(interpolation=None)
-    parser.read_string(doc["config"]["text"])
+    parser.read_string(doc.config["text"])
     config = load_neat_config(split_neat_text(parser))
-    doc["network"] = json.loads(json.dumps(neat_network_dict(genome, config, doc["network"]["kind"])))
-    original = make_network(genome, config, doc["network"]["kind"])
+    doc.network = json.loads(json.dumps(neat_network_dict(genome, config, doc.network["kind"])))
+    original = make_network(genome, config, doc.network["kind"])
     rebuilt = controller_from_best(doc)
     rng = np.random.default_rng(3)
-    n_in = len(doc["inputs"]["names"])
-    centre, scale = np.array(doc["inputs"]["centre"]), np.array(doc["inputs"]["scale"])
+    n_in = len(doc.inputs["names"])
+    centre, scale = np.array(doc.inputs["centre"]), np.array(doc.inputs["scale"])
     for _ in range(200):
         obs = rng.normal(0.0, 2.0, n_in)
         expected = np.clip(np.array(original.activate(((obs - centre) * scale).tolist())), -1, 1)
@@ -230,3 +230,25 @@ def test_cluster_without_dask_is_one_line(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "swingbullet[dask]" in err[0]
     assert not out.exists()
+
+
+def test_best_document_round_trips_and_refuses_other_versions(neat_run, tmp_path):
+    """best.json is a typed BestDocument: to_dict reproduces the file, other format tags are refused."""
+    from swingbullet.errors import UserError
+    from swingbullet.evolution.best_doc import BestDocument
+    raw = json.loads((neat_run / "best.json").read_text())
+    doc = read_best(neat_run / "best.json")
+    assert isinstance(doc, BestDocument) and doc.algo == "neat" and isinstance(doc.generation, int)
+    assert doc.to_dict() == raw and list(doc.to_dict()) == list(raw)  # same fields, same order
+    # a document without the optional fields (as other writers make) reads, and keeps unknown fields
+    slim = {k: v for k, v in raw.items() if k not in ("generation", "genome_key", "seed", "params")}
+    slim["note"] = "hand-made"
+    again = BestDocument.from_dict(slim, "slim")
+    assert again.generation is None and again.extra == {"note": "hand-made"}
+    assert again.to_dict() == {**slim, "params": {}}  # absent optional fields are left out, params defaults to {}
+    for fmt in ("swingbullet-best-0", None):
+        old = dict(raw, format=fmt)
+        path = tmp_path / f"{fmt}.json"
+        path.write_text(json.dumps(old))
+        with pytest.raises(UserError, match="not a swingbullet best.json of this version"):
+            read_best(path)

@@ -110,13 +110,13 @@ def test_seed_representation_run_rebuilds_and_is_deterministic(seed_rep_cfg, tmp
     assert "inputs = seed" in text and "binary_read = argmax" in text
     assert evolve("--config", str(seed_rep_cfg), "--workers", "1", "--seed", "4", "--out", str(tmp_path / "s")) == 0
     doc = read_best(tmp_path / "s" / "best.json")
-    assert doc["inputs"]["encoding"] == "seed" and doc["outputs"]["decoding"] == "binary_argmax"
-    assert doc["network"]["sizes"][0] == 4 and doc["network"]["sizes"][-1] == 2
-    overrides = dict(doc["param_overrides"], **{"sim.duration": doc["episode_s"]})
-    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
-        world.reset(math.radians(doc["theta0_deg"]))
-        rec = run_episode(world, controller_from_best(doc), doc["episode_s"], energy=False)
-    assert score(doc["fitness"]["preset"], rec).total == doc["fitness"]["total"]
+    assert doc.inputs["encoding"] == "seed" and doc.outputs["decoding"] == "binary_argmax"
+    assert doc.network["sizes"][0] == 4 and doc.network["sizes"][-1] == 2
+    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
+    with SwingWorld(load_params(doc.model, overrides=overrides)) as world:
+        world.reset(math.radians(doc.theta0_deg))
+        rec = run_episode(world, controller_from_best(doc), doc.episode_s, energy=False)
+    assert score(doc.fitness["preset"], rec).total == doc.fitness["total"]
     assert evolve("--config", str(seed_rep_cfg), "--workers", "2", "--seed", "4", "--out", str(tmp_path / "p")) == 0
     assert stats(tmp_path / "p") == stats(tmp_path / "s")
     out = tmp_path / "r"
@@ -145,13 +145,13 @@ def test_humanoid_binary_run_acts_only_in_named_postures(model, postures, tmp_pa
     out = tmp_path / "run"
     assert evolve("--config", str(cfg), "--workers", "1", "--seed", "2", "--out", str(out)) == 0
     doc = read_best(out / "best.json")
-    assert doc["outputs"]["decoding"] == "binary_sign"
-    assert doc["outputs"]["postures"]["names"] == list(postures)
-    allowed = {tuple(a) for a in doc["outputs"]["postures"]["actions"]}
-    overrides = dict(doc["param_overrides"], **{"sim.duration": doc["episode_s"]})
-    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
-        world.reset(math.radians(doc["theta0_deg"]))
-        rec = run_episode(world, controller_from_best(doc), doc["episode_s"])
+    assert doc.outputs["decoding"] == "binary_sign"
+    assert doc.outputs["postures"]["names"] == list(postures)
+    allowed = {tuple(a) for a in doc.outputs["postures"]["actions"]}
+    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
+    with SwingWorld(load_params(doc.model, overrides=overrides)) as world:
+        world.reset(math.radians(doc.theta0_deg))
+        rec = run_episode(world, controller_from_best(doc), doc.episode_s)
     assert {tuple(a) for a in rec.action.tolist()} <= allowed
-    assert score(doc["fitness"]["preset"], rec).total == doc["fitness"]["total"]
+    assert score(doc.fitness["preset"], rec).total == doc.fitness["total"]
     assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0

@@ -1,21 +1,26 @@
-"""Validation of a best-genome document (``best.json``): every field typed, finite and bounded.
+"""The best-genome document (``best.json``): :class:`BestDocument`, and its validation.
 
-A best.json comes from disk, so it is not trusted: :func:`validate_best`
-refuses a wrong type, a NaN or infinite number, an unknown algorithm, model
-or network kind, or a network too large to be one swingbullet evolved
-(:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`, :data:`MAX_WEIGHTS`), with one
-line naming the file and the field, before anything is built from it.
+:class:`BestDocument` is the typed document with a versioned ``to_dict`` /
+``from_dict`` (the ``format`` tag :data:`BEST_FORMAT`; the fields are listed in
+:mod:`.genome_io`). A best.json comes from disk, so it is not trusted:
+``from_dict`` runs :func:`validate_best`, which refuses a wrong type, a NaN or
+infinite number, an unknown algorithm, model or network kind, or a network too
+large to be one swingbullet evolved (:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`,
+:data:`MAX_WEIGHTS`), with one line naming the file and the field, before
+anything is built from it.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from ..errors import UserError
 from ..riders import rider_names
 from .network import ACTIVATIONS
 
+BEST_FORMAT = "swingbullet-best-1"  # the version tag of best.json; a file of another format is refused
 ALGOS = ("neat", "ga")
 NEAT_KINDS = ("feedforward", "recurrent")
 MAX_NODES = 10_000  # hidden + output nodes of one NEAT genome
@@ -23,6 +28,64 @@ MAX_CONNECTIONS = 200_000
 MAX_WEIGHTS = 10_000_000  # weights + biases of one MLP
 MAX_IO = 1_000  # observation / action names
 MAX_TEXT = 1 << 20  # characters of the config text
+
+
+@dataclass
+class BestDocument:
+    """``best.json``: a run's best genome with enough context to rebuild, replay and export it without the pickle.
+
+    ``fitness``, ``inputs``, ``outputs``, ``network`` and ``config`` are JSON objects whose
+    shape depends on the algorithm and representation (see :mod:`.genome_io`); each is
+    validated field by field by :func:`validate_best`. ``generation``, ``genome_key``,
+    ``seed`` and ``episode_s`` may be absent (None) in documents not written by evolve.
+    """
+    algo: str
+    model: str
+    fitness: dict[str, Any]
+    inputs: dict[str, Any]
+    outputs: dict[str, Any]
+    network: dict[str, Any]
+    generation: int | None = None
+    genome_key: int | None = None
+    seed: int | None = None
+    episode_s: float | None = None  # s
+    theta0_deg: float | None = None  # deg (None: the rider's sim.theta0_deg)
+    param_overrides: dict[str, Any] = field(default_factory=dict)
+    params: dict[str, Any] = field(default_factory=dict)  # every world parameter, for people
+    config: dict[str, Any] = field(default_factory=dict)  # file and text of the run's INI (NEAT: needed)
+    extra: dict[str, Any] = field(default_factory=dict)  # fields of other writers, kept as they are
+
+    # the order fields are written in (the order evolve always wrote them)
+    _ORDER = ("algo", "model", "generation", "genome_key", "seed", "fitness", "episode_s", "theta0_deg",
+              "param_overrides", "params", "inputs", "outputs", "network", "config")
+    _OMIT_NONE = ("generation", "genome_key", "seed", "episode_s")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of best.json, ``format`` first."""
+        d: dict[str, Any] = {"format": BEST_FORMAT}
+        for name in self._ORDER:
+            value = getattr(self, name)
+            if value is None and name in self._OMIT_NONE:
+                continue
+            d[name] = value
+        return {**d, **self.extra}
+
+    @classmethod
+    def from_dict(cls, d: Any, where: str) -> "BestDocument":
+        """The document ``d`` read from ``where``, validated; UserError with one line otherwise."""
+        fmt = d.get("format") if isinstance(d, dict) else None
+        if fmt != BEST_FORMAT:
+            raise UserError(f"{where} is not a swingbullet best.json of this version "
+                            f"(format {fmt!r}, expected {BEST_FORMAT!r})")
+        validate_best(d, where)
+        names = {fd.name for fd in fields(cls)} - {"extra"}
+        return cls(**{k: v for k, v in d.items() if k in names},
+                   extra={k: v for k, v in d.items() if k not in names and k != "format"})
+
+    @classmethod
+    def from_checkpoint(cls, d: Any, where: str) -> "BestDocument":
+        """The best genome kept in a checkpoint (``best["doc"]``; the checkpoint's format tag covers it)."""
+        return cls.from_dict({**(d if isinstance(d, dict) else {}), "format": BEST_FORMAT}, where)
 
 
 class _Check:
@@ -206,4 +269,4 @@ def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
             raise c.fail(f"{f}.enabled", "must be true or false")
 
 
-__all__ = ["MAX_CONNECTIONS", "MAX_NODES", "MAX_WEIGHTS", "validate_best"]
+__all__ = ["BEST_FORMAT", "BestDocument", "MAX_CONNECTIONS", "MAX_NODES", "MAX_WEIGHTS", "validate_best"]

@@ -1,6 +1,6 @@
 """The best genome: ``best.json`` (safe, human-readable) and ``best.pkl`` (for neat-python users).
 
-best.json fields:
+best.json is a :class:`~.best_doc.BestDocument` (``to_dict`` / ``from_dict``). Its fields:
 
 - ``format``: "swingbullet-best-1"; ``algo``: "neat" | "ga"; ``model``;
   ``generation`` and ``genome_key`` where it was found; ``seed``;
@@ -29,16 +29,17 @@ from __future__ import annotations
 
 import pickle
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
 from ..errors import UserError
 from ..rundir import write_atomic, write_json_atomic
+from .best_doc import BEST_FORMAT, BestDocument
 from .network import MLP, MLPSpec
 from .representation import RepresentedController, controller_from_blocks
 
-FORMAT = "swingbullet-best-1"
+FORMAT = BEST_FORMAT
 
 
 def neat_network_dict(genome: Any, config: Any, kind: str) -> dict[str, Any]:
@@ -59,25 +60,26 @@ def mlp_network_dict(spec: MLPSpec, weights: np.ndarray) -> dict[str, Any]:
             "layers": [{"weights": w.tolist(), "biases": b.tolist()} for w, b in net.layers]}
 
 
-def write_best(out: Path, doc: dict[str, Any], pickled: Any) -> None:
+def write_best(out: Path, doc: BestDocument, pickled: Any) -> None:
     """Write best.json and best.pkl atomically."""
-    write_json_atomic(Path(out) / "best.json", {"format": FORMAT, **doc})
+    write_json_atomic(Path(out) / "best.json", doc.to_dict())
     write_atomic(Path(out) / "best.pkl", pickle.dumps(pickled, protocol=pickle.HIGHEST_PROTOCOL))
 
 
-def read_best(path: str | Path) -> dict[str, Any]:
+def read_best(path: str | Path) -> BestDocument:
     """best.json, size-checked, parsed as strict JSON and validated field by field (UserError otherwise)."""
-    from .best_doc import validate_best
     from .documents import read_json_doc
     path = Path(path)
-    doc = read_json_doc(path, "best.json")
-    if doc.get("format") != FORMAT:
-        raise UserError(f"{path} is not a swingbullet best.json")
-    return validate_best(doc, str(path))
+    return BestDocument.from_dict(read_json_doc(path, "best.json"), str(path))
 
 
-def network_from_best(doc: dict[str, Any]) -> Any:
+def _plain(doc: BestDocument | Mapping[str, Any]) -> Mapping[str, Any]:
+    return doc.to_dict() if isinstance(doc, BestDocument) else doc
+
+
+def network_from_best(doc: BestDocument | Mapping[str, Any]) -> Any:
     """A network (``activate``, maybe ``reset``) rebuilt from best.json alone (no pickle)."""
+    doc = _plain(doc)
     net = doc["network"]
     if net["kind"] == "mlp":
         spec = MLPSpec(tuple(net["sizes"]), net["hidden_activation"], net["output_activation"])
@@ -109,7 +111,8 @@ def network_from_best(doc: dict[str, Any]) -> Any:
     return make_network(genome, config, net["kind"])
 
 
-def controller_from_best(doc: dict[str, Any]) -> RepresentedController:
+def controller_from_best(doc: BestDocument | Mapping[str, Any]) -> RepresentedController:
     """The rider of best.json as a controller for a world of its model (inputs / outputs as it was evolved)."""
+    doc = _plain(doc)
     net = network_from_best(doc)
     return controller_from_blocks(net, doc["inputs"], doc["outputs"], list_input=not isinstance(net, MLP))

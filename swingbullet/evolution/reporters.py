@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from .best_doc import BestDocument
 from .genome_io import write_best
 from .reporting import plot_fitness, plot_species, write_csv
 
@@ -101,7 +102,7 @@ class BestGenomeReporter(BaseReporter):
     """best.json and best.pkl, whenever the best improves."""
 
     def new_best(self, state: RunState, best: dict[str, Any]) -> None:
-        write_best(state.out, best["doc"], best["pickled"])
+        write_best(state.out, BestDocument.from_checkpoint(best["doc"], "the run's best genome"), best["pickled"])
 
 
 class CheckpointReporter(BaseReporter):

@@ -31,6 +31,7 @@ from ..params import episode_overrides, load_params
 from ..rundir import DirLock, check_writable, remove_temporaries, write_atomic, write_json_atomic
 from . import checkpoint as ckpt
 from .algorithms import Algorithm, make_algorithm
+from .best_doc import BestDocument
 from .documents import Checkpoint, RunDocument, config_hash, read_json_doc
 from .evaluate import EvalResult, EvalSpec, make_evaluator, worst_fitness
 from .reporters import BaseReporter, CheckpointReporter, ReporterSet, RunState, default_reporters
@@ -259,7 +260,7 @@ def _replayed_amplitude(start: _Start, best: dict[str, Any]) -> float:
     ctx = _context(spec_for(start.rc, start.algo.eval_network()))
     ctx.world.restore()
     from ..episode import run_episode
-    rec = run_episode(ctx.world, controller_from_best({"format": "swingbullet-best-1", **best["doc"]}),
+    rec = run_episode(ctx.world, controller_from_best(best["doc"]),
                       start.rc.episode_s, energy=False)
     return float(summary(rec)["max_amplitude_deg"])
 
@@ -267,14 +268,14 @@ def _replayed_amplitude(start: _Start, best: dict[str, Any]) -> float:
 def _best_record(rc: RunConfig, io: dict[str, Any], seed: int, gen: int, key: int, res: EvalResult,
                  payload: Any, algo: Algorithm) -> dict[str, Any]:
     network, pickled = algo.describe(key, payload)
-    doc = {"algo": rc.algo, "model": rc.model, "generation": gen, "genome_key": key, "seed": seed,
-           "fitness": {"preset": rc.fitness, "total": res.fitness, "terms": res.terms, "info": res.info,
-                       "weights": asdict(rc.weights)},
-           "episode_s": rc.episode_s, "theta0_deg": io["theta0_deg"], "param_overrides": rc.param_overrides,
-           "params": io["params"],
-           "inputs": io["blocks"][0], "outputs": io["blocks"][1],
-           "network": network, "config": {"file": rc.path, "text": rc.text}}
-    return {"fitness": res.fitness, "generation": gen, "key": key, "doc": doc, "pickled": pickled}
+    doc = BestDocument(algo=rc.algo, model=rc.model, generation=gen, genome_key=key, seed=seed,
+                       fitness={"preset": rc.fitness, "total": res.fitness, "terms": res.terms, "info": res.info,
+                                "weights": asdict(rc.weights)},
+                       episode_s=rc.episode_s, theta0_deg=io["theta0_deg"], param_overrides=rc.param_overrides,
+                       params=io["params"], inputs=io["blocks"][0], outputs=io["blocks"][1], network=network,
+                       config={"file": rc.path, "text": rc.text})
+    # the checkpoint keeps the best as plain data (its unpickling allow-list has no swingbullet classes)
+    return {"fitness": res.fitness, "generation": gen, "key": key, "doc": doc.to_dict(), "pickled": pickled}
 
 
 __all__ = ["Callbacks", "RunOptions", "evolve", "read_run", "spec_for", "versions"]

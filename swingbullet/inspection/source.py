@@ -17,8 +17,7 @@ from typing import Any
 
 from ..errors import UserError
 from ..evolution import checkpoint as ckpt
-from ..evolution.genome_io import FORMAT as BEST_FORMAT
-from ..evolution.best_doc import validate_best
+from ..evolution.best_doc import BEST_FORMAT, BestDocument, validate_best
 from ..evolution.genome_io import read_best
 
 _PICKLE_SUFFIXES = (".pkl", ".pickle")
@@ -31,7 +30,7 @@ class Genome:
     """One genome and its context.
 
     Attributes:
-        doc: best.json document (model, inputs/outputs, network, fitness, config).
+        doc: the best.json document as plain data (:meth:`~swingbullet.evolution.best_doc.BestDocument.to_dict`).
         path: the file the genome was read from.
         kind: "best.json" | "run directory" | "checkpoint" | "pickle".
         run_dir: the run directory (holding stats.csv), or None.
@@ -110,7 +109,7 @@ def _from_best_json(path: Path, kind: str, run_dir: Path | None) -> Genome:
                         f"need the run's best.json")
     if not isinstance(head, dict) or head.get("format") != BEST_FORMAT:
         raise UserError(f"{path} is not a swingbullet best.json (format {BEST_FORMAT!r} expected)")
-    doc = read_best(path)
+    doc = read_best(path).to_dict()
     check_document(doc, path)
     return Genome(doc, path, kind, run_dir)
 
@@ -125,8 +124,7 @@ def _from_pickle(path: Path) -> Genome:
         best = data.get("best")
         if not best:
             raise UserError(f"checkpoint {path} holds no best genome yet")
-        doc = {"format": BEST_FORMAT, **best["doc"]}
-        validate_best(doc, str(path))
+        doc = BestDocument.from_checkpoint(best["doc"], str(path)).to_dict()
         check_document(doc, path)
         run_dir = path.parent.parent if path.parent.name == "checkpoints" else None
         return Genome(doc, path, "checkpoint", run_dir)

@@ -104,10 +104,10 @@ def pumps_to_target(run_dir: Path, target_deg: float = TARGET_DEG) -> float:
     if not path.is_file():
         return math.nan
     doc = read_best(path)
-    overrides = dict(doc.get("param_overrides", {}), **{"sim.duration": doc["episode_s"]})
-    with SwingWorld(load_params(doc["model"], overrides=overrides)) as world:
-        world.reset(math.radians(doc["theta0_deg"]))
-        rec = run_episode(world, controller_from_best(doc), doc["episode_s"], energy=False)
+    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
+    with SwingWorld(load_params(doc.model, overrides=overrides)) as world:
+        world.reset(math.radians(doc.theta0_deg))
+        rec = run_episode(world, controller_from_best(doc), doc.episode_s, energy=False)
     hit = np.nonzero(np.abs(np.degrees(rec.theta)) >= target_deg)[0]
     if hit.size == 0:
         return math.nan
