@@ -208,6 +208,16 @@ def episode_overrides(param_overrides: Any, episode_s: float,
     return over
 
 
+def read_toml(path: Path) -> dict[str, Any]:
+    """The tables of the TOML config file ``path``; UserError with one line when it is missing or malformed."""
+    if not path.is_file():
+        raise UserError(f"config file {path} not found: give the path of a TOML file")
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"config file {path} is not valid TOML ({exc}): fix the syntax") from None
+
+
 def load_params(model: str, config: str | Path | None = None,
                 overrides: dict[str, Any] | None = None) -> Params:
     """Build and validate the parameters of ``model``.
@@ -220,12 +230,7 @@ def load_params(model: str, config: str | Path | None = None,
     values: dict[str, dict[str, Any]] = {s: {} for s in sections_of}
     if config is not None:
         path = Path(config)
-        if not path.is_file():
-            raise UserError(f"config file {path} not found: give the path of a TOML file")
-        try:
-            data = tomllib.loads(path.read_text())
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise UserError(f"config file {path} is not valid TOML ({exc}): fix the syntax") from None
+        data = read_toml(path)
         for sname, table in data.items():
             if sname not in values:
                 raise UserError(f"config file {path}: unknown section [{sname}] for model {model} "

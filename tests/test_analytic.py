@@ -159,7 +159,7 @@ def test_seed_eq54_is_the_massless_centre_case():
     a, l = 0.4, 2.0
     assert analytic.seed_eq54_increment(a, l) == pytest.approx(a * a * math.pi / (2 * (l * l + a * a)))
     assert analytic.seed_eq54_increment(a, l) == pytest.approx(abs(analytic.barbell_increment(math.pi / 2, 5, a, l)))
-    # with the seed's own three equal masses the gain is smaller
+    # with the report's own three equal masses the gain is smaller
     assert abs(analytic.barbell_increment(math.pi / 2, 5, a, l, 5)) < analytic.seed_eq54_increment(a, l)
 
 

@@ -88,7 +88,7 @@ def test_total_is_sum_of_terms(preset, pendulum, standing, seated):
             assert math.isfinite(r.total)
 
 
-# eq70/71 count length changes, so they apply only to riders with a length joint (the seed's
+# eq70/71 count length changes, so they apply only to riders with a length joint (the report's
 # pendulum presets): the seated rider is not paired with them.
 SHAKE_CASES = [(model, preset) for model in ("pendulum", "standing", "seated") for preset in sorted(PRESETS)
                if not (model == "seated" and preset in ("eq70", "eq71"))]

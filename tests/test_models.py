@@ -154,7 +154,7 @@ def test_hinged_small_amplitude_modes():
 
 def test_barbell_fast_rotation_increment():
     # Rotation by -90 deg in 10 ms at the turning point theta0 = 10 deg: the swing angle jumps by
-    # the corrected increment with the central mass (not the seed's eq. 54). Tolerance 1 %.
+    # the corrected increment with the central mass (not the report's eq. 54). Tolerance 1 %.
     p = BarbellParams(drive="fast", theta0_deg=10.0, rotation_time=0.01, duration=0.02, sample_hz=1000)
     tr = run_barbell(p)
     jump = tr.theta[-1] - tr.theta[0]
@@ -165,7 +165,7 @@ def test_barbell_fast_rotation_increment():
 
 
 def test_seated_starts_from_rest():
-    # The seed's fig. 21: from theta = 0 at rest the sine-driven barbell gains amplitude, linearly
+    # The report's fig. 21: from theta = 0 at rest the sine-driven barbell gains amplitude, linearly
     # at first: the peak over 20-30 s is well above that over 0-10 s.
     tr = run_barbell(BarbellParams(duration=30.0))
     first = np.max(np.abs(tr.theta[tr.t < 10]))

@@ -1,4 +1,4 @@
-"""The GA's representations: the seed's sign-free inputs, binary posture outputs, and runs that use them."""
+"""The GA's representations: the report's sign-free inputs, binary posture outputs, and runs that use them."""
 
 from __future__ import annotations
 
@@ -80,7 +80,7 @@ def test_binary_postures_are_the_riders_named_postures(model):
 
 
 def test_hand_built_seed_network_is_bang_bang():
-    """|theta| > |theta_prev| (rising) -> stand: with the seed's inputs that is one hidden unit, and it pumps
+    """|theta| > |theta_prev| (rising) -> stand: with the report's inputs that is one hidden unit, and it pumps
     exactly like the bang-bang controller."""
     # 6 s: the default (implicit, sim.muscles = bullet) length muscle pumps to ~40 deg by then; later, near the
     # top, the network's one-step-late switch (|th| - |th_prev|) moves the amplitude by more than 1 deg

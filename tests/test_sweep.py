@@ -117,7 +117,7 @@ def test_neat_sweep(tmp_path):
 
 
 def test_seed_angle_scale():
-    """arctan(2x/y) reads 9.46 deg as 18.43 deg and 90 as 90: the seed's eq. 71 ceiling is 5122/sqrt(n)."""
+    """arctan(2x/y) reads 9.46 deg as 18.43 deg and 90 as 90: the report's eq. 71 ceiling is 5122/sqrt(n)."""
     from swingbullet.sweep.summary import seed_angle_deg, seed_scale_fitness
     assert seed_angle_deg(9.46) == pytest.approx(18.43, abs=0.01)
     assert seed_angle_deg(90.0) == 90.0 and seed_angle_deg(0.0) == 0.0

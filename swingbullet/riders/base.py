@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from ..errors import UserError
-from ..params import TORQUE_MODE_MIN_HZ
+from ..params import TORQUE_MODE_MIN_HZ, param
 
 _TARGET_MARGIN = math.radians(1.0)  # rad: implicit muscles' targets stay this far inside each joint stop
 
@@ -238,6 +238,25 @@ class Rider:
 
     def __repr__(self) -> str:
         return f"<rider {self.name}>"
+
+
+# The muscle fields every humanoid rider's parameter section has (read by SwingRider.servo and .gains).
+def muscle_tau_param() -> Any:
+    """``muscle_tau``, s: the implicit muscles' servo time constant."""
+    return param(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
+                 "the sim.muscles = python gains)", positive=True)
+
+
+def max_accel_param() -> Any:
+    """``max_accel_deg``, deg/s^2: the servo reference's acceleration limit."""
+    return param(1e5, "deg/s^2", "fastest a joint target speeds up or slows down (sim.muscles = "
+                 "bullet): movements slow before their end instead of overshooting", positive=True)
+
+
+def max_speed_param() -> Any:
+    """``max_speed_deg``, deg/s: the muscle speed."""
+    return param(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
+                 "tracks the moving target", positive=True)
 
 
 class SwingRider(Rider):

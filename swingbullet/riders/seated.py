@@ -12,7 +12,8 @@ from ..errors import UserError
 from ..params import HumanoidSimParams, SwingParams, param
 from ..posture import solve_seated_arms
 from ..urdf_builder import build_seated
-from .base import Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider
+from .base import (Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider, max_accel_param, max_speed_param,
+                   muscle_tau_param)
 
 
 @dataclass(frozen=True)
@@ -24,12 +25,9 @@ class SeatedParams:
     kp: float = param(3000.0, "N m/rad", "PD stiffness of every body motor (target mode)", nonneg=True)
     kd: float = param(20.0, "N m s/rad", "PD damping of every body motor (explicit: keep kd*physics_dt/I < 2)",
                       nonneg=True)
-    muscle_tau: float = param(0.04, "s", "time constant of every joint servo (sim.muscles = bullet; kp and kd are "
-                              "the sim.muscles = python gains)", positive=True)
-    max_accel_deg: float = param(1e5, "deg/s^2", "fastest a joint target speeds up or slows down (sim.muscles = "
-                                 "bullet): movements slow before their end instead of overshooting", positive=True)
-    max_speed_deg: float = param(360.0, "deg/s", "fastest a joint target moves (muscle speed); the PD "
-                                 "tracks the moving target", positive=True)
+    muscle_tau: float = muscle_tau_param()
+    max_accel_deg: float = max_accel_param()
+    max_speed_deg: float = max_speed_param()
     hip_torque: float = param(300.0, "N m", "hip torque cap", positive=True)
     knee_torque: float = param(150.0, "N m", "knee torque cap", positive=True)
     shoulder_torque: float = param(100.0, "N m", "shoulder torque cap (arms only)", positive=True)

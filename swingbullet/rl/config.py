@@ -29,13 +29,13 @@ A config file (``swingbullet train --config FILE``) has up to four tables::
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, get_preset
+from ..params import read_toml
 from ..riders import RIDERS
 from .algos import ALGOS, DEFAULTS, REWARD_SCALE
 
@@ -91,12 +91,7 @@ def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConf
     cfg = base or TrainConfig()
     if path is None:
         return cfg
-    if not path.is_file():
-        raise UserError(f"config file {path} not found: give the path of a TOML file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise UserError(f"config file {path} is not valid TOML ({exc}): fix the syntax") from None
+    data = read_toml(path)
     unknown = set(data) - {"train", "algo", "params", "fitness"}
     if unknown:
         raise UserError(f"config file {path}: unknown table [{sorted(unknown)[0]}] (tables: train, algo, params, "

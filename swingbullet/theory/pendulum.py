@@ -23,6 +23,7 @@ import csv
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 
@@ -234,10 +235,16 @@ def read_history_csv(path: str, time_column: str, value_column: str) -> tuple[np
     return t, v
 
 
-def run_length_history_cli(p: LengthHistoryParams) -> Trajectory:
-    """CLI entry: read ``p.history`` and run :func:`run_length_history`."""
-    t, l = read_history_csv(p.history, p.time_column, p.length_column)
+def run_from_history(p: Any, run: Callable[[Any, np.ndarray, np.ndarray], Trajectory],
+                     value_column: str) -> Trajectory:
+    """CLI entry of a history-driven model: read ``p.history`` (``p.time_column``, ``value_column``), run from t = 0."""
+    t, v = read_history_csv(p.history, p.time_column, value_column)
     try:
-        return run_length_history(p, t - t[0], l)
+        return run(p, t - t[0], v)
     except ValueError as exc:
         raise UserError(f"history file {p.history}: {exc}") from None
+
+
+def run_length_history_cli(p: LengthHistoryParams) -> Trajectory:
+    """CLI entry: read ``p.history`` and run :func:`run_length_history`."""
+    return run_from_history(p, run_length_history, p.length_column)

@@ -44,10 +44,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..constants import G
-from ..errors import UserError
 from ..params import param
 from .base import Trajectory, integrate, ramp_drive, sine_drive, spline_drive, time_grid
-from .pendulum import read_history_csv
+from .pendulum import run_from_history
 
 
 def body_rhs(i1: float, i2: float, mgl: float, gamma: float, alpha_ddot):
@@ -193,11 +192,7 @@ def run_body_history(p: BodyHistoryParams, t_samples: np.ndarray, beta_samples: 
 
 def run_body_history_cli(p: BodyHistoryParams) -> Trajectory:
     """CLI entry: read ``p.history`` and run :func:`run_body_history`."""
-    t, b = read_history_csv(p.history, p.time_column, p.angle_column)
-    try:
-        return run_body_history(p, t - t[0], b)
-    except ValueError as exc:
-        raise UserError(f"history file {p.history}: {exc}") from None
+    return run_from_history(p, run_body_history, p.angle_column)
 
 
 # --------------------------------------------------------------------------- the report's Lagrangian model
