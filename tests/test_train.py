@@ -55,6 +55,23 @@ def test_dqn_resume_continues_exactly(dqn_run, tmp_path):
     assert json.loads((dqn_run / "run.json").read_text())["steps_done"] == 3000
 
 
+def test_ppo_resume_continues_exactly(tmp_path):
+    """PPO rollouts of a whole number of episodes (n_steps 240, 120-step episodes): every rollout starts an
+    episode, so the checkpoint (step 1200) is at a boundary and the resumed run gives the uninterrupted rows."""
+    cfg = tmp_path / "ppo.toml"
+    cfg.write_text("[algo]\nn_steps = 240\nbatch_size = 60\n")
+    run, ref = tmp_path / "run", tmp_path / "ref"
+    assert main(["train", "--algo", "ppo", "--config", str(cfg), *QUICK[:-1], "1440", "--out", str(run)]) == 0
+    state = json.loads(sorted((run / "checkpoints").glob("step_*.json"))[-1].read_text())
+    assert state["steps"] == 1200 and state["boundary"]
+    assert main(["train", "--out", str(run), "--resume", "--steps", "2400"]) == 0
+    assert main(["train", "--algo", "ppo", "--config", str(cfg), *QUICK[:-1], "2400", "--out", str(ref)]) == 0
+    drop = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731
+    a, b = _rows(run / "learning.csv"), _rows(ref / "learning.csv")
+    assert len(a) == len(b) == 20 and drop(a) == drop(b)
+    assert drop(_rows(run / "eval.csv")) == drop(_rows(ref / "eval.csv"))
+
+
 def test_ppo_run_writes_its_outputs(tmp_path):
     out = tmp_path / "ppo"
     assert main(["train", "--algo", "ppo", *QUICK, "--workers", "2", "--out", str(out)]) == 0
@@ -71,9 +88,13 @@ def test_ppo_run_writes_its_outputs(tmp_path):
     (["--algo", "ppo", "--steps", "0"], "--steps must be at least 1"),
     (["--algo", "ppo", "--fitness", "nope"], "unknown fitness preset"),
     (["--algo", "ppo", "--param", "sim.nope=1"], "unknown parameter"),
+    (["--algo", "ppo", "--config", "ACT"], "activation 'sigmoid': choose one of"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, message):
     out = tmp_path / "run"
+    if "ACT" in argv:
+        (tmp_path / "act.toml").write_text('[algo]\nactivation = "sigmoid"\n')
+        argv = [str(tmp_path / "act.toml") if a == "ACT" else a for a in argv]
     assert main(["train", *argv, "--episode", "1", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
@@ -158,25 +179,53 @@ def test_inspect_replay_compare_accept_an_rl_run(dqn_run, tmp_path, capsys):
     _compare_table(neat, dqn_run, tmp_path, capsys)
 
 
-def _compare_table(neat, dqn_run, tmp_path, capsys):
-    """tools/compare_table.py: one markdown row per run, budgets from stats.csv / run.json."""
+def _tool(name):
     import importlib.util
     from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "tools" / "compare_table.py"
-    spec = importlib.util.spec_from_file_location("compare_table", path)
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
+    return tool
+
+
+def test_rl_eval_tool(dqn_run, capsys):
+    """tools/rl_eval.py: the deterministic episode is the evaluation that made best.zip; sampling repeats."""
+    tool = _tool("rl_eval")
+    best = json.loads((dqn_run / "run.json").read_text())["best"]
+    rows = tool.run_episodes(dqn_run, "best", False, 1, 1)
+    assert rows[0]["return"] == pytest.approx(best["return"], rel=1e-12)
+    a, b = (tool.run_episodes(dqn_run, "best", True, 4, 2) for _ in range(2))
+    assert a == b
+    assert tool.main([str(dqn_run), "--stochastic", "--episodes", "2"]) == 0
+    assert len(capsys.readouterr().out.strip().splitlines()) == 2
+    assert tool.main([str(dqn_run), "--episodes", "0"]) == 2
+    assert "--episodes must be at least 1" in capsys.readouterr().err
+
+
+def _compare_table(neat, dqn_run, tmp_path, capsys):
+    """tools/compare_table.py: one markdown row per run, budgets from stats.csv / run.json."""
+    tool = _tool("compare_table")
     assert tool.main([str(neat), str(dqn_run), "--duration", "3", "--csv", str(tmp_path / "t.csv")]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 4 and lines[0].startswith("| run | algo | model | budget, simulated s")
     rows = _rows(tmp_path / "t.csv")
     assert [r["algo"] for r in rows] == ["neat", "dqn"]
     stats = _rows(neat / "stats.csv")
-    assert float(rows[0]["budget_s"]) == pytest.approx(sum(int(r["evaluations"]) for r in stats) * 2.0)
+    assert float(rows[0]["budget_s"]) == pytest.approx(int(stats[-1]["evaluations"]) * 2.0)  # a running total
     done = json.loads((dqn_run / "run.json").read_text())["steps_done"]
     assert float(rows[1]["budget_s"]) == pytest.approx(done / 60)  # steps of 1/60 s
     evals = _rows(dqn_run / "eval.csv")
     assert float(rows[1]["amplitude_deg"]) > 0 and len(evals) >= 1
+    assert tool.main([str(dqn_run), "--duration", "3", "--actions"]) == 0
+    out = capsys.readouterr().out
+    assert f"| {dqn_run.name} (dqn seated) | hip |" in out and f"| {dqn_run.name} (dqn seated) | knee |" in out
+    import types
+    import numpy as np
+    rec = types.SimpleNamespace(joint_names=("a", "b"), action=np.array([[-1.0, 0.95], [-0.95, 1.0], [0.1, 1.0],
+                                                                         [0.5, 0.0], [9.0, 9.0]]))
+    hist = tool.action_histogram(rec)  # the last row (a repeat) is left out
+    assert hist["a"]["low"] == 0.5 and hist["a"]["high"] == 0.0 and hist["b"]["high"] == 0.75
+    assert hist["a"]["counts"] == [2, 0, 0, 0, 0, 1, 0, 1, 0, 0] and hist["a"]["mean"] == pytest.approx(-0.3375)
     assert tool.main([str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err.strip()
     assert "not found" in err and len(err.splitlines()) == 1

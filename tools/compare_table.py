@@ -7,7 +7,7 @@ policy of an RL run's best.zip, the best genome of an evolution run) for the sam
 prints one markdown row per run:
 
 - budget: simulated seconds the run spent learning (evolution: evaluations x episode, from
-  stats.csv; RL: environment steps x the decision period, from run.json);
+  stats.csv, whose ``evaluations`` is the running total; RL: environment steps x the decision period, from run.json);
 - budget to target: the simulated seconds spent until the run first held a rider reaching the
   target in its own episode (evolution: the generation's best genome, stats.csv
   ``best_theta_max_deg``; RL: the deterministic evaluations of eval.csv); "-" if never;
@@ -16,7 +16,10 @@ prints one markdown row per run:
 - metabolic J per J gained and posture switches per half cycle
   (:func:`swingbullet.pump_metrics.pumping_metrics`: switches per cycle / 2).
 
-The target defaults to the rider's ``target_amplitude_deg`` (30 deg seated, 60 deg standing). A path that is not a run is one line on stderr and exit code 2.
+``--actions`` adds a second table: per run and joint, the share of control steps whose world
+action (in [-1, 1]: a joint's target across its range) sits in the lowest / highest tenth of the
+range, and its mean; a policy collapsed to one side (the seed's DDPG with joint limits on) shows
+~1.0 in one column. The target defaults to the rider's ``target_amplitude_deg`` (30 deg seated, 60 deg standing). A path that is not a run is one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -53,8 +56,8 @@ def budgets(run: Path | None, episode_s: float, target: float) -> tuple[float | 
                       if float(r["amplitude_deg"]) >= target), None)
         return float(doc.get("steps_done") or 0) * dt, first
     used, first = 0.0, None
-    for r in _rows(run / "stats.csv"):
-        used += int(float(r["evaluations"])) * episode_s
+    for r in _rows(run / "stats.csv"):  # evaluations: the run's total so far, after this generation
+        used = int(float(r["evaluations"])) * episode_s
         if first is None and float(r.get("best_theta_max_deg") or 0.0) >= target:
             first = used
     return (used or None), first
@@ -74,6 +77,28 @@ def table_row(genome: Any, result: dict[str, Any], target: float) -> dict[str, A
             "t_to_target_s": next((float(ti) for ti, ai in zip(t, a) if ai >= target), None),
             "metabolic_per_J_gained": m["effort_per_joule_gained"],
             "switches_per_half_cycle": per_cycle / 2.0 if per_cycle is not None else None}
+
+
+def action_histogram(rec: Any, bins: int = 10) -> dict[str, dict[str, Any]]:
+    """Per joint: ``counts`` of the world actions in ``bins`` equal bins of [-1, 1], ``low`` / ``high`` (the
+    share in the first / last bin) and ``mean``."""
+    import numpy as np
+    out = {}
+    acts = np.asarray(rec.action, dtype=float)[:-1]  # the last row repeats the one before
+    for j, name in enumerate(rec.joint_names):
+        counts, _ = np.histogram(np.clip(acts[:, j], -1.0, 1.0), bins=bins, range=(-1.0, 1.0))
+        n = max(1, int(counts.sum()))
+        out[name] = {"counts": counts.tolist(), "low": counts[0] / n, "high": counts[-1] / n,
+                     "mean": float(acts[:, j].mean()) if acts.size else 0.0}
+    return out
+
+
+def actions_markdown(labels: list[str], hists: list[dict[str, dict[str, Any]]]) -> str:
+    lines = ["| run | joint | share in lowest tenth | share in highest tenth | mean action |",
+             "| --- | --- | --- | --- | --- |"]
+    for label, h in zip(labels, hists):
+        lines += [f"| {label} | {j} | {v['low']:.2f} | {v['high']:.2f} | {v['mean']:+.2f} |" for j, v in h.items()]
+    return "\n".join(lines) + "\n"
 
 
 def _cell(v: Any, digits: int) -> str:
@@ -98,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
                     "(default: each run's own)")
     ap.add_argument("--target", type=float, default=None, help="deg (default: 30 seated, 60 standing)")
     ap.add_argument("--csv", type=Path, help="also write the rows as CSV here")
+    ap.add_argument("--actions", action="store_true", help="also print each run's action histogram per joint")
     args = ap.parse_args(argv)
     from swingbullet.cli import describe_error
     from swingbullet.errors import UserError
@@ -116,6 +142,9 @@ def main(argv: list[str] | None = None) -> int:
     rows = [table_row(g, r, args.target or get_rider(g.doc["model"]).target_amplitude_deg)
             for g, r in zip(genomes, results)]
     sys.stdout.write(markdown(rows, args.duration))
+    if args.actions:
+        hists = [action_histogram(r["replay"].rec) for r in results]
+        sys.stdout.write("\n" + actions_markdown([r["label"] for r in results], hists))
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(COLUMNS))

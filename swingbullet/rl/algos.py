@@ -75,15 +75,18 @@ OFF_POLICY = ("dqn", "ddpg", "sac")
 DEFAULTS: dict[str, dict[str, Any]] = {
     "dqn": {"learning_rate": 0.01, "lr_decay": 0.65, "lr_min": 1e-4, "exploration_initial_eps": 1.0,
             "exploration_final_eps": 0.1, "eps_decay": 0.97, "gamma": 0.97, "hidden": [100],
+            "activation": "relu",
             "buffer_size": 100_000, "learning_starts": 1000, "batch_size": 64, "train_freq": 4,
             "target_update_interval": 1000},
-    "ddpg": {"learning_rate": 1e-4, "gamma": 0.8, "hidden": [64, 64, 64], "buffer_size": 100_000,
+    "ddpg": {"learning_rate": 1e-4, "gamma": 0.8, "hidden": [64, 64, 64], "activation": "selu", "buffer_size": 100_000,
              "learning_starts": 1000, "batch_size": 100, "action_noise": 0.1},
-    "ppo": {"learning_rate": 3e-4, "gamma": 0.99, "hidden": [64, 64], "n_steps": 1024, "batch_size": 64,
+    "ppo": {"learning_rate": 3e-4, "gamma": 0.99, "hidden": [64, 64], "activation": "tanh", "n_steps": 1024,
+            "batch_size": 64,
             "n_epochs": 10, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0},
-    "sac": {"learning_rate": 3e-4, "gamma": 0.99, "hidden": [256, 256], "buffer_size": 300_000,
+    "sac": {"learning_rate": 3e-4, "gamma": 0.99, "hidden": [256, 256], "activation": "relu", "buffer_size": 300_000,
             "learning_starts": 1000, "batch_size": 256, "tau": 0.005},
 }
+ACTIVATIONS = {"relu": th.nn.ReLU, "tanh": th.nn.Tanh, "selu": th.nn.SELU, "elu": th.nn.ELU}  # hidden layers
 REWARD_SCALE = 1e-3  # reward multiplier seen by the learner (returns are ~1e3: A theta^2 in deg^2)
 
 
@@ -91,21 +94,22 @@ def build(algo: str, env, hyper: dict[str, Any], seed: int):
     """A new SB3 model of ``algo`` on ``env`` (a VecEnv) with ``hyper`` (DEFAULTS[algo] merged)."""
     h = dict(hyper)
     hidden = list(h.pop("hidden"))
+    act = ACTIVATIONS[h.pop("activation")]
     common = {"seed": seed, "verbose": 0, "device": "cpu"}
     if algo == "dqn":
-        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": th.nn.ReLU}, "exploration_fraction": 1.0}
+        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": act}, "exploration_fraction": 1.0}
         return SeedDQN("MlpPolicy", env, **h, **kw, **common)
     if algo == "ddpg":
         sigma = float(h.pop("action_noise"))
         n = int(np.prod(env.action_space.shape))
         noise = NormalActionNoise(np.zeros(n), sigma * np.ones(n)) if sigma > 0 else None
-        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": th.nn.SELU}, "action_noise": noise}
+        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": act}, "action_noise": noise}
         return DDPG(SoftsignTD3Policy, env, **h, **kw, **common)
     if algo == "ppo":
         h["n_steps"] = max(8, int(h["n_steps"]) // env.num_envs)
-        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": th.nn.Tanh}}
+        kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": act}}
         return PPO("MlpPolicy", env, **h, **kw, **common)
-    kw = {"policy_kwargs": {"net_arch": hidden}}
+    kw = {"policy_kwargs": {"net_arch": hidden, "activation_fn": act}}
     return SAC("MlpPolicy", env, **h, **kw, **common)
 
 

@@ -37,7 +37,7 @@ from typing import Any
 from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, get_preset
 from ..riders import RIDERS
-from .algos import ALGOS, DEFAULTS, REWARD_SCALE
+from .algos import ACTIVATIONS, ALGOS, DEFAULTS, REWARD_SCALE
 
 
 @dataclass(frozen=True)
@@ -155,5 +155,7 @@ def check(cfg: TrainConfig) -> TrainConfig:
             raise UserError(f"[algo] {key!r} is not a {cfg.algo} hyperparameter here (known: {', '.join(known)})")
         if type(val) is not type(known[key]) and not (isinstance(known[key], float) and isinstance(val, int)):
             raise UserError(f"[algo] {key} must be like {known[key]!r}, got {val!r}")
+    if cfg.hyper.get("activation", "relu") not in ACTIVATIONS:
+        raise UserError(f"[algo] activation {cfg.hyper['activation']!r}: choose one of {', '.join(ACTIVATIONS)}")
     FitnessWeights.from_mapping(cfg.weights)
     return cfg

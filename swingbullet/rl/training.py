@@ -263,6 +263,7 @@ class Trainer:
         self._boundary = False
         self.eval_every = cfg.eval_every or EPISODES_PER_EVENT * steps_per_episode
         self.ckpt_every = cfg.checkpoint_every or EPISODES_PER_EVENT * steps_per_episode
+        self._check_rollouts()
         _, info = self.eval_env.reset(seed=cfg.seed)
         self._open_logs(list(info["terms"]))
         venv = _vec_env(cfg)
@@ -287,6 +288,16 @@ class Trainer:
             self.eval_env.close()
         return {"best": self.best, "last": last, "episodes": self.episodes, "out": str(self.out)}
 
+    def _check_rollouts(self) -> None:
+        """Warn when PPO's rollouts do not end episodes: its checkpoints then fall mid-episode."""
+        if self.cfg.algo != "ppo":
+            return
+        per_env = max(8, int(self.cfg.hyperparameters()["n_steps"]) // self.cfg.workers)
+        if per_env % self.eval_env.decisions:
+            log.warning("PPO rollouts of %d steps per environment do not end %d-step episodes: checkpoints will "
+                        "fall mid-episode and --resume will not be exact (set [algo] n_steps to a multiple of %d)",
+                        per_env, self.eval_env.decisions, self.eval_env.decisions * self.cfg.workers)
+
     def _restore(self, venv, load):
         from .algos import OFF_POLICY
         d = self.out / "checkpoints"
@@ -295,6 +306,9 @@ class Trainer:
             raise UserError(f"{self.out} has no checkpoint to resume from (checkpoints/step_*.json): start a new "
                             f"run with another --out")
         state = json.loads(states[-1].read_text())
+        if not state.get("boundary", True):
+            log.warning("the checkpoint at step %d fell mid-episode: the resumed run starts a fresh episode there, "
+                        "so it is not the uninterrupted run", state["steps"])
         stem = states[-1].stem
         model = load(self.cfg.algo, d / f"{stem}.zip", env=venv)
         if self.cfg.algo in OFF_POLICY:
