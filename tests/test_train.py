@@ -226,6 +226,11 @@ def _compare_table(neat, dqn_run, tmp_path, capsys):
     hist = tool.action_histogram(rec)  # the last row (a repeat) is left out
     assert hist["a"]["low"] == 0.5 and hist["a"]["high"] == 0.0 and hist["b"]["high"] == 0.75
     assert hist["a"]["counts"] == [2, 0, 0, 0, 0, 1, 0, 1, 0, 0] and hist["a"]["mean"] == pytest.approx(-0.3375)
+    sampled = []
+    for _ in range(2):  # a sampled replay repeats with its seed
+        assert tool.main([str(dqn_run), "--duration", "3", "--sample", "3"]) == 0
+        sampled.append(capsys.readouterr().out.strip().splitlines()[-1])
+    assert sampled[0] == sampled[1] and "sampled (seed 3)" in sampled[0]
     assert tool.main([str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err.strip()
     assert "not found" in err and len(err.splitlines()) == 1

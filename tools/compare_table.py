@@ -16,7 +16,8 @@ prints one markdown row per run:
 - metabolic J per J gained and posture switches per half cycle
   (:func:`swingbullet.pump_metrics.pumping_metrics`: switches per cycle / 2).
 
-``--actions`` adds a second table: per run and joint, the share of control steps whose world
+``--sample SEED`` replays RL policies sampled instead of deterministic (the policy PPO and SAC
+optimise; seeded, so it repeats). ``--actions`` adds a second table: per run and joint, the share of control steps whose world
 action (in [-1, 1]: a joint's target across its range) sits in the lowest / highest tenth of the
 range, and its mean; a policy collapsed to one side (the seed's DDPG with joint limits on) shows
 ~1.0 in one column. The target defaults to the rider's ``target_amplitude_deg`` (30 deg seated, 60 deg standing). A path that is not a run is one line on stderr and exit code 2.
@@ -124,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--target", type=float, default=None, help="deg (default: 30 seated, 60 standing)")
     ap.add_argument("--csv", type=Path, help="also write the rows as CSV here")
     ap.add_argument("--actions", action="store_true", help="also print each run's action histogram per joint")
+    ap.add_argument("--sample", type=int, metavar="SEED", help="replay RL policies sampled (torch and numpy "
+                    "seeded with SEED before each run) instead of their deterministic action")
     args = ap.parse_args(argv)
     from swingbullet.cli import describe_error
     from swingbullet.errors import UserError
@@ -133,7 +136,17 @@ def main(argv: list[str] | None = None) -> int:
         if not args.duration > 0:
             raise UserError(f"--duration must be positive (s), got {args.duration}")
         genomes = [load_genome(p) for p in args.runs]
-        results = compare(genomes, args.duration, args.theta0)
+        results = []
+        for g in genomes:
+            if args.sample is not None and g.policy is not None:
+                import numpy as np
+                import torch
+                g.doc["deterministic"] = False
+                torch.manual_seed(args.sample)
+                np.random.seed(args.sample)
+            results += compare([g], args.duration, args.theta0)
+            if g.doc.get("deterministic") is False:
+                results[-1]["label"] += f", sampled (seed {args.sample})"
     except (UserError, OSError, ValueError) as exc:
         message, code = describe_error(exc)
         print(f"compare_table: error: {message}", file=sys.stderr)

@@ -40,7 +40,8 @@ def controller_for(genome: Genome, world: Any):
     """The genome's controller: its network, or a trained RL policy (deterministic)."""
     if genome.policy is not None:
         from ..rl.policy import PolicyController
-        return PolicyController(genome.policy, world, genome.doc["action_type"], genome.doc.get("action_repeat", 1))
+        return PolicyController(genome.policy, world, genome.doc["action_type"], genome.doc.get("action_repeat", 1),
+                                deterministic=genome.doc.get("deterministic", True))
     return controller_from_best(genome.doc)
 
 

@@ -18,14 +18,18 @@ POLICIES = ("best", "last")
 class PolicyController:
     """``act(obs)``: the policy's deterministic action (``predict(deterministic=True)``) as a world action.
 
+    ``deterministic=False`` samples the policy instead (seed torch and numpy first to repeat it).
+
     The observation is clipped to the env's bounds and the action goes through the
     env's action map, so the world sees exactly what it saw in training. With
     ``action_repeat`` k the policy decides every k control steps from the first one
     after :meth:`reset`, and its action is held in between, as in the env.
     """
 
-    def __init__(self, model: Any, world: Any, action_type: str, action_repeat: int = 1) -> None:
+    def __init__(self, model: Any, world: Any, action_type: str, action_repeat: int = 1,
+                 deterministic: bool = True) -> None:
         self.model = model
+        self.deterministic = deterministic  # False: sample (torch's / numpy's global generators)
         self._space = observation_space(world, world.params)
         self._map = ActionMap(world, world.params, action_type)
         self.action_repeat = int(action_repeat)
@@ -38,7 +42,7 @@ class PolicyController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         if self._k % self.action_repeat == 0:
-            self._action, _ = self.model.predict(clip_observation(obs, self._space), deterministic=True)
+            self._action, _ = self.model.predict(clip_observation(obs, self._space), deterministic=self.deterministic)
         self._k += 1
         return self._map(self._action)
 
