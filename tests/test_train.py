@@ -244,3 +244,14 @@ def test_locked_directory_refused(tmp_path, capsys):
         assert main(["train", "--algo", "ppo", "--episode", "1", "--steps", "10", "--out", str(out)]) == 2
     assert "in use by another swingbullet process" in capsys.readouterr().err
     assert not (out / "run.json").exists()
+
+
+def test_example_configs_are_valid():
+    """examples/rl/*.toml (the README's runs) load and pass the checks; they decide every 0.1 s."""
+    from pathlib import Path
+    from swingbullet.rl.config import check, load_config
+    paths = sorted((Path(__file__).resolve().parents[1] / "examples" / "rl").glob("*.toml"))
+    assert len(paths) == 6
+    for path in paths:
+        cfg = check(load_config(path))
+        assert cfg.action_repeat == 6 and cfg.episode_s == 60.0, path.name

@@ -137,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
             raise UserError(f"--duration must be positive (s), got {args.duration}")
         genomes = [load_genome(p) for p in args.runs]
         results = []
-        for g in genomes:
+        for path, g in zip(args.runs, genomes):
             if args.sample is not None and g.policy is not None:
                 import numpy as np
                 import torch
@@ -145,6 +145,8 @@ def main(argv: list[str] | None = None) -> int:
                 torch.manual_seed(args.sample)
                 np.random.seed(args.sample)
             results += compare([g], args.duration, args.theta0)
+            if path.is_file():  # a policy or genome file: name it (a run's best.zip and last.zip side by side)
+                results[-1]["label"] += f" {path.name}"
             if g.doc.get("deterministic") is False:
                 results[-1]["label"] += f", sampled (seed {args.sample})"
     except (UserError, OSError, ValueError) as exc:
