@@ -4,21 +4,8 @@ Pure functions of a :class:`~swingbullet.recording.Recording` (or of plain
 arrays), SI units. Each returns an :class:`Effort`: named terms (J unless
 stated) and their total, which is their sum.
 
-How a recorded episode is cut into the seed's "Delta" quantities:
-
-- A *movement* of a joint (or of the centre-of-mass radius) is a stretch
-  between two turning points of that coordinate, found with hysteresis
-  ``threshold`` (smaller wiggles are not movements). Its size Delta q is the
-  difference of the two turning values; its duration Delta t is the time spent
-  between 2 % and 98 % of the way, divided by 0.96 (exact for a movement at
-  constant speed, and blind to the dwell before and after).
-- A *stand* is a movement that shortens ``com_radius`` (pivot to rider's
-  centre of mass) by Delta h = -Delta r >= ``min_dh``; a *squat* lengthens it.
-- A *half period* of the swing runs between two zero crossings of theta for
-  the standing terms (:func:`half_periods`, as in
-  :func:`swingbullet.recording.half_cycle_peaks`) and between two turning points
-  for the seated eq. 61/62 (:func:`swings`), where the seed's Delta cos(theta)
-  runs "from the beginning to the end of one half period".
+The episode is cut into movements, stands / squats and half periods by
+:mod:`swingbullet.segmentation` (see there for the definitions).
 """
 
 from __future__ import annotations
@@ -32,10 +19,10 @@ import numpy as np
 
 from .constants import G, MUSCLE_EFFICIENCY_SEED, NEGATIVE_WORK_EFFICIENCY
 from .recording import Recording, split_work
+from .segmentation import Movement, half_periods, movements, swings
 
-THIGH_MASS_FRACTION = 0.21  # seed eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
-ARM_MASS_FRACTION = 0.114  # seed eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
-MOVE_FRACTION = 0.02  # a movement's duration is timed from 2 % to 98 % of its size
+THIGH_MASS_FRACTION = 0.21  # report eq. 19: 21/100 of body mass, both thighs (Winter table 4.1: 2 x 10.5 %)
+ARM_MASS_FRACTION = 0.114  # report eq. 19: 57/500 of body mass, both arms (2 x 5.7 %)
 DEFAULT_MOVE_THRESHOLD = math.radians(2.0)  # rad: smaller joint wiggles are not movements
 DEFAULT_MIN_DH = 0.01  # m: smaller centre-of-mass radius changes are not stands or squats
 
@@ -59,106 +46,6 @@ class Effort:
         return cls(MappingProxyType(clean), float(sum(clean.values())), unit)
 
 
-@dataclass(frozen=True)
-class Movement:
-    """One monotonic movement of a coordinate.
-
-    ``t_start``/``t_end`` (s) are where a constant-speed motion through the 2 % and 98 %
-    points would begin and end (the dwell at the turning values is excluded), so
-    ``t_end - t_start == duration``.
-    """
-    t_start: float
-    t_end: float
-    delta: float  # change of the coordinate (rad or m), signed
-    duration: float  # s, see the module docstring
-
-    @property
-    def t_mid(self) -> float:
-        return 0.5 * (self.t_start + self.t_end)
-
-
-# --------------------------------------------------------------------------- segmentation
-
-def movements(t: np.ndarray, q: np.ndarray, threshold: float) -> list[Movement]:
-    """Monotonic movements of ``q`` (rad or m) sampled at ``t`` (s), hysteresis ``threshold``."""
-    t = np.asarray(t, dtype=float)
-    q = np.asarray(q, dtype=float)
-    if q.size < 2:
-        return []
-    pivots = [0]
-    direction = 0
-    ext = 0  # index of the running extremum since the last pivot
-    for k in range(1, q.size):
-        if direction == 0:
-            if q[k] - q[0] >= threshold:
-                direction, ext = 1, k
-            elif q[0] - q[k] >= threshold:
-                direction, ext = -1, k
-            continue
-        if direction * (q[k] - q[ext]) > 0:
-            ext = k
-        elif direction * (q[ext] - q[k]) >= threshold:
-            pivots.append(ext)
-            direction, ext = -direction, k
-    if direction != 0:
-        pivots.append(ext)
-    out = []
-    for a, b in zip(pivots[:-1], pivots[1:]):
-        dq = q[b] - q[a]
-        if abs(dq) < threshold:
-            continue
-        seg_t, seg_q = t[a:b + 1], (q[a:b + 1] - q[a]) / dq  # 0 -> 1
-        t_lo = _first_crossing(seg_t, seg_q, MOVE_FRACTION)
-        t_hi = _first_crossing(seg_t, seg_q, 1.0 - MOVE_FRACTION)
-        dur = (t_hi - t_lo) / (1.0 - 2.0 * MOVE_FRACTION)
-        out.append(Movement(t_lo - MOVE_FRACTION * dur, t_hi + MOVE_FRACTION * dur, float(dq), dur))
-    return out
-
-
-def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float:
-    """First time x (rising from 0 to 1) reaches ``level``, linearly interpolated, s."""
-    i = int(np.argmax(x >= level))
-    if i == 0:
-        return float(t[0])
-    x0, x1 = x[i - 1], x[i]
-    return float(t[i - 1] + (level - x0) / (x1 - x0) * (t[i] - t[i - 1]))
-
-
-def half_periods(theta: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges (start, end) between successive zero crossings of theta (plus the ends).
-
-    A crossing is placed on whichever of the two samples around the sign change is nearer zero.
-    """
-    theta = np.asarray(theta, dtype=float)
-    s = np.sign(theta)
-    cross = []
-    for k in range(1, theta.size):
-        if s[k] != 0 and s[k - 1] != 0 and s[k] != s[k - 1]:
-            cross.append(k if abs(theta[k]) < abs(theta[k - 1]) else k - 1)
-    return _ranges([0] + cross + [theta.size - 1])
-
-
-def swings(theta: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges (start, end) between successive turning points of theta (plus the ends).
-
-    The "half period" of eq. 61/62: from one extreme of the swing to the next.
-    """
-    theta = np.asarray(theta, dtype=float)
-    d = np.diff(theta)
-    turns = []
-    last = 0.0
-    for k in range(1, theta.size - 1):
-        if d[k - 1] != 0:
-            last = d[k - 1]
-        if last * d[k] < 0:
-            turns.append(k)
-    return _ranges([0] + turns + [theta.size - 1])
-
-
-def _ranges(edges: list[int]) -> list[tuple[int, int]]:
-    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-
-
 def _kinetic_movement_term(mass: float, radius: float, moves: Sequence[Movement]) -> float:
     """sum m r^2 Dq^2 / Dt^2 over movements, J (the rotation terms of eq. 19 and 61)."""
     return float(sum(mass * radius ** 2 * m.delta ** 2 / m.duration ** 2 for m in moves if m.duration > 0))
@@ -178,7 +65,7 @@ def standing_effort_arrays(t: np.ndarray, theta: np.ndarray, com_radius: np.ndar
                            seat_distance: float, efficiency: float = MUSCLE_EFFICIENCY_SEED,
                            move_threshold: float = DEFAULT_MOVE_THRESHOLD, min_dh: float = DEFAULT_MIN_DH,
                            g: float = G) -> Effort:
-    """Standing effort, seed eq. 19, from arrays; every term is divided by ``efficiency``.
+    """Standing effort, report eq. 19, from arrays; every term is divided by ``efficiency``.
 
     Terms (J, metabolic):
 
@@ -192,14 +79,14 @@ def standing_effort_arrays(t: np.ndarray, theta: np.ndarray, com_radius: np.ndar
     - ``balance``: eq. 31 integrated step by step, sum of m g (h/2) |cos th_k+1 - cos th_k|
       with h/2 = seat_distance - com_radius the height of the centre of mass above the
       feet. (Eq. 32, (h/2) m g (1 - cos Dtheta), is this integral only for a swing that
-      starts at the vertical; the step sum counts 1 - cos A for a swing 0 -> A as the seed does.)
+      starts at the vertical; the step sum counts 1 - cos A for a swing 0 -> A as the report does.)
 
     Args:
         t: (T,) s. theta: (T,) swing angle, rad. com_radius: (T,) pivot to centre of mass, m.
         thigh_angle, arm_angle: (T,) angles of thigh and upper arm (any fixed reference), rad.
         mass: rider mass m, kg. thigh_radius, arm_radius: r_th and r_a, m (joint to segment
             centre of mass, the radius of the rotation). seat_distance: pivot to feet, m.
-        efficiency: muscle efficiency, - (seed 0.15: the factor 100/15).
+        efficiency: muscle efficiency, - (report 0.15: the factor 100/15).
         move_threshold: rad; min_dh: m (see the module docstring).
     """
     if not 0 < efficiency <= 1:
@@ -269,15 +156,15 @@ class Limb:
 def seated_effort_arrays(t: np.ndarray, theta: np.ndarray, limb_angles: Mapping[str, np.ndarray],
                          limbs: Sequence[Limb], *, efficiency: float = 1.0,
                          move_threshold: float = DEFAULT_MOVE_THRESHOLD, g: float = G) -> Effort:
-    """Seated effort, seed eq. 61: sum_i m_i (r_i^2 Dtheta_i^2/Dt_i^2 + g r_i Dcos(theta'_i)).
+    """Seated effort, report eq. 61: sum_i m_i (r_i^2 Dtheta_i^2/Dt_i^2 + g r_i Dcos(theta'_i)).
 
     For each limb i two terms (J): ``<name>_rotation``, the sum over its movements of
     m_i r_i^2 Dtheta_i^2 / Dt_i^2, and ``<name>_gravity``, the sum over half periods
     of m_i g r_i |Dcos theta'_i|, theta'_i = limb angle (+ offset) + theta, the change
     taken from the start to the end of each half period, i.e. between successive
-    turning points of theta (:func:`swings`; the seed's signed Dcos would telescope to
+    turning points of theta (:func:`swings`; the report's signed Dcos would telescope to
     a single difference over an episode, so the work against gravity is counted
-    positive in each half period). The seed applies no muscle efficiency; ``efficiency`` (default 1)
+    positive in each half period). The report applies no muscle efficiency; ``efficiency`` (default 1)
     divides every term.
 
     Args:
@@ -311,12 +198,12 @@ def seated_effort(rec: Recording, limbs: Sequence[Limb], *, efficiency: float = 
 def barbell_effort(t: np.ndarray, theta: np.ndarray, alpha: np.ndarray, *, end_mass: float, arm: float,
                    efficiency: float = 1.0, move_threshold: float = DEFAULT_MOVE_THRESHOLD,
                    g: float = G) -> Effort:
-    """Seed eq. 62 for the barbell: e = m (2 a^2 Dalpha^2/Dt^2 + 2 g a Dcos(theta)), J.
+    """Report eq. 62 for the barbell: e = m (2 a^2 Dalpha^2/Dt^2 + 2 g a Dcos(theta)), J.
 
     Terms: ``rotation``, the sum over body movements of 2 m a^2 Dalpha^2/Dt^2 (two end
     masses m at radius a), and ``gravity``, the sum over half periods (turning point to
     turning point, :func:`swings`) of 2 m g a |Dcos theta|.
-    ``efficiency`` (default 1, as the seed) divides both.
+    ``efficiency`` (default 1, as the report) divides both.
 
     Args:
         t: (T,) s. theta: (T,) swing angle, rad. alpha: (T,) body angle relative to the rope, rad.
@@ -340,12 +227,12 @@ def joint_accelerations(rec: Recording) -> np.ndarray:
 
 
 def step_effort(rec: Recording, b: Mapping[str, float], c: Mapping[str, float]) -> Effort:
-    """Seed eq. 72 summed over the episode: sum_t sum_i (B_i alpha_dot_i^2 + C_i alpha_ddot_i^2).
+    """Report eq. 72 summed over the episode: sum_t sum_i (B_i alpha_dot_i^2 + C_i alpha_ddot_i^2).
 
     Terms ``B_<joint>`` = B_i sum_t alpha_dot^2 and ``C_<joint>`` = C_i sum_t alpha_ddot^2
     for each joint named in ``b`` / ``c`` (joints not named carry no weight). The sum is
     over control steps, as in the seed, so it depends on the control rate; B_i is in
-    effort units s^2/rad^2 and C_i in effort units s^4/rad^2 (unit "-": the seed's
+    effort units s^2/rad^2 and C_i in effort units s^4/rad^2 (unit "-": the report's
     weights are tuned, not physical).
 
     Raises:
@@ -388,7 +275,7 @@ def metabolic_energy(rec: Recording, efficiency: float = MUSCLE_EFFICIENCY_SEED,
     """Metabolic estimate W+/efficiency + |W-|/1.2 (Margaria), J.
 
     Terms ``positive`` = W+/efficiency and ``negative`` = |W-|/negative_efficiency.
-    Default efficiency is the seed's 0.15 (Margaria used 0.25; cycling 0.20-0.26).
+    Default efficiency is the report's 0.15 (Margaria used 0.25; cycling 0.20-0.26).
     """
     if not 0 < efficiency <= 1 or negative_efficiency <= 0:
         raise ValueError("efficiencies must be positive (and efficiency <= 1)")

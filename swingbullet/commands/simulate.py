@@ -4,20 +4,16 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 from pathlib import Path
 from typing import Any
 
 from ..controllers import NAMES as CONTROLLERS
-from ..controllers import make_controller
 from .._display import check_display
-from ..episode import check_episode_size, run_episode
 from ..errors import UserError
 from ..outputs import check_results_dir, log_budget, results_dir, write_episode
 from ..params import load_params, parse_override
 from ..riders import RIDERS, get_rider, model_help, rider_names
-from ..progress import progress_bar
-from .video_args import add_video_arguments, clips_from_args, frame_logs, hook_all, write_clips
+from .video_args import add_video_arguments, clips_from_args
 
 log = logging.getLogger(__name__)
 
@@ -44,7 +40,7 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
     def default(key: str, genome_text: str) -> str:
         return genome_text if from_genome else f"default {_model_default(key)}"
     p.add_argument("--model", choices=rider_names(), required=model_required,
-                   help=model_help() + ("; default: the genome's model" if from_genome else ""))
+                   help=model_help() + ("; default: the genome's rider" if from_genome else ""))
     p.add_argument("--swing", choices=("rod", "chain"), help="one rigid rod or a chain of rigid links "
                    f"({default('swing.kind', 'default: as evolved')}; standing/seated only)")
     p.add_argument("--links", type=int, metavar="N",
@@ -104,34 +100,32 @@ def check_urdf(path: str | None) -> None:
         raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
 
 
-def step_hook(bar, world, frames, gui: bool):
-    """Per-control-step callback: advance the progress bar, keep video frames, pace a GUI run."""
-    def hook(n: int) -> None:
-        bar.update(n)
-        if frames is not None:
-            frames(n)
-        if gui:
-            import time
-            time.sleep(world.control_dt)
-    return hook
+def stopped_by_user(rec, out: Path) -> bool:
+    """Log and say so when the user stopped the run (q in the GUI): the results are kept, marked incomplete."""
+    if not rec.status.startswith("stopped"):
+        return False
+    log.info("%s: the results up to then are in %s, marked incomplete", rec.status, out)
+    return True
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("simulate", help="run a model with a controller and write trajectory, summary, plots",
+    p = sub.add_parser("simulate", help="run a rider with a controller and write trajectory, summary, plots",
                        description="Run one swing model with one controller in PyBullet (headless DIRECT "
                                    "mode unless --gui) and write trajectory.csv, summary.json, angle.png, "
                                    "energy.png to DIR, and with --video a video of the run (MP4 or GIF).")
     add_world_arguments(p)
     add_video_arguments(p)
     p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
-                   help="none: hold the start posture; heuristic: the seed's makeDecision (standing) or "
+                   help="none: hold the start posture; heuristic: the report's makeDecision (standing) or "
                         "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
-                        "keyboard: arrow keys (needs --gui)")
+                        "keyboard: arrow keys, q stops and saves (needs --gui)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..world import SwingWorld
+    from .. import api
+    from ..inspection.phase import pump_events
+    from ..pump_metrics import channels_from_meta
 
     params = params_from_args(args)
     check_urdf(args.urdf)
@@ -140,25 +134,16 @@ def run(args: argparse.Namespace) -> int:
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
-    world = SwingWorld(params, gui=args.gui, urdf_path=args.urdf)
-    try:
-        controller = make_controller(args.controller, world, gui=args.gui)
-        world.reset(math.radians(params.sim.theta0_deg))
-        logs = frame_logs(world, clips)
-        steps = check_episode_size(world, params.sim.duration)
-        with progress_bar(steps, f"simulate {params.model}", unit="step") as bar:
-            rec = run_episode(world, controller, params.sim.duration,
-                              progress=step_hook(bar, world, hook_all(logs), args.gui))
-        from ..inspection.phase import channels_for, pump_events
-        with results_dir(out):
-            summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_for(world)))
-    finally:
-        world.close()
-    write_clips(clips, logs, f"{params.model} / {args.controller}")
+    rec = api.simulate(params.model, args.controller, params=params, gui=args.gui, urdf=args.urdf,
+                       progress=True, clips=clips)
+    with results_dir(out):
+        summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_from_meta(rec.meta)))
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],
              len(summ["peaks_deg"]), summ["initial_energy_J"], summ["final_energy_J"])
     log_budget(summ)
+    if stopped_by_user(rec, out):
+        return 0
     if not rec.ok:
         log.error("simulation stopped early (%s); results up to then are in %s, marked incomplete",
                   rec.status, out)
