@@ -57,7 +57,8 @@ def add_world_arguments(p: argparse.ArgumentParser, model_required: bool = True,
                    "parameters (it must have the model's link and joint names)")
     p.add_argument("--out", required=True, metavar="DIR", help="directory for the results")
     p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
-    p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless")
+    p.add_argument("--gui", action="store_true", help="open the PyBullet window instead of running headless (needs "
+                   "a display; paced to real time; Escape closes it and ends the run without results)")
 
 
 def params_from_args(args: argparse.Namespace, model: str | None = None, base: dict[str, Any] | None = None):
