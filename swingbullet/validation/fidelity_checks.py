@@ -149,10 +149,10 @@ def check_joint_stops(quick: bool) -> CheckResult:
     for name, over in STOP_VARIANTS.items():
         model = name.split("_")[0]
         rider = get_rider(model)
-        modes = {"target": dict(over)}
-        if rider.torque_mode_min_hz > 0 or model == "pendulum":
-            hz = max(rider.torque_mode_min_hz, load_params(model).sim.physics_hz)
-            modes["torque"] = {**over, "sim.control_mode": "torque", "sim.physics_hz": f"{hz:g}"}
+        # every rider also in torque mode, at the slowest rate at which it holds its stops (or its default)
+        hz = max(rider.torque_mode_min_hz, load_params(model).sim.physics_hz)
+        modes = {"target": dict(over),
+                 "torque": {**over, "sim.control_mode": "torque", "sim.physics_hz": f"{hz:g}"}}
         for mode, o in modes.items():
             worst, hold, prismatic = _stop_run(model, o)
             if prismatic:
