@@ -174,8 +174,9 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
 def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     from ..mpl import pyplot
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for c, _, _ in plan.cells:
+    fig, ax = plt.subplots(figsize=(10.5, 5))
+    n_cells = len(plan.cells)
+    for i, (c, _, _) in enumerate(plan.cells):
         by_gen: dict[int, list[float]] = {}
         for r in rows:
             if r["cell"] == c.name:
@@ -186,13 +187,15 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
         m = np.array([np.mean(by_gen[k]) for k in g])
         se = np.array([np.std(by_gen[k], ddof=1) / math.sqrt(len(by_gen[k])) if len(by_gen[k]) > 1 else 0.0
                        for k in g])
-        ax.errorbar(np.array(g) + 1, m, yerr=se, capsize=2, marker="o", ms=3, label=c.label)
+        dodge = 0.25 * (i - (n_cells - 1) / 2) / max(n_cells, 1)  # generations apart, so equal cells stay visible
+        ax.errorbar(np.array(g) + 1 + dodge, m, yerr=se, capsize=2, marker="o", ms=3, label=c.label)
     from matplotlib.ticker import MaxNLocator
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (1 = the random start)")
     ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
     ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seeds per cell")
-    ax.legend(fontsize=7, loc="lower right")
+    # beside the axes, so the cells' lines (which converge toward the same ceiling) are never covered
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="cell")
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
