@@ -104,7 +104,8 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, message):
 def test_resume_on_a_non_rl_directory(tmp_path, capsys):
     (tmp_path / "stats.csv").write_text("generation\n0\n")
     assert main(["train", "--out", str(tmp_path), "--resume"]) == 2
-    assert "is an evolution run" in capsys.readouterr().err
+    err = capsys.readouterr().err.strip()
+    assert "is an evolution run" in err and len(err.splitlines()) == 1
     assert (tmp_path / "stats.csv").read_text() == "generation\n0\n"
 
 
