@@ -87,7 +87,7 @@ def new_run_config(config: str | Path | None = None, algo: str | None = None, mo
     model, if given with it, must match it. params: world parameter overrides; swing: swing.kind.
     population: genomes per generation (replaces the config's pop_size / population_size).
     """
-    from .evolution.run_config import default_config_path, load_run_config
+    from .evolution.run_config import default_config_path
     if config is not None:
         rc = _load_config(Path(config), population)
         for name, given in (("algo", algo), ("model", model)):

@@ -234,7 +234,6 @@ def test_cluster_without_dask_is_one_line(tmp_path, monkeypatch, capsys):
 
 def test_best_document_round_trips_and_refuses_other_versions(neat_run, tmp_path):
     """best.json is a typed BestDocument: to_dict reproduces the file, other format tags are refused."""
-    from swingbullet.errors import UserError
     from swingbullet.evolution.best_doc import BestDocument
     raw = json.loads((neat_run / "best.json").read_text())
     doc = read_best(neat_run / "best.json")

@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import re
 
-import pytest
-
 from swingbullet.cli import COMMANDS, build_parser
 from swingbullet.helptext import plain
 from swingbullet.params import load_params

@@ -65,7 +65,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..rl import require
     require()
-    from ..rl.config import TrainConfig, load_config
+    from ..rl.config import load_config
     from ..rl.training import train
     if args.steps is not None and args.steps < 1:
         raise UserError(f"--steps must be at least 1, got {args.steps}")
