@@ -28,11 +28,12 @@ def _crossings(q: list[float], level: float) -> tuple[int, int]:
     return up, down
 
 
-def test_gui_keyboard_rider_follows_the_keys(tmp_path):
+def _drive_keyboard_gui(out, press):
+    """Run the keyboard pendulum with ``--gui`` under a virtual display; ``press(display, window, watch)``
+    sends the keys and returns its marks. Returns (exit code, marks, watcher of stderr)."""
     missing = missing_tools()
     if missing:
         pytest.fail(f"the GUI test needs {' and '.join(missing)} on PATH: {INSTALL_HINT}")
-    out = tmp_path / "run"
     with virtual_display() as display:
         env = dict(os.environ, DISPLAY=display, SWINGBULLET_PROGRESS="1")
         proc = subprocess.Popen([sys.executable, "-m", "swingbullet", "simulate", "--model", "pendulum",
@@ -41,12 +42,7 @@ def test_gui_keyboard_rider_follows_the_keys(tmp_path):
         watch = StepWatcher(proc.stderr)
         try:
             window = find_window(display, proc=proc, timeout_s=120)
-            marks = [watch.wait_for(10)]  # the episode is running; no key pressed yet
-            for key in ("Down", "Up", "Down"):
-                hold_key(display, window, key, 0.3)  # lands at or after the previous mark
-                # the bar lags the run by at most 0.5 s (30 steps): the key landed before steps + 30
-                marks.append(watch.wait_for(watch.steps + GAP))
-            hold_key(display, window, "q", 0.3)  # the run stops and the window closes
+            marks = press(display, window, watch)
             rc = proc.wait(timeout=120)
         except (subprocess.SubprocessError, RuntimeError) as exc:
             raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "
@@ -55,6 +51,22 @@ def test_gui_keyboard_rider_follows_the_keys(tmp_path):
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
+    return rc, marks, watch
+
+
+def test_gui_keyboard_rider_follows_the_keys(tmp_path):
+    out = tmp_path / "run"
+
+    def press(display, window, watch):
+        marks = [watch.wait_for(10)]  # the episode is running; no key pressed yet
+        for key in ("Down", "Up", "Down"):
+            hold_key(display, window, key, 0.3)  # lands at or after the previous mark
+            # the bar lags the run by at most 0.5 s (30 steps): the key landed before steps + 30
+            marks.append(watch.wait_for(watch.steps + GAP))
+        hold_key(display, window, "q", 0.3)  # the run stops and the window closes
+        return marks
+
+    rc, marks, watch = _drive_keyboard_gui(out, press)
     assert rc == 0, watch.tail[-600:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False and "q pressed" in summary["status"], summary.get("status")
@@ -70,28 +82,14 @@ def test_gui_keyboard_rider_follows_the_keys(tmp_path):
 
 
 def test_gui_escape_closes_the_window_with_one_line(tmp_path):
-    missing = missing_tools()
-    if missing:
-        pytest.fail(f"the GUI test needs {' and '.join(missing)} on PATH: {INSTALL_HINT}")
     out = tmp_path / "run"
-    with virtual_display() as display:
-        env = dict(os.environ, DISPLAY=display, SWINGBULLET_PROGRESS="1")
-        proc = subprocess.Popen([sys.executable, "-m", "swingbullet", "simulate", "--model", "pendulum",
-                                 "--controller", "keyboard", "--gui", "--duration", "600", "--out", str(out)],
-                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        watch = StepWatcher(proc.stderr)
-        try:
-            window = find_window(display, proc=proc, timeout_s=120)
-            watch.wait_for(10)
-            hold_key(display, window, "Escape", 0.3)
-            rc = proc.wait(timeout=120)
-        except (subprocess.SubprocessError, RuntimeError) as exc:
-            raise AssertionError(f"{exc}; the GUI run's exit code {proc.poll()}, its stderr ends: "
-                                 f"{watch.tail[-800:]}") from exc
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
+
+    def press(display, window, watch):
+        watch.wait_for(10)
+        hold_key(display, window, "Escape", 0.3)
+        return []
+
+    rc, _, watch = _drive_keyboard_gui(out, press)
     assert rc == 2
     errors = [ln for ln in watch.tail.splitlines() if ln.startswith("swingbullet: error:")]
     assert len(errors) == 1 and "window was closed" in errors[0] and "press q" in errors[0], watch.tail[-600:]
