@@ -74,8 +74,10 @@ def seated():
     return _episodes("seated", SeatedHeuristic, **{"sim.theta0_deg": "0"})  # from rest, as people start
 
 
-# Weights that make every effort term count (the effort preset's defaults leave some at 0).
-ALL_TERMS = FitnessWeights(W_work=0.002, W_switch=1.0, W_step=1.0, muscle_efficiency=0.25)
+# Weights that make every effort term count (the effort preset's defaults leave eq. 72 at 0), with a
+# small E_half: effort-heavy.
+ALL_TERMS = FitnessWeights(W_model=1.0, W_work=1.0, W_switch=500.0, W_step=1.0, muscle_efficiency=0.25,
+                           E_half=20_000.0)
 
 
 @pytest.mark.parametrize("preset", sorted(PRESETS))
@@ -149,7 +151,62 @@ def test_switch_term_counts_posture_switches(standing):
     w = FitnessWeights(W_switch=2.0)
     for name in ("pump", "chatter"):
         r = evaluate("effort", standing[name], w)
-        assert r.terms["switches"] == -2.0 * r.info["posture_switches"]
+        amp = r.terms["amplitude"]
+        assert r.info["effort_J"] == pytest.approx(0.25 * r.info["model_effort_J"] + r.info["metabolic_J"]
+                                                   + 2.0 * r.info["posture_switches"])
+        assert r.terms["switches"] == pytest.approx(-amp * 2.0 * r.info["posture_switches"]
+                                                    / (w.E_half + r.info["effort_J"]))
     # chatter switches every control step, the heuristic about twice per half cycle
     assert evaluate("effort", standing["chatter"], w).info["posture_switches"] > 20 * \
         evaluate("effort", standing["pump"], w).info["posture_switches"]
+
+
+def test_discounted_amplitude_is_a_share_of_the_amplitude():
+    from swingbullet.evolution.fitness import discounted_amplitude
+    t = discounted_amplitude(3600.0, {"a": 30_000.0, "b": 10_000.0, "c": 0.0}, 40_000.0)
+    assert t == {"amplitude": 3600.0, "a": pytest.approx(-1350.0), "b": pytest.approx(-450.0), "c": 0.0}
+    assert sum(t.values()) == pytest.approx(1800.0)  # E = E_half halves the score
+    assert discounted_amplitude(25.0, {"a": 0.0}, 1.0) == {"amplitude": 25.0, "a": 0.0}  # no effort, no discount
+    assert sum(discounted_amplitude(-4.0, {"a": 9.0}, 1.0).values()) == -4.0  # a loss is not shrunk
+    scores = [sum(discounted_amplitude(100.0, {"a": e}, 1e3).values()) for e in (0, 1e2, 1e3, 1e4, 1e6)]
+    assert all(x > y > 0 for x, y in zip(scores, scores[1:]))  # more effort, less score, never below 0
+    for bad in ({"a": -1.0}, {"a": math.nan}):
+        with pytest.raises(ValueError, match="efforts must be >= 0"):
+            discounted_amplitude(1.0, bad, 1.0)
+    with pytest.raises(ValueError, match="e_half must be positive"):
+        discounted_amplitude(1.0, {}, 0.0)
+    with pytest.raises(UserError, match="E_half must be positive"):
+        FitnessWeights.from_mapping({"e_half": "0"})
+
+
+def _shipped_weights(name: str) -> FitnessWeights:
+    from swingbullet.evolution.run_config import config_dir, parse_run_config
+    return parse_run_config((config_dir() / name).read_text(), name).weights
+
+
+@pytest.fixture(scope="module")
+def standing_60s():
+    """The standing rider's evolution episode (60 s from 5 deg), where the subtracted effort made
+    the bang-bang pump score -1.9 against 5.7 for holding still."""
+    world = SwingWorld(load_params("standing", overrides={"sim.theta0_deg": "5"}))
+    world.save()
+    out = {}
+    for name, ctl in [("bangbang", BangBangController(world)), ("heuristic", StandingHeuristic(world)),
+                      ("hold", HoldController(world)), ("jitter1", Jitter(len(world.action_names), 1)),
+                      ("chatter", PostureChatter(world))]:
+        world.restore()
+        out[name] = run_episode(world, ctl, 60.0, energy=True)
+    world.close()
+    return out
+
+
+@pytest.mark.parametrize("weights", ["default", "all-terms", "neat_standing.ini", "neat_standing_effort.ini"])
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+def test_pumping_pays_over_the_standing_evaluation_episode(preset, weights, standing_60s):
+    w = {"default": FitnessWeights(), "all-terms": ALL_TERMS}.get(weights) or _shipped_weights(weights)
+    score = {name: evaluate(preset, rec, w).total for name, rec in standing_60s.items()}
+    for pumper in ("bangbang", "heuristic"):
+        for other in ("hold", "jitter1", "chatter"):
+            assert score[pumper] > score[other], (pumper, other, score)
+    if preset == "effort":  # effort without amplitude: the chatterers score below holding still
+        assert score["jitter1"] < score["hold"] and score["chatter"] < score["hold"], score

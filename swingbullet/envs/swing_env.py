@@ -44,6 +44,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from ..episode import pump_channels
 from ..errors import SimulationBlowup, UserError
 from ..evolution.fitness import NEEDS_COM, FitnessWeights, get_preset
 from ..params import load_params
@@ -143,7 +144,8 @@ class SwingEnv(gym.Env):
                                    for k, s in w.geometry.segments.items()},
                       "rider_mass_kg": w.rider_mass, "control_dt_s": w.control_dt,
                       "joint_lower": [j.lower for j in w.joints], "joint_upper": [j.upper for j in w.joints],
-                      "joint_max_effort": [j.max_effort for j in w.joints]}
+                      "joint_max_effort": [j.max_effort for j in w.joints],
+                      "pump_channels": pump_channels(w)}  # the effort preset counts posture switches
 
     def _record_state(self, k: int, obs: np.ndarray) -> None:
         b, nj, w = self._buf, len(self.world.joints), self.world

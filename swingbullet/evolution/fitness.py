@@ -19,11 +19,27 @@ eq70          (theta_max - theta_init) / n, degrees, n = pumps (length changes)
 eq71          (theta_max - theta_init)^2 / sqrt(n)   (the report's final choice)
 eq73          A theta_max^2 - sum_t E_t, E_t = sum_i B alpha_dot^2 + C alpha_ddot^2 (eq. 72)
 eq74          eq73 - D sum_t |hand-foot gap| (eq. 74, the gap penalised)
-effort        A theta_max^2 - W_model * the rider's model effort (eq. 19 standing, 61
-              seated, positive work for the pendulum) - W_work * metabolic energy (J,
-              swingbullet.effort.metabolic_energy: W+/muscle_efficiency + |W-|/1.2)
-              - W_switch * posture switches - W_step * eq. 72 (B, C)
+effort        A theta_max^2 * E_half / (E_half + E), the amplitude discounted by the
+              episode's effort E, J: E = W_model * the rider's model effort (eq. 19
+              standing, 61 seated, positive work for the pendulum) + W_work * metabolic
+              energy (swingbullet.effort.metabolic_energy: W+/muscle_efficiency + |W-|/1.2)
+              + W_switch * posture switches + W_step * eq. 72 (B, C)
 ============  ==========================================================
+
+Why the effort preset discounts instead of subtracting: a subtracted effort (the
+earlier ``A theta_max^2 - W E``) is a fight between two scales, and whichever grows
+faster with episode length wins. Measured on the standing rider over its 60 s
+evaluation episode from 5 deg, with W_model 0.01/J: the bang-bang pump reached
+71.5 deg (5112) and paid 5114 in eq. 19 effort, so it scored -1.9 against 5.7 for
+holding still, and evolution was taught not to pump. The discount keeps the
+amplitude's sign and order: a rider who spends nothing scores A theta_max^2, every
+joule of effort takes a share E / (E_half + E) of it, so pumping pays whenever it
+multiplies theta_max^2 by more than 1 + E / E_half, and a chatterer, who spends
+effort and gains no amplitude, always scores below holding still. Where E >> E_half
+the score is about A theta_max^2 E_half / E: amplitude squared (about twice the swing
+energy gained, in the rider's units) per joule of effort, the issue's effort per joule
+gained turned upside down; where E << E_half it is the amplitude alone. E_half sets
+where between the two a run sits (``swingbullet pareto`` sweeps it through effort_scale).
 """
 
 from __future__ import annotations
@@ -50,10 +66,13 @@ class FitnessWeights:
     B: float = 0.01  # s^2/rad^2 per control step: rate weight of eq. 72
     C: float = 1e-5  # s^4/rad^2 per control step: acceleration weight of eq. 72
     D: float = 100.0  # 1/m per control step: hand-foot gap penalty of eq. 74
-    W_model: float = 0.01  # 1/J: weight of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
-    W_work: float = 0.0  # 1/J: weight of metabolic energy (effort.metabolic_energy)
-    W_switch: float = 0.0  # fitness per posture switch (pump event, swingbullet.pump_metrics)
-    W_step: float = 0.0  # weight of the per-step effort of eq. 72 (with B, C) in the effort preset
+    # the effort preset's effort E, J, is W_model * model effort + W_work * metabolic + W_switch * switches
+    # + W_step * eq. 72; it discounts the amplitude by E_half / (E_half + E)
+    W_model: float = 0.25  # J/J: share of the modelling group's effort (eq. 19, 61/62; work for the pendulum)
+    W_work: float = 1.0  # J/J: share of metabolic energy (effort.metabolic_energy)
+    W_switch: float = 200.0  # J per posture switch (pump event, swingbullet.pump_metrics)
+    W_step: float = 0.0  # J per unit of the per-step effort of eq. 72 (with B, C)
+    E_half: float = 100_000.0  # J: effort that halves the effort preset's amplitude score
     muscle_efficiency: float = 0.15  # -: mechanical / metabolic energy of positive work (report 0.15; 0.20-0.26 cycling)
 
     @classmethod
@@ -74,6 +93,8 @@ class FitnessWeights:
                 raise UserError(f"{where}: fitness weight {key} must be finite and >= 0, got {val!r}")
         if kw.get("amplitude_cap_deg", 1.0) <= 0:
             raise UserError(f"{where}: amplitude_cap_deg must be positive")
+        if kw.get("E_half", 1.0) <= 0:
+            raise UserError(f"{where}: E_half must be positive (J), got {kw['E_half']!r}")
         if not 0 < kw.get("muscle_efficiency", 0.15) <= 1:
             raise UserError(f"{where}: muscle_efficiency must be in (0, 1], got {kw['muscle_efficiency']!r}")
         return cls(**kw)
@@ -165,11 +186,30 @@ def model_effort(rec: Recording) -> float:
     return get_rider(rec.meta.get("model")).model_effort(rec)
 
 
-def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
-    """A theta_max^2 - W_model model effort - W_work metabolic - W_switch switches - W_step eq. 72.
+def discounted_amplitude(amplitude_term: float, efforts: dict[str, float], e_half: float) -> dict[str, float]:
+    """Named terms of ``amplitude_term * e_half / (e_half + E)``, E = sum of ``efforts`` (J, each >= 0).
 
-    Terms with a zero weight are still reported (as 0) so every run's terms line up;
-    the switch count and eq. 72 are only computed when weighted.
+    Terms: ``amplitude`` (the undiscounted amplitude term) and, per effort name, minus its
+    share of the discount, ``-amplitude_term * E / (e_half + E) * effort / E``; so the terms sum
+    to the discounted score, each effort's term is proportional to its joules, and with no
+    effort every effort term is 0. A negative amplitude term is not discounted further.
+    """
+    if e_half <= 0:
+        raise ValueError(f"e_half must be positive, got {e_half}")
+    if any(not (v >= 0) for v in efforts.values()):  # also refuses nan
+        raise ValueError(f"efforts must be >= 0 J, got {efforts}")
+    total = float(sum(efforts.values()))
+    cut = max(amplitude_term, 0.0) / (e_half + total)  # discount per joule of effort
+    return {"amplitude": float(amplitude_term), **{k: -cut * float(v) for k, v in efforts.items()}}
+
+
+def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
+    """A theta_max^2 * E_half / (E_half + E), E = W_model model effort + W_work metabolic
+    + W_switch switches + W_step eq. 72 (J; see the module docstring and :func:`discounted_amplitude`).
+
+    Terms: ``amplitude`` and each effort's (negative) share of the discount; terms with a zero
+    weight are still reported (as 0) so every run's terms line up. The switch count and eq. 72
+    are only computed when weighted. ``info`` has the raw efforts and ``effort_J`` (E).
     """
     info = _base_info(rec, w)
     amp = info["theta_max_deg"]
@@ -177,11 +217,11 @@ def effort_preset(rec: Recording, w: FitnessWeights) -> FitnessResult:
     metabolic = effort.metabolic_energy(rec, efficiency=w.muscle_efficiency).total
     switches = float(len(posture_switches(rec))) if w.W_switch > 0 else 0.0
     step = _step_effort(rec, w) if w.W_step > 0 else 0.0
+    efforts = {"model_effort": w.W_model * max(me, 0.0), "metabolic": w.W_work * metabolic,
+               "switches": w.W_switch * switches, "effort_eq72": w.W_step * step}
     info.update({"model_effort_J": me, "metabolic_J": metabolic, "posture_switches": switches,
-                 "effort_eq72": step})
-    return FitnessResult({"amplitude": w.A * amp * amp, "model_effort": -w.W_model * me,
-                          "metabolic": -w.W_work * metabolic, "switches": -w.W_switch * switches,
-                          "effort_eq72": -w.W_step * step}, info)
+                 "effort_eq72": step, "effort_J": float(sum(efforts.values()))})
+    return FitnessResult(discounted_amplitude(w.A * amp * amp, efforts, w.E_half), info)
 
 
 # presets that need the energy / centre-of-mass read-outs of the episode (slower to record)
