@@ -106,6 +106,11 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["switches_per_half_cycle_median"]), pa["kind"], f(pa["mean_deg"], ".1f"),
                  f(pa["sd_deg"], ".1f"), f(m["mean_mechanical_power_W"], ".0f"),
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
+        src = m.get("energy_sources") or {}
+        if src.get("com_raising_J") is not None:
+            log.info("  energy sources (Post et al. 2007): raising the centre of mass %.1f J (share %s; half "
+                     "cycles below / above the median amplitude %s / %s), the rest %.1f J", src["com_raising_J"],
+                     f(src["com_share"]), f(src["com_share_low"]), f(src["com_share_high"]), src["other_J"])
     pva = summ.get("pump_phase_vs_amplitude")
     if pva and pva.get("slope_deg_per_deg") is not None:
         log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (seated people: "

@@ -77,6 +77,50 @@ def ideal_bangbang_work(peaks: Sequence[float], l_stand: float, l_squat: float, 
             "efficiency": gained / wp if wp > 0 else math.nan}
 
 
+def energy_sources(rec: Recording) -> dict[str, Any]:
+    """Where the swing energy comes from: raising the rider's centre of mass, or the rest (Post et al. 2007).
+
+    Post, Pijnappels, Beek & Daffertshofer (2007, Motor Control 11, 136) split the energy people pump
+    into that of raising the centre of mass against gravity and the centrifugal load (parametric
+    pumping) and that of rotating the body about the seat (driven oscillation). Here the first is the
+    work of the rider's radial motion, W_com = -integral of m (r theta_dot^2 + g cos theta) r_dot dt
+    (m the rider's mass, r ``rec.com_radius``, theta the recorded swing angle: the whole swing's
+    centre-of-mass line, which the rider's differs from by the seat's share), the work a point mass
+    pumping by its radius alone would add (the m r_ddot r_dot part integrates to the radial kinetic
+    energy, dropped). ``other_J`` = gained - W_com is the rest: rotation about the seat, and whatever
+    the integrator and stops leave. Per complete half cycle (bottom to bottom) the same split, pooled
+    over the half cycles below and above the median amplitude: ``com_share_low`` and ``com_share_high``
+    (W_com / gained in those half cycles; None where they gained nothing), to hold against Post et
+    al.'s finding that the centre-of-mass share grows with amplitude. J, deg, shares dimensionless.
+    """
+    from .segmentation import half_periods
+    t = np.asarray(rec.t, dtype=float)
+    e = np.asarray(rec.energy, dtype=float)
+    r = np.asarray(rec.com_radius, dtype=float)
+    mass = float(rec.meta.get("rider_mass_kg", 0.0))
+    none = {"com_raising_J": None, "other_J": None, "com_share": None, "com_share_low": None,
+            "com_share_high": None, "half_cycles": 0}
+    if t.size < 3 or mass <= 0 or not (np.all(np.isfinite(r)) and np.all(np.isfinite(e))):
+        return none
+    th, thd = np.asarray(rec.theta, dtype=float), np.asarray(rec.theta_dot, dtype=float)
+    power = -mass * (r * thd ** 2 + G * np.cos(th)) * np.gradient(r, t)
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])  # J
+    w_com, gained = float(cum[-1]), float(e[-1] - e[0])
+    ranges = half_periods(th)[1:-1]
+    amp = np.array([np.degrees(np.max(np.abs(th[a:b + 1]))) for a, b in ranges])
+    dw = np.array([cum[b] - cum[a] for a, b in ranges])
+    de = np.array([e[b] - e[a] for a, b in ranges])
+
+    def share(sel: np.ndarray) -> float | None:
+        g = float(de[sel].sum())
+        return float(dw[sel].sum()) / g if sel.any() and g > 0 else None
+
+    med = float(np.median(amp)) if amp.size else 0.0
+    return {"com_raising_J": w_com, "other_J": gained - w_com, "com_share": _ratio(w_com, gained),
+            "com_share_low": share(amp <= med) if amp.size >= 2 else None,
+            "com_share_high": share(amp > med) if amp.size >= 2 else None, "half_cycles": int(amp.size)}
+
+
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b > 0 and math.isfinite(a) else None
 
@@ -94,7 +138,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     mean and sd, deg, and its event kind), ``mean_mechanical_power_W`` (positive work /
     duration), ``mean_metabolic_power_W``, ``metabolic_J`` (W+/efficiency + |W-|/1.2 unless
     given), ``effort_per_joule_gained`` (metabolic J per J of swing energy gained; None if
-    nothing was gained).
+    nothing was gained), ``energy_sources`` (:func:`energy_sources`).
     """
     work = np.asarray(rec.work, dtype=float)
     wp, wn = (float(x) for x in split_work(work))
@@ -128,4 +172,5 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
         "metabolic_J": metabolic_J,
         "swing_energy_gained_J": gained,
         "effort_per_joule_gained": _ratio(metabolic_J, gained),
+        "energy_sources": energy_sources(rec),
     }

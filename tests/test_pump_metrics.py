@@ -79,3 +79,18 @@ def test_phase_vs_amplitude_pairs_each_event_with_the_turning_point_before_it():
         assert p["amplitude_deg"] == pytest.approx(5 + round(p["t_s"]), abs=0.05)  # turning point at t = k
         assert p["angle_past_bottom_deg"] < 0  # before the bottom
     assert d["slope_deg_per_deg"] < 0  # earlier (further from the bottom) as the amplitude grows
+
+
+def test_energy_sources_a_length_pumper_gains_by_raising_its_mass():
+    """The bang-bang pendulum pumps by its radius alone: W_com is nearly all it gains (Post et al.'s
+    parametric part), and a rider who holds still gains and raises nothing."""
+    from swingbullet.pump_metrics import energy_sources
+    _, rec = episode("pendulum", "bangbang", 12.0)
+    src = energy_sources(rec)
+    gained = float(rec.energy[-1] - rec.energy[0])
+    assert gained > 1000.0
+    assert src["com_raising_J"] + src["other_J"] == pytest.approx(gained)
+    assert 0.97 < src["com_share"] < 1.03  # measured 0.991; the rest: the stops and the integrator
+    assert src["half_cycles"] >= 4 and src["com_share_low"] is not None
+    _, still = episode("pendulum", "none", 8.0)
+    assert abs(energy_sources(still)["com_raising_J"]) < 1.0
