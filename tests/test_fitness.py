@@ -184,28 +184,39 @@ def _shipped_weights(name: str) -> FitnessWeights:
     return parse_run_config((config_dir() / name).read_text(), name).weights
 
 
-@pytest.fixture(scope="module")
-def standing_60s():
-    """The standing rider's evolution episode (60 s from 5 deg), where the subtracted effort made
-    the bang-bang pump score -1.9 against 5.7 for holding still."""
-    world = SwingWorld(load_params("standing", overrides={"sim.theta0_deg": "5"}))
+def _evaluation_episodes(model: str, theta0_deg: str, pumpers: dict) -> dict:
+    """60 s episodes of the pumpers, holding still and two chatterers, from ``theta0_deg``."""
+    world = SwingWorld(load_params(model, overrides={"sim.theta0_deg": theta0_deg}))
     world.save()
     out = {}
-    for name, ctl in [("bangbang", BangBangController(world)), ("heuristic", StandingHeuristic(world)),
-                      ("hold", HoldController(world)), ("jitter1", Jitter(len(world.action_names), 1)),
-                      ("chatter", PostureChatter(world))]:
+    n = len(world.action_names)
+    for name, ctl in [*((k, f(world)) for k, f in pumpers.items()), ("hold", HoldController(world)),
+                      ("jitter1", Jitter(n, 1)), ("chatter", PostureChatter(world))]:
         world.restore()
         out[name] = run_episode(world, ctl, 60.0, energy=True)
     world.close()
     return out
 
 
-@pytest.mark.parametrize("weights", ["default", "all-terms", "neat_standing.ini", "neat_standing_effort.ini"])
-@pytest.mark.parametrize("preset", sorted(PRESETS))
-def test_pumping_pays_over_the_standing_evaluation_episode(preset, weights, standing_60s):
-    w = {"default": FitnessWeights(), "all-terms": ALL_TERMS}.get(weights) or _shipped_weights(weights)
-    score = {name: evaluate(preset, rec, w).total for name, rec in standing_60s.items()}
-    for pumper in ("bangbang", "heuristic"):
+@pytest.fixture(scope="module")
+def evaluation_episodes():
+    """The effort configs' evaluation episodes: standing 60 s from 5 deg (where the subtracted effort made
+    the bang-bang pump score -1.9 against 5.7 for holding still), seated 60 s from rest."""
+    return {"standing": _evaluation_episodes("standing", "5", {"bangbang": BangBangController,
+                                                               "heuristic": StandingHeuristic}),
+            "seated": _evaluation_episodes("seated", "0", {"heuristic": SeatedHeuristic})}
+
+
+@pytest.mark.parametrize("weights", ["default", "all-terms", "config"])
+@pytest.mark.parametrize(("model", "preset"), [c for c in SHAKE_CASES if c[0] != "pendulum"])
+def test_pumping_pays_over_the_evaluation_episode(model, preset, weights, evaluation_episodes):
+    """Under every preset and weighting, the pumpers beat holding still and both chatterers over the
+    effort configs' 60 s episodes (config: neat_<model>_effort.ini's weights)."""
+    w = {"default": FitnessWeights(), "all-terms": ALL_TERMS}.get(weights) or \
+        _shipped_weights(f"neat_{model}_effort.ini")
+    recs = evaluation_episodes[model]
+    score = {name: evaluate(preset, rec, w).total for name, rec in recs.items()}
+    for pumper in set(recs) - {"hold", "jitter1", "chatter"}:
         for other in ("hold", "jitter1", "chatter"):
             assert score[pumper] > score[other], (pumper, other, score)
     if preset == "effort":  # effort without amplitude: the chatterers score below holding still
