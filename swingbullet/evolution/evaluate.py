@@ -48,6 +48,7 @@ class EvalSpec:
     neat_text: str | None = None  # NEAT: INI text of the neat sections
     mlp: dict | None = None  # GA: MLPSpec.as_dict()
     representation: dict | None = None  # GA: Representation fields (None: full inputs, continuous outputs)
+    early_stop: bool = True  # end an episode as soon as its fitness is certain (.shortcut; exact)
 
     @property
     def digest(self) -> str:
@@ -60,6 +61,8 @@ class EvalResult:
     terms: dict[str, float] = field(default_factory=dict)
     info: dict[str, float] = field(default_factory=dict)
     status: str = "ok"
+    shortcut: str = ""  # why the episode ended early (.shortcut); then only fitness and terms are exact
+
 
     @property
     def ok(self) -> bool:
@@ -86,6 +89,8 @@ class _Context:
         rep = Representation(**spec.representation) if spec.representation else FULL
         self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
         self.n_actions = len(self.world.action_names)
+        from . import shortcut
+        self.early_stop = spec.early_stop and shortcut.supported(spec, self.n_actions)
         self.preset = get_preset(spec.fitness)
         self.needs_com = spec.fitness in NEEDS_COM and get_rider(spec.model).effort_needs_com
         self.weights = FitnessWeights(**spec.weights)
@@ -98,33 +103,45 @@ class _Context:
             m = spec.mlp or {}
             self.mlp = MLPSpec(tuple(m["sizes"]), m["hidden_activation"], m["output_activation"])
 
-    def controller(self, payload: Any):
+    def controller(self, payload: Any, early_stop: bool = False):
         from .network import MLP
-        from .representation import controller_from_blocks
+        from .representation import controller_from_blocks, encoder_from
         if self.spec.algo == "neat":
             from .neat_run import make_network
             net = make_network(payload, self.neat_config, self.spec.network)
             return controller_from_blocks(net, self.inputs, self.outputs, list_input=True)
-        return controller_from_blocks(MLP(self.mlp, payload), self.inputs, self.outputs)
+        net = MLP(self.mlp, payload)
+        ctl = controller_from_blocks(net, self.inputs, self.outputs)
+        if early_stop:
+            from .shortcut import IdleStop
+            ctl = IdleStop(ctl, net, self.outputs["decoding"], self.outputs["postures"]["actions"][0],
+                           encoder_from(self.inputs).scale)
+        return ctl
 
-    def run(self, payload: Any):
-        """The episode of one genome (a Recording)."""
+    def run(self, payload: Any, early_stop: bool = False):
+        """The episode of one genome (a Recording); ``early_stop``: it may end early (.shortcut)."""
         from ..episode import run_episode
         self.world.restore()
-        return run_episode(self.world, self.controller(payload), self.spec.episode_s, energy=self.needs_com)
+        return run_episode(self.world, self.controller(payload, early_stop), self.spec.episode_s,
+                           energy=self.needs_com)
 
-    def evaluate(self, payload: Any) -> EvalResult:
+    def evaluate(self, payload: Any, full: bool = False) -> EvalResult:
+        """The genome's fitness; ``full``: run the whole episode even where a shortcut applies."""
+        from .shortcut import stopped_idle
         try:
-            rec = self.run(payload)
+            rec = self.run(payload, early_stop=self.early_stop and not full)
         except SimulationBlowup as exc:
             return EvalResult(math.nan, status=f"blowup: {exc}")
-        if not rec.ok:
+        shortcut = ""
+        if stopped_idle(rec.status):
+            shortcut = rec.status
+        elif not rec.ok:
             return EvalResult(math.nan, status=rec.status)
         res = self.preset(rec, self.weights)
         total = res.total
         if not math.isfinite(total):
             return EvalResult(math.nan, res.terms, res.info, status="error: non-finite fitness")
-        return EvalResult(total, res.terms, res.info)
+        return EvalResult(total, res.terms, res.info, shortcut=shortcut)
 
 
 _CONTEXTS: dict[str, _Context] = {}  # per worker process: spec digest -> context
@@ -140,10 +157,10 @@ def _context(spec: EvalSpec) -> _Context:
     return ctx
 
 
-def evaluate_task(spec: EvalSpec, key: int, payload: Any) -> tuple[int, EvalResult]:
-    """Evaluate one genome in this process (the unit of work of every evaluator)."""
+def evaluate_task(spec: EvalSpec, key: int, payload: Any, full: bool = False) -> tuple[int, EvalResult]:
+    """Evaluate one genome in this process (the unit of work of every evaluator); ``full``: no shortcut."""
     try:
-        return key, _context(spec).evaluate(payload)
+        return key, _context(spec).evaluate(payload, full)
     except UserError:
         raise
     except Exception as exc:  # one genome's failure must not end the run

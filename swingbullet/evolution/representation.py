@@ -118,6 +118,11 @@ class SeedFeatures:
             if unit else np.ones(4)
         self.reset()
 
+    @property
+    def scale(self) -> np.ndarray:
+        """The four inputs' scales (each input = its raw value, rad, times this)."""
+        return self._scale.copy()
+
     def reset(self) -> None:
         self._prev: float | None = None
         self._max = 0.0

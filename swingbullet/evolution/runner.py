@@ -33,10 +33,11 @@ from . import checkpoint as ckpt
 from .algorithms import Algorithm, make_algorithm
 from .best_doc import BestDocument
 from .documents import Checkpoint, RunDocument, config_hash, read_json_doc
-from .evaluate import EvalResult, EvalSpec, make_evaluator, worst_fitness
+from .evaluate import EvalResult, EvalSpec, evaluate_task, make_evaluator, worst_fitness
 from .reporters import BaseReporter, CheckpointReporter, ReporterSet, RunState, default_reporters
 from .reporting import generation_row
 from .run_config import RunConfig
+from .shortcut import needs_full_replay
 
 log = logging.getLogger(__name__)
 
@@ -232,6 +233,10 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
         for k in failed:
             log.warning("generation %d genome %s: %s (fitness set to %g)", gen, k, results[k].status, floor)
         row = generation_row(gen, state.evaluations, fitness, results, algo.species())
+        bk = row["best_genome"]
+        if needs_full_replay(results[bk]):  # its info covers only the part of its episode that ran
+            results[bk] = _full_result(evaluator.spec, bk, dict(tasks), results[bk])
+            row = generation_row(gen, state.evaluations, fitness, results, algo.species())
         algo.tell(fitness)
         state.rows.append(row)
         bk = row["best_genome"]
@@ -250,6 +255,18 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
             "best_info": best["doc"]["fitness"]["info"] if best else {},
             "best_replayed_deg": _replayed_amplitude(start, best) if best else math.nan,
             "amplitude_cap_deg": rc.weights.amplitude_cap_deg}
+
+
+def _full_result(spec: EvalSpec, key: int, payloads: dict[int, Any], short: EvalResult) -> EvalResult:
+    """The whole episode of a genome whose episode ended early (in this process): its exact info.
+
+    Its fitness and terms must equal the shortcut's (.shortcut); anything else is a bug, refused.
+    """
+    _, full = evaluate_task(spec, key, payloads[key], full=True)
+    if full.fitness != short.fitness or full.terms != short.terms:
+        raise RuntimeError(f"internal error: genome {key}'s early-ended episode scored {short.fitness!r}, "
+                           f"its whole episode {full.fitness!r} ({short.shortcut})")
+    return full
 
 
 def _replayed_amplitude(start: _Start, best: dict[str, Any]) -> float:
