@@ -43,7 +43,7 @@ def main() -> None:
         ga_cfg = replace(base.ga, population_size=args.genomes, **kw)
         rc = replace(base, ga=ga_cfg)
         spec_mlp = ga_cfg.mlp(4, 1)
-        spec = spec_for(rc, spec_mlp.as_dict())
+        spec = replace(spec_for(rc, spec_mlp.as_dict()), early_stop=False)  # info of whole episodes
         pop = GeneticAlgorithm(ga_cfg, spec_mlp, args.seed).population
         gained = top = chatter = 0
         for k, w in pop.items():

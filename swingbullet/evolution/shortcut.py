@@ -32,7 +32,6 @@ the part that ran, so the runner replays such a genome in full when it is a gene
 
 from __future__ import annotations
 
-import math
 from typing import Any, Sequence
 
 import numpy as np
