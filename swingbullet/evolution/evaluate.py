@@ -16,145 +16,20 @@ seed gives one run on any evaluator.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import hashlib
-import json
 import logging
 import math
 import multiprocessing
 import os
-from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Iterable
 
-from ..errors import SimulationBlowup, UserError
+from ..errors import UserError
+from .context import EvalResult, EvalSpec, _context
 
 log = logging.getLogger(__name__)
 
 Task = tuple[int, Any]
 ProgressFn = Callable[[int], None]
 _CLUSTER_TIMEOUT_S = 5.0  # s: how long to wait for a Dask scheduler before giving up
-
-
-@dataclass(frozen=True)
-class EvalSpec:
-    """What every worker needs, apart from the genome (picklable, small)."""
-    algo: str  # "ga" | "neat"
-    model: str
-    param_overrides: tuple[tuple[str, str], ...]
-    episode_s: float  # s
-    theta0_deg: float | None  # deg; None = the model's sim.theta0_deg
-    fitness: str
-    weights: dict[str, float]
-    network: str = "feedforward"  # NEAT: feedforward | recurrent
-    neat_text: str | None = None  # NEAT: INI text of the neat sections
-    mlp: dict | None = None  # GA: MLPSpec.as_dict()
-    representation: dict | None = None  # GA: Representation fields (None: full inputs, continuous outputs)
-    early_stop: bool = True  # end an episode as soon as its fitness is certain (.shortcut; exact)
-
-    @property
-    def digest(self) -> str:
-        return hashlib.sha1(json.dumps(asdict(self), sort_keys=True, default=str).encode()).hexdigest()
-
-
-@dataclass
-class EvalResult:
-    fitness: float
-    terms: dict[str, float] = field(default_factory=dict)
-    info: dict[str, float] = field(default_factory=dict)
-    status: str = "ok"
-    shortcut: str = ""  # why the episode ended early (.shortcut); then only fitness and terms are exact
-
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
-
-class _Context:
-    """A worker's world, network builder and fitness function for one spec."""
-
-    def __init__(self, spec: EvalSpec) -> None:
-        from ..params import episode_overrides, load_params
-        from ..riders import get_rider
-        from ..world import SwingWorld
-        from .fitness import NEEDS_COM, FitnessWeights, get_preset
-        from .network import MLPSpec, input_transform
-        from .representation import FULL, Representation, io_blocks
-        params = load_params(spec.model, overrides=episode_overrides(spec.param_overrides, spec.episode_s,
-                                                                     spec.theta0_deg))
-        self.spec = spec
-        self.world = SwingWorld(params)
-        self.world.reset(math.radians(params.sim.theta0_deg))
-        self.world.save()
-        self.centre, self.scale = input_transform(self.world)
-        rep = Representation(**spec.representation) if spec.representation else FULL
-        self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
-        self.n_actions = len(self.world.action_names)
-        from . import shortcut
-        self.early_stop = spec.early_stop and shortcut.supported(spec, self.n_actions)
-        self.preset = get_preset(spec.fitness)
-        self.needs_com = spec.fitness in NEEDS_COM and get_rider(spec.model).effort_needs_com
-        self.weights = FitnessWeights(**spec.weights)
-        self.neat_config = None
-        self.mlp = None
-        if spec.algo == "neat":
-            from .neat_run import load_neat_config
-            self.neat_config = load_neat_config(spec.neat_text or "")
-        else:
-            m = spec.mlp or {}
-            self.mlp = MLPSpec(tuple(m["sizes"]), m["hidden_activation"], m["output_activation"])
-
-    def controller(self, payload: Any, early_stop: bool = False):
-        from .network import MLP
-        from .representation import controller_from_blocks, encoder_from
-        if self.spec.algo == "neat":
-            from .neat_run import make_network
-            net = make_network(payload, self.neat_config, self.spec.network)
-            return controller_from_blocks(net, self.inputs, self.outputs, list_input=True)
-        net = MLP(self.mlp, payload)
-        ctl = controller_from_blocks(net, self.inputs, self.outputs)
-        if early_stop:
-            from .shortcut import IdleStop
-            ctl = IdleStop(ctl, net, self.outputs["decoding"], self.outputs["postures"]["actions"][0],
-                           encoder_from(self.inputs).scale)
-        return ctl
-
-    def run(self, payload: Any, early_stop: bool = False):
-        """The episode of one genome (a Recording); ``early_stop``: it may end early (.shortcut)."""
-        from ..episode import run_episode
-        self.world.restore()
-        return run_episode(self.world, self.controller(payload, early_stop), self.spec.episode_s,
-                           energy=self.needs_com)
-
-    def evaluate(self, payload: Any, full: bool = False) -> EvalResult:
-        """The genome's fitness; ``full``: run the whole episode even where a shortcut applies."""
-        from .shortcut import stopped_idle
-        try:
-            rec = self.run(payload, early_stop=self.early_stop and not full)
-        except SimulationBlowup as exc:
-            return EvalResult(math.nan, status=f"blowup: {exc}")
-        shortcut = ""
-        if stopped_idle(rec.status):
-            shortcut = rec.status
-        elif not rec.ok:
-            return EvalResult(math.nan, status=rec.status)
-        res = self.preset(rec, self.weights)
-        total = res.total
-        if not math.isfinite(total):
-            return EvalResult(math.nan, res.terms, res.info, status="error: non-finite fitness")
-        return EvalResult(total, res.terms, res.info, shortcut=shortcut)
-
-
-_CONTEXTS: dict[str, _Context] = {}  # per worker process: spec digest -> context
-
-
-def _context(spec: EvalSpec) -> _Context:
-    ctx = _CONTEXTS.get(spec.digest)
-    if ctx is None:
-        for old in _CONTEXTS.values():
-            old.world.close()
-        _CONTEXTS.clear()
-        ctx = _CONTEXTS[spec.digest] = _Context(spec)
-    return ctx
 
 
 def evaluate_task(spec: EvalSpec, key: int, payload: Any, full: bool = False) -> tuple[int, EvalResult]:
@@ -169,7 +44,31 @@ def evaluate_task(spec: EvalSpec, key: int, payload: Any, full: bool = False) ->
 
 
 def evaluate_chunk(spec: EvalSpec, tasks: list[Task]) -> list[tuple[int, EvalResult]]:
+    """Evaluate several genomes in this process: GA genomes in lockstep (.batch), others one by one.
+
+    The numbers are those of :func:`evaluate_task` for each genome; if the batch fails as a whole,
+    its genomes are evaluated one at a time (so one genome's error costs only that genome).
+    """
+    if len(tasks) > 1:
+        try:
+            ctx = _context(spec)
+            if ctx.batchable:
+                return [(k, r) for (k, _), r in zip(tasks, ctx.evaluate_batch([p for _, p in tasks]))]
+        except UserError:
+            raise
+        except Exception as exc:
+            log.warning("a batch of %d genomes failed (%s): evaluating them one at a time", len(tasks), exc)
     return [evaluate_task(spec, k, p) for k, p in tasks]
+
+
+def _one(task: Callable, spec: EvalSpec, key: int, payload: Any) -> list[tuple[int, EvalResult]]:
+    return [task(spec, key, payload)]
+
+
+def chunks(tasks: list[Task], size: int) -> list[list[Task]]:
+    """``tasks`` in consecutive chunks of at most ``size``."""
+    size = max(1, int(size))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
 class Evaluator:
@@ -181,11 +80,11 @@ class Evaluator:
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out = {}
-        for key, payload in tasks:
-            k, r = evaluate_task(self.spec, key, payload)
-            out[k] = r
+        for chunk in chunks(tasks, self.spec.batch):
+            for k, r in evaluate_chunk(self.spec, chunk):
+                out[k] = r
             if progress:
-                progress(1)
+                progress(len(chunk))
         return out
 
     def close(self) -> None:
@@ -228,17 +127,20 @@ class PoolEvaluator(Evaluator):
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out: dict[int, EvalResult] = {}
-        futures = {self._pool.submit(self.task, self.spec, k, p): (k, p) for k, p in tasks}
+        if self.task is evaluate_task:  # chunks of genomes in lockstep (.batch)
+            futures = {self._pool.submit(evaluate_chunk, self.spec, c): c for c in chunks(tasks, self.spec.batch)}
+        else:  # an injected per-genome function: one genome per job
+            futures = {self._pool.submit(_one, self.task, self.spec, k, p): [(k, p)] for k, p in tasks}
         suspects: list[Task] = []
         for fut in cf.as_completed(futures):
             try:
-                k, r = fut.result()
+                done = fut.result()
             except cf.process.BrokenProcessPool:
-                suspects.append(futures[fut])
+                suspects.extend(futures[fut])
                 continue
-            out[k] = r
+            out.update(done)
             if progress:
-                progress(1)
+                progress(len(done))
         if suspects:
             log.warning("a worker process died; re-running %d genomes one at a time", len(suspects))
             self._pool.shutdown(wait=False, cancel_futures=True)
@@ -318,19 +220,27 @@ class DaskEvaluator(Evaluator):
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
         # the spec is small: sent with each task (scattering it once per call confuses Dask's key reuse)
-        futs = {self._client.submit(evaluate_task, self.spec, k, p, pure=False): k for k, p in tasks}
+        futs = {self._client.submit(evaluate_chunk, self.spec, c, pure=False): c
+                for c in chunks(tasks, self.spec.batch)}
         out: dict[int, EvalResult] = {}
         for fut in as_completed(list(futs)):
-            k = futs[fut]
+            chunk = futs[fut]
             try:
-                _, r = fut.result()
-            except KilledWorker:
-                log.warning("genome %s keeps killing Dask workers: no fitness", k)
-                r = EvalResult(math.nan, status="worker died")
-            out[k] = r
+                out.update(fut.result())
+            except KilledWorker:  # one at a time, so only the genome that kills its worker loses its fitness
+                for k, p in chunk:
+                    out[k] = self._alone(k, p)
             if progress:
-                progress(1)
+                progress(len(chunk))
         return out
+
+    def _alone(self, key: int, payload: Any) -> EvalResult:
+        from distributed.scheduler import KilledWorker
+        try:
+            return self._client.submit(evaluate_task, self.spec, key, payload, pure=False).result()[1]
+        except KilledWorker:
+            log.warning("genome %s keeps killing Dask workers: no fitness", key)
+            return EvalResult(math.nan, status="worker died")
 
     def close(self) -> None:
         self._client.close()

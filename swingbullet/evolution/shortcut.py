@@ -142,7 +142,8 @@ def orbit_boxes(theta: np.ndarray, step0: float, bins: int = BINS) -> tuple[np.n
 class IdleStop:
     """Controller wrapper: ends the episode (EpisodeStopped) once the posture provably never changes.
 
-    ``inner`` is the genome's RepresentedController (binary decoding, seed inputs); ``high`` the
+    ``inner`` is the genome's RepresentedController (binary decoding, seed inputs; None when the
+    actions come from elsewhere and only :meth:`done` is called: .batch); ``high`` the
     high posture's action; ``scale`` the seed encoder's four input scales. Checked at each crossing
     of the vertical once the window since the length last moved holds two of them (at most
     ``MAX_TRIES`` times per episode).
@@ -158,7 +159,8 @@ class IdleStop:
         self.reset()
 
     def reset(self) -> None:
-        self._inner.reset()
+        if self._inner is not None:
+            self._inner.reset()
         self._theta: list[float] = []
         self._length: list[float] = []
         self._first: np.ndarray | None = None
@@ -167,21 +169,28 @@ class IdleStop:
         self._side = 0
         self._crossings: list[int] = []
         self._tries = 0
+        self.reason = ""
 
     def act(self, obs: np.ndarray) -> np.ndarray:
+        a = self._inner.act(obs)
+        if self.done(obs, a):
+            raise EpisodeStopped(self.reason)
+        return a
+
+    def done(self, obs: np.ndarray, a: np.ndarray) -> bool:
+        """Watch one step (``obs`` and the action ``a`` the genome takes on it); True: end the episode here."""
         k = len(self._theta)
         theta = float(obs[0])
         self._theta.append(theta)
         self._length.append(float(obs[2]))
         self._max = max(self._max, abs(theta))
-        a = self._inner.act(obs)
         if self._changed:
-            return a
+            return False
         if self._first is None:
             self._first = a
         elif not np.array_equal(a, self._first):
             self._changed = True
-            return a
+            return False
         side = 1 if theta > 0.0 else (-1 if theta < 0.0 else 0)
         if side and side != self._side:
             if self._side:
@@ -189,10 +198,10 @@ class IdleStop:
                 if len(self._crossings) >= 2 and self._tries < MAX_TRIES:
                     d = self._decision()
                     if d is not None and d == bool(np.array_equal(a, self._high)):
-                        raise EpisodeStopped(f"{STOP_PREFIX}: no length change so far and none possible, "
-                                             f"at step {k}")
+                        self.reason = f"{STOP_PREFIX}: no length change so far and none possible, at step {k}"
+                        return True
             self._side = side
-        return a
+        return False
 
     def _decision(self) -> bool | None:
         """The decision every input the episode can still produce gets (None: not certain)."""

@@ -1,0 +1,189 @@
+"""Several GA genomes evaluated in lockstep in one worker: one PyBullet client each, one matrix product.
+
+A batch of K genomes runs K independent worlds (each its own DIRECT client, as one genome alone
+would: several bodies in one client change each other's results by ~1e-6 rad, README "Speed") and
+steps them together, one control step at a time. The K fixed-structure MLPs are evaluated as one
+stacked matrix product per layer (``(K, 1, n_in) @ (K, n_in, n_out)``), the input encodings and
+output decodings as array operations over the batch. Every number is the one a genome alone gets
+(:func:`swingbullet.episode.run_episode` with its :class:`~.representation.RepresentedController`):
+each row of a stacked product is computed as that genome's own vector-matrix product, and the
+rest is element-wise; ``tests/test_batch.py`` checks whole recordings bit for bit for several
+batch sizes. What the batch saves is Python's per-call overhead of the network and the loop; the
+physics calls stay one per genome.
+
+Episodes that end early (:mod:`.shortcut`, a blow-up) leave the batch; the others go on.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..episode import check_episode_size, pump_channels
+from ..errors import SimulationBlowup
+from ..recording import Recording
+from .network import ACTIVATIONS, MLPSpec
+from .representation import SeedFeatures
+
+log = logging.getLogger(__name__)
+
+
+class BatchNetworks:
+    """K fixed-structure MLPs of one :class:`MLPSpec` as stacked weights; ``forward(x)`` for x (K, n_in)."""
+
+    def __init__(self, spec: MLPSpec, weights: Sequence[np.ndarray]) -> None:
+        w = np.array([np.asarray(v, dtype=float) for v in weights])  # (K, n_weights)
+        if w.ndim != 2 or w.shape[1] != spec.n_weights:
+            raise ValueError(f"expected K x {spec.n_weights} weights, got {w.shape}")
+        self.layers: list[tuple[np.ndarray, np.ndarray]] = []
+        k = 0
+        for a, b in zip(spec.sizes[:-1], spec.sizes[1:]):
+            self.layers.append((np.ascontiguousarray(w[:, k:k + a * b].reshape(-1, a, b)),
+                                np.ascontiguousarray(w[:, k + a * b:k + a * b + b])))
+            k += a * b + b
+        self._hidden = ACTIVATIONS[spec.hidden_activation]
+        self._out = ACTIVATIONS[spec.output_activation]
+
+    def forward(self, x: np.ndarray) -> np.ndarray:
+        """(K, n_out) outputs; row i is exactly ``MLP(spec, weights[i]).activate(x[i])``."""
+        h = x
+        last = len(self.layers) - 1
+        for i, (w, b) in enumerate(self.layers):
+            h = (h[:, None, :] @ w)[:, 0, :] + b
+            h = self._out(h) if i == last else self._hidden(h)
+        return h
+
+
+class BatchController:
+    """The K genomes' controllers (``inputs`` / ``outputs`` blocks of best.json) as array operations."""
+
+    def __init__(self, nets: BatchNetworks, inputs: dict, outputs: dict, k: int) -> None:
+        self._nets = nets
+        self._k = k
+        self._seed = inputs.get("encoding", "full") == "seed"
+        if self._seed:
+            self._scale = SeedFeatures(inputs.get("seed_scale", "unit"), float(inputs["control_dt"])).scale
+        else:
+            self._centre = np.asarray(inputs["centre"], dtype=float)
+            self._scale = np.asarray(inputs["scale"], dtype=float)
+        self._n = len(outputs["names"])
+        self._decoding = outputs.get("decoding", "continuous")
+        if self._decoding != "continuous":
+            high, low = (np.asarray(p, dtype=float) for p in outputs["postures"]["actions"])
+            self._high, self._low = high, low
+        self.reset()
+
+    def reset(self) -> None:
+        self._prev: np.ndarray | None = None
+        self._max = np.zeros(self._k)
+
+    def _features(self, obs: np.ndarray) -> np.ndarray:
+        if not self._seed:
+            return (obs - self._centre) * self._scale
+        theta = obs[:, 0]
+        prev = theta if self._prev is None else self._prev
+        self._max = np.maximum(self._max, np.abs(theta))
+        self._prev = theta.copy()
+        return np.column_stack([np.abs(theta), np.abs(theta - prev), np.abs(prev), self._max]) * self._scale
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """(K, n_actions) actions for the observations ``obs`` (K, n_obs)."""
+        y = self._nets.forward(self._features(obs))
+        y = np.where(np.isnan(y), 0.0, y)
+        if self._decoding == "binary_sign":
+            return np.where((y[:, 0] > 0.0)[:, None], self._high, self._low)
+        if self._decoding == "binary_argmax":
+            return np.where((y[:, 0] >= y[:, 1])[:, None], self._high, self._low)
+        return np.minimum(np.maximum(y[:, :self._n], -1.0), 1.0)
+
+
+def run_lockstep(worlds: Sequence[Any], controller: BatchController, duration: float,
+                 watchers: Sequence[Any | None]) -> list[Recording]:
+    """One episode per world (each from its current state), stepped together; as run_episode(energy=False).
+
+    ``watchers[i]`` (or None): an object whose ``done(obs, action)`` ends world i's episode early
+    (:class:`.shortcut.IdleStop`), recorded as ``run_episode`` records an EpisodeStopped.
+    """
+    kk = len(worlds)
+    w0 = worlds[0]
+    n = check_episode_size(w0, duration)
+    nj = len(w0.joint_names)
+    nobs = 2 + 2 * nj
+    t = np.zeros((kk, n + 1))
+    ob = np.zeros((kk, n + 1, nobs))
+    grip = w0.geometry.grip is not None
+    gap = np.zeros((kk, n + 1)) if grip else np.zeros((kk, 0))
+    target = np.full((kk, n + 1, nj), np.nan)
+    tau, work, tau_sq = (np.zeros((kk, n + 1, nj)) for _ in range(3))
+    fwork = np.zeros((kk, n + 1))
+    dwork, action = np.zeros((kk, n + 1, nj)), np.zeros((kk, n + 1, nj))
+    damping = w0.params.sim.muscles == "python"
+    controller.reset()
+    obs = np.array([w.observation() for w in worlds], dtype=float)
+    status = ["ok"] * kk
+    last = [n] * kk
+    t0 = [w.time for w in worlds]
+    active = list(range(kk))
+    for k in range(n + 1):
+        for i in active:
+            t[i, k] = worlds[i].time - t0[i]
+            ob[i, k] = obs[i]
+            if grip:
+                gap[i, k] = worlds[i].hand_gap()
+        if k == n:
+            break
+        acts = np.minimum(np.maximum(controller.act(obs), -1.0), 1.0)
+        still = []
+        for i in active:
+            a = acts[i]
+            if watchers[i] is not None and watchers[i].done(obs[i], a):
+                status[i] = f"stopped: {watchers[i].reason} at t = {t[i, k]:.2f} s"
+                last[i] = k
+                continue
+            action[i, k] = a
+            world = worlds[i]
+            try:
+                tau[i, k + 1], work[i, k + 1], tau_sq[i, k + 1], fwork[i, k + 1] = world.step(a)
+            except SimulationBlowup as exc:
+                status[i] = f"blowup: {exc}"
+                log.warning("simulation stopped early: %s", exc)
+                last[i] = k
+                continue
+            if damping:
+                dwork[i, k + 1] = world.last_damping_work
+            target[i, k + 1] = world.target
+            obs[i] = world.observation()
+            still.append(i)
+        active = still
+    return [_recording(worlds[i], n, last[i], status[i], t[i], ob[i], gap[i], target[i], tau[i], work[i],
+                       tau_sq[i], fwork[i], action[i], dwork[i]) for i in range(kk)]
+
+
+def _recording(world: Any, n: int, last: int, status: str, t, ob, gap, target, tau, work, tau_sq, fwork, action,
+               dwork) -> Recording:
+    """One genome's Recording, cut and filled exactly as run_episode does."""
+    nj = len(world.joint_names)
+    en = np.full(n + 1, np.nan)
+    com_r = np.full(n + 1, np.nan)
+    if status != "ok":
+        cut = slice(0, last + 1)
+        t, ob, en, com_r = t[cut], ob[cut], en[cut], com_r[cut]
+        target, tau, work, tau_sq, fwork, action, dwork = (
+            x[cut] for x in (target, tau, work, tau_sq, fwork, action, dwork))
+        gap = gap[cut] if gap.size else gap
+    else:
+        action[n] = action[n - 1] if n > 0 else action[n]
+    theta, theta_dot = ob[:, 0].copy(), ob[:, 1].copy()
+    q, qd = ob[:, 2:2 + nj].copy(), ob[:, 2 + nj:2 + 2 * nj].copy()
+    units = tuple(j.unit for j in world.joints)
+    meta = {"model": world.model, "parameters": world.params.as_dict(),
+            "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
+                         for k, s in world.geometry.segments.items()},
+            "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
+            "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
+            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
+    return Recording(t.copy(), theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target.copy(),
+                     tau.copy(), work.copy(), tau_sq.copy(), fwork.copy(), action.copy(),
+                     gap.copy() if gap.size else np.zeros(0), meta, status, pd_damping_work=dwork.copy())
