@@ -65,6 +65,11 @@ def _one(task: Callable, spec: EvalSpec, key: int, payload: Any) -> list[tuple[i
     return [task(spec, key, payload)]
 
 
+def batch_size(spec: EvalSpec) -> int:
+    """Genomes per job: ``spec.batch`` for the GA (lockstep, .batch), 1 for NEAT (one network at a time)."""
+    return max(1, int(spec.batch)) if spec.algo == "ga" else 1
+
+
 def chunks(tasks: list[Task], size: int) -> list[list[Task]]:
     """``tasks`` in consecutive chunks of at most ``size``."""
     size = max(1, int(size))
@@ -80,7 +85,7 @@ class Evaluator:
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out = {}
-        for chunk in chunks(tasks, self.spec.batch):
+        for chunk in chunks(tasks, batch_size(self.spec)):
             for k, r in evaluate_chunk(self.spec, chunk):
                 out[k] = r
             if progress:
@@ -128,7 +133,8 @@ class PoolEvaluator(Evaluator):
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out: dict[int, EvalResult] = {}
         if self.task is evaluate_task:  # chunks of genomes in lockstep (.batch)
-            futures = {self._pool.submit(evaluate_chunk, self.spec, c): c for c in chunks(tasks, self.spec.batch)}
+            futures = {self._pool.submit(evaluate_chunk, self.spec, c): c
+                       for c in chunks(tasks, batch_size(self.spec))}
         else:  # an injected per-genome function: one genome per job
             futures = {self._pool.submit(_one, self.task, self.spec, k, p): [(k, p)] for k, p in tasks}
         suspects: list[Task] = []
@@ -221,7 +227,7 @@ class DaskEvaluator(Evaluator):
         from distributed.scheduler import KilledWorker
         # the spec is small: sent with each task (scattering it once per call confuses Dask's key reuse)
         futs = {self._client.submit(evaluate_chunk, self.spec, c, pure=False): c
-                for c in chunks(tasks, self.spec.batch)}
+                for c in chunks(tasks, batch_size(self.spec))}
         out: dict[int, EvalResult] = {}
         for fut in as_completed(list(futs)):
             chunk = futs[fut]
