@@ -7,7 +7,9 @@ prints them. (They were first measured at a346a89 and re-measured at e1552ea,
 where f123c52 had summed the step work as t * (v_mean dt) instead of
 (t v_mean) dt; the implicit muscles changed every run's physics. The torque-mode
 run states sim.physics_hz = 960, the humanoids' former default, since torque mode
-now refuses a coarser rate.) A change
+now refuses a coarser rate.) Re-measured on branch i9 (issue 9) when the defaults changed
+to converge in the physics step: the standing rider on a rod at 300 Hz, the seated rider at 480 Hz
+(``swingbullet validate``'s convergence and joint_stops rows); the standing chain run was added. A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -38,6 +40,7 @@ SIMULATIONS = {
     "pendulum_flywheel": ["--model", "pendulum", "--controller", "heuristic", "--duration", "3",
                           "--param", "pendulum.flywheel=true"],
     "standing_heuristic": ["--model", "standing", "--controller", "heuristic", "--duration", "2"],
+    "standing_chain": ["--model", "standing", "--controller", "heuristic", "--duration", "2", "--swing", "chain"],
     "standing_rod_torque": ["--model", "standing", "--controller", "heuristic", "--duration", "1.5",
                             "--swing", "rod", "--param", "sim.control_mode=torque",
                             "--param", "sim.physics_hz=960"],
@@ -84,76 +87,83 @@ def replay_summary(run_dir: Path, tmp: Path) -> dict:
     return got
 
 
-# Measured at 2551297 (main after the implicit muscles; see the module docstring).
+# Measured on branch i9 after the default changes (see the module docstring).
 REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
-                                             '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
-                                             '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
-                              'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches\n'
-                                           '0,4,4.526915331920902,0.15766724241770036,2.8958181420954596,3,-3.457256777993649,-2.708469135330204,-1.5852876713350361,-0.21949479212822587,1.5234601216245105,3.3255332478023463,0,8.076804676735495,6.157501612581918,-3.549889344814593,-5.999834370164219,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n'
-                                           '1,8,4.526915331920902,1.8088123528662305,1.97786887585122,3,-0.8920660499989808,-0.2927604436863377,0.6061979657826267,1.8002000647715004,3.0028144518551043,3.917274979894583,0,8.076804676735495,4.927183208349053,-3.549889344814593,-3.118370855482823,-0.0,0.0,-0.0,0.0,0.0,0.0,2.841971969730788,0.6755519972471248,0.0,354.9889344814593,1236.3119971202839,0.0\n',
-                              'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
-                                               '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
-                                               '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
-                              'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,species,species_sizes\n'
-                                               '0,4,-5.9453492040758285,-15.869626725858886,7.664850931796232,3,-26.595363787145384,-24.23290525030376,-20.68921744504132,-15.468896956107168,-10.649306236924737,-7.826932017215391,0,25.68409635106406,25.089305967450535,-31.62944555513989,-40.95893269330942,-0.0,0.0,-0.0,0.0,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,0.0,1,1:4\n'},
-                   'replay': {'final_energy_J': 1216.7965979389373,
-                              'fitness_replayed': -16.80278527584135,
-                              'initial_energy_J': 1155.2934268149447,
-                              'max_amplitude_deg': 5.733143807487999,
-                              'max_energy_balance_error_J': 149.77670728251715,
-                              'model_effort_J': 4918.121177774412,
-                              'negative_work_J': -2259.455865707571,
-                              'positive_work_J': 2469.592672170092,
-                              'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
-                                                       'count': 2,
-                                                       'phase_mean_deg': 128.21841262411203},
-                                             'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
-                                                       'count': 2,
-                                                       'phase_mean_deg': 135.79656934472126}},
-                              'pumps': 6,
-                              'reference_max_deg': 7.166230664017963},
-                   'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
-                                                      'initial_energy_J': 1399.801977965579,
-                                                      'max_amplitude_deg': 35.25022668216763,
-                                                      'max_energy_balance_error_J': 490.95829372428307,
-                                                      'negative_work_J': -6727.865718420652,
-                                                      'positive_work_J': 7036.485221836495,
-                                                      'pumps': 6},
-                                'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
-                                                      'initial_energy_J': 1599.727876539335,
-                                                      'max_amplitude_deg': 15.192102022553222,
-                                                      'max_energy_balance_error_J': 255.22693891393072,
-                                                      'negative_work_J': -3595.50989997732,
-                                                      'positive_work_J': 3678.0433009746193,
-                                                      'pumps': 3},
-                                'seated_arms': {'final_energy_J': 672.1795916741864,
-                                                'initial_energy_J': 607.185682984628,
-                                                'max_amplitude_deg': 9.943641436078646,
-                                                'max_energy_balance_error_J': 3.261314342780011,
-                                                'negative_work_J': -197.71293201345958,
-                                                'positive_work_J': 265.28316678096525,
-                                                'pumps': 1},
-                                'seated_heuristic': {'final_energy_J': 547.0428443457516,
-                                                     'initial_energy_J': 578.3317223959456,
-                                                     'max_amplitude_deg': 11.123786322802916,
-                                                     'max_energy_balance_error_J': 54.3958004371008,
-                                                     'negative_work_J': -222.9850369133561,
-                                                     'positive_work_J': 245.13166723481254,
-                                                     'pumps': 3},
-                                'standing_heuristic': {'final_energy_J': 1187.8655008372962,
-                                                       'initial_energy_J': 1164.49201247562,
-                                                       'max_amplitude_deg': 11.966170783427236,
-                                                       'max_energy_balance_error_J': 55.605461472538366,
-                                                       'negative_work_J': -1980.575519080244,
-                                                       'positive_work_J': 2044.2368633314472,
-                                                       'pumps': 4},
-                                'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
-                                                        'initial_energy_J': 1164.4920124294893,
-                                                        'max_amplitude_deg': 14.439922972825476,
-                                                        'max_energy_balance_error_J': 2160.393046592092,
-                                                        'negative_work_J': -2162.8155426094045,
-                                                        'positive_work_J': 4288.564944974461,
-                                                        'pumps': 3}}}
+                           '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
+                           '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
+            'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches\n'
+                         '0,4,5.820132080103177,-2.1944483518336804,8.040124516343457,3,-15.484904075816626,-11.119214082767396,-4.570679093193554,0.443489294189364,2.8197200355492376,4.619967262281602,0,9.357612381877546,5.2404996390411345,-3.53748030177437,-7.434947990874815,-0.0,0.0,-0.0,0.0,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0\n'
+                         '1,8,5.820132080103177,2.7514254839933376,2.3313794759199458,3,-0.6448557456049132,0.2411780195646519,1.5702286673189993,2.915212800737543,4.096409617411881,5.130643095026659,0,9.357612381877546,5.78561903225665,-3.53748030177437,-3.0341935482633136,-0.0,0.0,-0.0,0.0,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0\n',
+            'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                             '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
+                             '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
+            'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,species,species_sizes\n'
+                             '0,4,-0.7594803906825369,-18.00187757174557,17.618670093333918,4,-47.4876729455552,-36.82361658344626,-20.827532040282865,-11.880178475372274,-9.054524006834981,-4.077497837143513,0,24.953414805479344,25.054617066448667,-25.71289519616188,-43.05649463819424,-0.0,0.0,-0.0,0.0,0.0,0.0,4.9953393083432625,5.0000000002087885,2.0,2571.289519616188,7197.242808896524,0.0,1,1:4\n'},
+ 'replay': {'final_energy_J': 964.9616973790966,
+            'fitness_replayed': -1.076740343777633,
+            'initial_energy_J': 1155.293426769199,
+            'max_amplitude_deg': 5.0000000002087885,
+            'max_energy_balance_error_J': 50.95871321889831,
+            'model_effort_J': 2603.0155149256975,
+            'negative_work_J': -1187.1457443001573,
+            'positive_work_J': 1042.3741681487818,
+            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -0.6323606933075362,
+                                     'count': 8,
+                                     'phase_mean_deg': 115.31393728033838},
+                           'stand': {'angle_past_bottom_mean_deg': -1.3772293046516517,
+                                     'count': 8,
+                                     'phase_mean_deg': 127.72026228834892}},
+            'pumps': 10,
+            'reference_max_deg': 6.25356642737373},
+ 'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
+                                    'initial_energy_J': 1399.801977965579,
+                                    'max_amplitude_deg': 35.25022668216763,
+                                    'max_energy_balance_error_J': 490.95829372428307,
+                                    'negative_work_J': -6727.865718420652,
+                                    'positive_work_J': 7036.485221836495,
+                                    'pumps': 6},
+              'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
+                                    'initial_energy_J': 1599.727876539335,
+                                    'max_amplitude_deg': 15.192102022553222,
+                                    'max_energy_balance_error_J': 255.22693891393072,
+                                    'negative_work_J': -3595.50989997732,
+                                    'positive_work_J': 3678.0433009746193,
+                                    'pumps': 3},
+              'seated_arms': {'final_energy_J': 673.5129340208571,
+                              'initial_energy_J': 607.185682984628,
+                              'max_amplitude_deg': 9.943641436078646,
+                              'max_energy_balance_error_J': 1.6956747006763777,
+                              'negative_work_J': -194.30033016685417,
+                              'positive_work_J': 261.96704701604625,
+                              'pumps': 1},
+              'seated_heuristic': {'final_energy_J': 545.9409639285135,
+                                   'initial_energy_J': 578.3317223959456,
+                                   'max_amplitude_deg': 11.06731074289117,
+                                   'max_energy_balance_error_J': 48.48609534123058,
+                                   'negative_work_J': -226.886933714031,
+                                   'positive_work_J': 242.50188905976074,
+                                   'pumps': 3},
+              'standing_chain': {'final_energy_J': 1190.8056094301892,
+                                 'initial_energy_J': 1164.49201247562,
+                                 'max_amplitude_deg': 11.82467237229112,
+                                 'max_energy_balance_error_J': 46.14098931282331,
+                                 'negative_work_J': -1976.7106700574611,
+                                 'positive_work_J': 2037.4096609766016,
+                                 'pumps': 4},
+              'standing_heuristic': {'final_energy_J': 1164.823780939939,
+                                     'initial_energy_J': 1164.4920124294893,
+                                     'max_amplitude_deg': 10.574146336194586,
+                                     'max_energy_balance_error_J': 2.3243557886236914,
+                                     'negative_work_J': -1792.5115734703568,
+                                     'positive_work_J': 1794.6023966384405,
+                                     'pumps': 4},
+              'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
+                                      'initial_energy_J': 1164.4920124294893,
+                                      'max_amplitude_deg': 14.439922972825476,
+                                      'max_energy_balance_error_J': 2160.393046592092,
+                                      'negative_work_J': -2162.8155426094045,
+                                      'positive_work_J': 4288.564944974461,
+                                      'pumps': 3}}}
 
 
 @pytest.mark.parametrize("name", sorted(SIMULATIONS))

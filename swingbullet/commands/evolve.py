@@ -48,12 +48,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _default_swing(model: str) -> str | None:
+    """The model's default swing.kind (None for a model without a swing section)."""
+    from ..params import load_params
+    swing = load_params(model).sections.get("swing")
+    return None if swing is None else swing.kind
+
+
 def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list[str]:
     """The configuration flags given with --resume whose values differ from the run's (named with both values)."""
     diff = []
     pairs = [("algo", args.algo, rc.algo), ("model", args.model, rc.model), ("network", args.network, rc.network),
              ("fitness", args.fitness, rc.fitness), ("seed", args.seed, seed),
-             ("swing", args.swing, rc.param_overrides.get("swing.kind", "chain" if args.swing else None))]
+             ("swing", args.swing, rc.param_overrides.get("swing.kind", _default_swing(rc.model) if args.swing else None))]
     for name, given, have in pairs:
         if given is not None and given != have:
             diff.append(f"--{name} {given} (the run's: {have})")

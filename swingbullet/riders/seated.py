@@ -9,7 +9,7 @@ import numpy as np
 
 from ..controllers import TwoPostureController
 from ..errors import UserError
-from ..params import HumanoidSimParams, SwingParams, param
+from ..params import SeatedSimParams, SwingParams, param
 from ..posture import solve_seated_arms
 from ..urdf_builder import build_seated
 from .base import (Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider, max_accel_param, max_speed_param,
@@ -68,7 +68,7 @@ class SeatedRider(SwingRider):
 
     name = "seated"
     description = "seated rider (report table 5), arms on the chain optional"
-    sections = {"sim": HumanoidSimParams, "swing": SwingParams, "seated": SeatedParams}
+    sections = {"sim": SeatedSimParams, "swing": SwingParams, "seated": SeatedParams}
     postures = ("upright", "lean")
     start_posture = "upright"
     pump_event = "lean back"
