@@ -45,7 +45,8 @@ def test_modes_grow_with_links_and_rate_needed():
 
 
 @pytest.mark.parametrize("argv,match", [
-    (["--model", "seated", "--links", "8"], "at least 480"),
+    (["--model", "seated", "--links", "16"], "at least 960"),
+    (["--model", "standing", "--swing", "rod", "--links", "3"], "needs a chain"),
     (["--model", "standing", "--links", "4"], "swing.links"),
     (["--model", "seated", "--param", "sim.muscles=implicit"], "sim.muscles must be one of"),
     (["--model", "pendulum", "--param", "sim.physics_hz=60"], "too coarse for the implicit muscles"),

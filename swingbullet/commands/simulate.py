@@ -71,9 +71,12 @@ def params_from_args(args: argparse.Namespace, model: str | None = None, base: d
             on_swing = [n for n, r in RIDERS.items() if "swing" in r.sections]
             raise UserError(f"--swing and --links apply to the riders on a swing ({', '.join(on_swing)}); the "
                             f"{model} model has no swing.* parameters")
+        if args.links is not None and args.swing == "rod":
+            raise UserError(f"--links {args.links} needs a chain: drop --swing rod or use --swing chain")
         if args.swing is not None:
             overrides["swing.kind"] = args.swing
-        if args.links is not None:
+        if args.links is not None:  # links imply a chain (the standing rider's default swing is a rod)
+            overrides["swing.kind"] = "chain"
             overrides["swing.links"] = str(args.links)
     if args.duration is not None:
         overrides["sim.duration"] = str(args.duration)
