@@ -9,7 +9,7 @@ import numpy as np
 
 from ..controllers import BangBangController, TwoPostureController
 from ..errors import UserError
-from ..params import StandingSimParams, StandingSwingParams, param
+from ..params import HumanoidSimParams, SwingParams, param
 from ..posture import solve_standing
 from ..urdf_builder import build_standing
 from .base import EpisodeDefaults, PhaseStatement, SwingRider, max_accel_param, max_speed_param, muscle_tau_param
@@ -89,7 +89,7 @@ class StandingRider(SwingRider):
 
     name = "standing"
     description = "stickman standing on the seat, hands on the rope"
-    sections = {"sim": StandingSimParams, "swing": StandingSwingParams, "standing": StandingParams}
+    sections = {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams}
     postures = ("stand", "squat")
     start_posture = "stand"
     pump_event = "stand"
