@@ -175,3 +175,35 @@ def test_action_repeat_holds_the_action_and_keeps_the_return(preset):
         _make("seated", action_repeat=0)
     env.close()
     ref.close()
+
+
+def test_phase_observation():
+    """phase_obs=True appends the swing's phase on the unit circle: theta = a cos psi, theta_dot = -a omega sin psi."""
+    env = _make("standing", episode_s=3.0, theta0_deg=5.0, fitness="eq71", action_type="discrete", phase_obs=True)
+    raw = _make("standing", episode_s=3.0, theta0_deg=5.0, fitness="eq71", action_type="discrete")
+    assert env.observation_names == raw.observation_names + ("phase_cos", "phase_sin")
+    assert env.observation_space.shape == (raw.observation_space.shape[0] + 2,)
+    obs, _ = env.reset(seed=0)
+    obs_raw, _ = raw.reset(seed=0)
+    omega = math.sqrt(9.81 / env.params.swing.length)
+    done = False
+    while not done:
+        n = len(obs_raw)
+        np.testing.assert_array_equal(obs[:n], obs_raw)
+        a = math.hypot(obs_raw[0], obs_raw[1] / omega)
+        assert obs[n] == pytest.approx(obs_raw[0] / a, abs=1e-12)
+        assert obs[n + 1] == pytest.approx(-obs_raw[1] / (omega * a), abs=1e-12)
+        assert math.hypot(obs[n], obs[n + 1]) == pytest.approx(1.0, abs=1e-12)
+        assert env.observation_space.contains(obs)
+        act = 0 if obs[0] * obs[1] >= 0 else 1
+        obs, _, term, trunc, _ = env.step(act)
+        obs_raw, *_ = raw.step(act)
+        done = term or trunc
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env)
+    assert [str(w.message) for w in caught] == []
+    with pytest.raises(UserError, match="phase_obs must be true or false"):
+        _make("standing", phase_obs="yes")
+    env.close()
+    raw.close()

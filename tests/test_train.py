@@ -81,6 +81,20 @@ def test_ppo_run_writes_its_outputs(tmp_path):
     assert (out / "last.zip").is_file() and (out / "learning.png").is_file()
 
 
+def test_phase_obs_run_replays_its_evaluation(tmp_path):
+    """--phase-obs: the policy sees the phase in training and in replay, which repeats best.zip's evaluation."""
+    out = tmp_path / "ppo"
+    assert main(["train", "--algo", "ppo", "--model", "standing", "--actions", "discrete", "--fitness", "eq73",
+                 "--phase-obs", "--episode", "2", "--theta0", "10", "--steps", "480", "--out", str(out)]) == 0
+    doc = json.loads((out / "run.json").read_text())
+    assert doc["config"]["phase_obs"] is True and doc["observation_names"][-2:] == ["phase_cos", "phase_sin"]
+    assert main(["replay", str(out), "--out", str(tmp_path / "r")]) == 0
+    summ = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert doc["best"]["return"] != 0
+    assert summ["fitness_replayed"]["total"] == pytest.approx(doc["best"]["return"], rel=1e-12)
+    assert main(["train", "--out", str(out), "--resume", "--phase-obs"]) == 2
+
+
 @pytest.mark.parametrize("argv,message", [
     (["--algo", "a2c"], "unknown algorithm 'a2c'"),
     (["--algo", "dqn", "--actions", "continuous"], "dqn needs a discrete action space"),

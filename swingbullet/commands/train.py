@@ -3,8 +3,10 @@
 Algorithms (presets in swingbullet.rl.algos): dqn (the report's DQN, section 4.4,
 discrete actions: table 8 for the seated rider, stand / squat otherwise), ddpg
 (the report's, section 4.5), ppo and sac (SB3 defaults), the last three on the
-world's continuous actions. The reward is the fitness preset split over the
-steps, so an episode's return is the preset's fitness of the episode.
+world's continuous actions. --phase-obs adds the swing's phase to the
+observation (what a policy that pumps by phase needs at every amplitude). The
+reward is the fitness preset split over the steps, so an episode's return is the
+preset's fitness of the episode.
 
 Writes learning.csv (every training episode: steps, return and its terms,
 amplitude, wall time), eval.csv (deterministic evaluations), learning.png,
@@ -50,6 +52,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "the others continuous)")
     p.add_argument("--action-repeat", type=_positive_int, metavar="K",
                    help="frame skip: hold each action for K control steps (default 1)")
+    p.add_argument("--phase-obs", action="store_true", default=None,
+                   help="append the swing's phase (phase_cos, phase_sin: amplitude-free) to the observation")
     p.add_argument("--episode", type=float, help="episode length, s")
     p.add_argument("--theta0", type=float, help="start angle, deg")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
@@ -73,16 +77,18 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
     cfg = None
     if args.resume:
-        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "episode", "theta0",
-                             "seed")
+        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "phase_obs",
+                             "episode", "theta0", "seed")
                  if getattr(args, n) is not None] + (["param"] if args.param else [])
         if fixed:
-            raise UserError(f"--resume continues the run as it was configured; drop "
-                            f"{', '.join('--' + f for f in fixed)} (only --steps and --workers apply)")
+            flags = ", ".join("--" + f.replace("_", "-") for f in fixed)
+            raise UserError(f"--resume continues the run as it was configured; drop {flags} (only --steps and "
+                            f"--workers apply)")
     else:
         cfg = load_config(args.config)
         over = {k: v for k, v in (("algo", args.algo), ("model", args.model), ("fitness", args.fitness),
                                   ("action_type", args.actions), ("action_repeat", args.action_repeat),
+                                  ("phase_obs", args.phase_obs),
                                   ("episode_s", args.episode),
                                   ("theta0_deg", args.theta0), ("steps", args.steps), ("seed", args.seed),
                                   ("workers", args.workers)) if v is not None}

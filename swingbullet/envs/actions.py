@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from ..constants import G
 from ..errors import UserError
 from ..params import Params
 from ..world import SwingWorld
@@ -34,6 +35,44 @@ def observation_space(world: SwingWorld, params: Params) -> spaces.Box:
 def clip_observation(obs: np.ndarray, space: spaces.Box) -> np.ndarray:
     o = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
     return np.clip(o, space.low, space.high)
+
+
+PHASE_NAMES = ("phase_cos", "phase_sin")  # the phase observations appended with phase_obs=True
+
+
+class ObservationMap:
+    """The world's observation -> the env's: clipped to the documented bounds, and with
+    ``phase=True`` two more entries, the swing's phase on the unit circle.
+
+    With ``omega = sqrt(g / swing.length)`` (rad/s, the small-angle rate of a point
+    mass at the seat) and ``a = sqrt(theta^2 + (theta_dot / omega)^2)`` (rad, the
+    amplitude of a harmonic swing through this state): ``phase_cos = theta / a``,
+    ``phase_sin = -theta_dot / (omega a)``, i.e. theta = a cos(psi) and
+    theta_dot = -a omega sin(psi); both 0 at rest (a = 0). They do not shrink with
+    the amplitude as theta and theta_dot do, so a policy that pumps by phase (stand
+    at the bottom, squat at the ends: Wirkus, Rand & Ruina 1998) works alike at
+    5 deg and at 60 deg. Shared by the env and the policy replayer.
+    """
+
+    def __init__(self, world: SwingWorld, params: Params, phase: bool = False) -> None:
+        self.phase = bool(phase)
+        self._raw = observation_space(world, params)
+        self.omega = math.sqrt(G / params.swing.length)  # rad/s
+        self.names = tuple(world.observation_names) + (PHASE_NAMES if self.phase else ())
+        if self.phase:
+            lo, hi = np.append(self._raw.low, [-1.0, -1.0]), np.append(self._raw.high, [1.0, 1.0])
+            self.space = spaces.Box(lo, hi, dtype=np.float64)
+        else:
+            self.space = self._raw
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        o = clip_observation(obs, self._raw)
+        if not self.phase:
+            return o
+        x, y = float(o[0]), -float(o[1]) / self.omega
+        a = math.hypot(x, y)
+        c, s = (x / a, y / a) if a > 1e-12 else (0.0, 0.0)
+        return np.append(o, [min(1.0, max(-1.0, c)), min(1.0, max(-1.0, s))])
 
 
 class ActionMap:

@@ -8,6 +8,9 @@ theta_dot         its rate, rad/s                             [-20, 20]
 <joint>_q         each actuated joint's position, rad (m)      joint range +- 0.5 rad (0.5 m);
                                                               +- 4 pi rad with sim.limits=false
 <joint>_qd        its rate, rad/s (m/s)                       [-50, 50]
+phase_cos         with ``phase_obs=True``: the swing's phase   [-1, 1]
+phase_sin         (``actions.ObservationMap``), theta =       [-1, 1]
+                  a cos(psi), theta_dot = -a omega sin(psi)
 ================  ==========================================  ==================
 
 Actions: ``action_type="continuous"``: ``Box(-1, 1, (J,))``, the world's own
@@ -50,7 +53,7 @@ from ..params import load_params
 from ..recording import Recording
 from ..riders import get_rider
 from ..world import SwingWorld
-from .actions import ActionMap, clip_observation, observation_space
+from .actions import ActionMap, ObservationMap
 from .reward import PrefixScore
 
 GENERIC_INTERVAL_S = 0.25  # s: evaluation interval of presets without a streaming form
@@ -73,6 +76,7 @@ class SwingEnv(gym.Env):
         reward_interval: control steps between evaluations of presets without a streaming
             form (default: 0.25 s worth); ignored for streaming presets (every step).
         action_repeat: control steps each env action is held for (frame skip; 1: every step).
+        phase_obs: append the swing's phase (``phase_cos``, ``phase_sin``) to the observation.
         render_mode: None | "rgb_array" (320x240 TinyRenderer frames, the GIF camera).
     """
 
@@ -82,7 +86,7 @@ class SwingEnv(gym.Env):
                  episode_s: float | None = None, theta0_deg: float | None = None, theta0_noise_deg: float = 0.0,
                  fitness: str | None = None, weights: dict[str, float] | None = None,
                  action_type: str = "continuous", reward_interval: int | None = None,
-                 action_repeat: int = 1, render_mode: str | None = None) -> None:
+                 action_repeat: int = 1, phase_obs: bool = False, render_mode: str | None = None) -> None:
         defaults = get_rider(model).episode_defaults
         d_fit, d_ep, d_th = defaults.fitness, defaults.episode_s, defaults.theta0_deg
         self.model = model
@@ -114,8 +118,12 @@ class SwingEnv(gym.Env):
         interval = reward_interval or max(1, int(round(GENERIC_INTERVAL_S / w.control_dt)))
         self.score = PrefixScore(self.fitness, self.weights, interval)
         self._needs_com = self.fitness in NEEDS_COM and self.world.rider.effort_needs_com
-        self.observation_names = w.observation_names
-        self.observation_space = observation_space(w, self.params)
+        if not isinstance(phase_obs, bool):
+            raise UserError(f"phase_obs must be true or false, got {phase_obs!r}")
+        self.phase_obs = phase_obs
+        self._obs = ObservationMap(w, self.params, phase_obs)
+        self.observation_names = self._obs.names
+        self.observation_space = self._obs.space
         self._actions = ActionMap(w, self.params, action_type)
         self.action_space = self._actions.space
         self.action_names = self._actions.names
@@ -250,7 +258,7 @@ class SwingEnv(gym.Env):
                 "status": self._status}
 
     def _clip(self, obs: np.ndarray) -> np.ndarray:
-        return clip_observation(obs, self.observation_space)
+        return self._obs(obs)
 
     def render(self):
         if self.render_mode != "rgb_array":

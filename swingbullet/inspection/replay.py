@@ -41,7 +41,8 @@ def controller_for(genome: Genome, world: Any):
     if genome.policy is not None:
         from ..rl.policy import PolicyController
         return PolicyController(genome.policy, world, genome.doc["action_type"], genome.doc.get("action_repeat", 1),
-                                deterministic=genome.doc.get("deterministic", True))
+                                deterministic=genome.doc.get("deterministic", True),
+                                phase_obs=genome.doc.get("phase_obs", False))
     return controller_from_best(genome.doc)
 
 

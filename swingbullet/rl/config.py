@@ -11,6 +11,7 @@ A config file (``swingbullet train --config FILE``) has up to four tables::
     theta0_noise_deg = 0.0        # deg, uniform start-angle jitter per episode
     action_type = "discrete"      # discrete | continuous (default: dqn discrete, others continuous)
     action_repeat = 1             # control steps each action is held for (frame skip)
+    phase_obs = false             # append the swing's phase (phase_cos, phase_sin) to the observation
     steps = 100000                # environment steps (all workers together)
     eval_every = 20000            # steps between deterministic evaluations (best.zip)
     checkpoint_every = 20000      # steps between checkpoints (--resume)
@@ -51,6 +52,7 @@ class TrainConfig:
     theta0_noise_deg: float = 0.0  # deg
     action_type: str | None = None  # None: the algorithm's (dqn discrete, the others continuous)
     action_repeat: int = 1  # control steps each action is held for (frame skip)
+    phase_obs: bool = False  # append the swing's phase to the observation (envs.actions.ObservationMap)
     steps: int = 100_000
     seed: int = 1
     workers: int = 1
@@ -72,7 +74,7 @@ class TrainConfig:
         return {"params": dict(self.params), "episode_s": self.episode_s, "theta0_deg": self.theta0_deg,
                 "theta0_noise_deg": self.theta0_noise_deg, "fitness": self.fitness,
                 "weights": dict(self.weights), "action_type": self.action_type or ACTION_TYPE[self.algo],
-                "action_repeat": self.action_repeat}
+                "action_repeat": self.action_repeat, "phase_obs": self.phase_obs}
 
     def as_dict(self) -> dict[str, Any]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -83,7 +85,7 @@ class TrainConfig:
 
 
 _TRAIN_KEYS = ("model", "algo", "fitness", "episode_s", "theta0_deg", "theta0_noise_deg", "action_type",
-               "action_repeat", "steps", "seed", "eval_every", "checkpoint_every", "reward_scale")
+               "action_repeat", "phase_obs", "steps", "seed", "eval_every", "checkpoint_every", "reward_scale")
 
 
 def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConfig:
@@ -116,6 +118,8 @@ def check(cfg: TrainConfig) -> TrainConfig:
         raise UserError(f"unknown model {cfg.model!r}: choose one of {', '.join(RIDERS)}")
     if cfg.fitness is not None:
         get_preset(cfg.fitness)
+    if not isinstance(cfg.phase_obs, bool):
+        raise UserError(f"phase_obs must be true or false, got {cfg.phase_obs!r}")
     if cfg.action_type not in (None, "discrete", "continuous"):
         raise UserError(f"action_type must be discrete or continuous, got {cfg.action_type!r}")
     if cfg.algo == "dqn" and cfg.action_type == "continuous":

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..envs.actions import ActionMap, clip_observation, observation_space
+from ..envs.actions import PHASE_NAMES, ActionMap, ObservationMap
 from ..errors import UserError
 from ..riders import get_rider
 from .rundir import load_policy, read_run
@@ -20,17 +20,17 @@ class PolicyController:
 
     ``deterministic=False`` samples the policy instead (seed torch and numpy first to repeat it).
 
-    The observation is clipped to the env's bounds and the action goes through the
-    env's action map, so the world sees exactly what it saw in training. With
+    The observation goes through the env's observation map (clipped to its bounds, the
+    phase appended with ``phase_obs``) and the action through the env's action map, so the world sees exactly what it saw in training. With
     ``action_repeat`` k the policy decides every k control steps from the first one
     after :meth:`reset`, and its action is held in between, as in the env.
     """
 
     def __init__(self, model: Any, world: Any, action_type: str, action_repeat: int = 1,
-                 deterministic: bool = True) -> None:
+                 deterministic: bool = True, phase_obs: bool = False) -> None:
         self.model = model
         self.deterministic = deterministic  # False: sample (torch's / numpy's global generators)
-        self._space = observation_space(world, world.params)
+        self._obs = ObservationMap(world, world.params, phase_obs)
         self._map = ActionMap(world, world.params, action_type)
         self.action_repeat = int(action_repeat)
         self.reset()
@@ -42,7 +42,7 @@ class PolicyController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         if self._k % self.action_repeat == 0:
-            self._action, _ = self.model.predict(clip_observation(obs, self._space), deterministic=self.deterministic)
+            self._action, _ = self.model.predict(self._obs(obs), deterministic=self.deterministic)
         self._k += 1
         return self._map(self._action)
 
@@ -67,10 +67,10 @@ def rl_document(run_dir: Path, which: str = "best") -> tuple[dict[str, Any], Any
     result = run.get("best") if which == "best" else run.get("last")
     rate = bool(get_rider(run["model"]).rate_actions) and run["action_type"] == "discrete"
     doc = {"model": run["model"], "algo": run["algo"], "seed": cfg["seed"],
-           "inputs": {"names": list(run["observation_names"])},
+           "inputs": {"names": [n for n in run["observation_names"] if n not in PHASE_NAMES]},
            "outputs": {"names": list(run["joint_names"])},
            "policy_actions": list(run["action_names"]), "action_type": run["action_type"],
-           "action_repeat": int(run.get("action_repeat", 1)),
+           "action_repeat": int(run.get("action_repeat", 1)), "phase_obs": bool(cfg.get("phase_obs", False)),
            "network": {"kind": "sb3-rate" if rate else "sb3", "policy": f"{which}.zip", **network_summary(model)},
            "fitness": {"preset": run["fitness"], "total": (result or {}).get("return"), "weights": run["weights"],
                        "terms": {}, "info": {}},
