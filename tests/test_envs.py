@@ -199,10 +199,13 @@ def test_phase_observation():
         obs, _, term, trunc, _ = env.step(act)
         obs_raw, *_ = raw.step(act)
         done = term or trunc
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env)
-    assert [str(w.message) for w in caught] == []
+    for model in sorted(ENV_IDS):
+        other = _make(model, episode_s=1.0, phase_obs=True)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(other)
+        assert [str(w.message) for w in caught] == [], model
+        other.close()
     with pytest.raises(UserError, match="phase_obs must be true or false"):
         _make("standing", phase_obs="yes")
     env.close()

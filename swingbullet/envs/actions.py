@@ -37,6 +37,14 @@ def clip_observation(obs: np.ndarray, space: spaces.Box) -> np.ndarray:
     return np.clip(o, space.low, space.high)
 
 
+def _length(params: Params) -> float:
+    """Pivot to seat (the pendulum: pivot to standing bob), m."""
+    try:
+        return float(params.swing.length)
+    except AttributeError:
+        return float(params.pendulum.l_stand)
+
+
 PHASE_NAMES = ("phase_cos", "phase_sin")  # the phase observations appended with phase_obs=True
 
 
@@ -44,8 +52,8 @@ class ObservationMap:
     """The world's observation -> the env's: clipped to the documented bounds, and with
     ``phase=True`` two more entries, the swing's phase on the unit circle.
 
-    With ``omega = sqrt(g / swing.length)`` (rad/s, the small-angle rate of a point
-    mass at the seat) and ``a = sqrt(theta^2 + (theta_dot / omega)^2)`` (rad, the
+    With ``omega = sqrt(g / L)`` (rad/s, the small-angle rate of a point mass at
+    ``L`` = ``swing.length``, the pivot to the seat; the pendulum's ``l_stand``) and ``a = sqrt(theta^2 + (theta_dot / omega)^2)`` (rad, the
     amplitude of a harmonic swing through this state): ``phase_cos = theta / a``,
     ``phase_sin = -theta_dot / (omega a)``, i.e. theta = a cos(psi) and
     theta_dot = -a omega sin(psi); both 0 at rest (a = 0). They do not shrink with
@@ -57,7 +65,7 @@ class ObservationMap:
     def __init__(self, world: SwingWorld, params: Params, phase: bool = False) -> None:
         self.phase = bool(phase)
         self._raw = observation_space(world, params)
-        self.omega = math.sqrt(G / params.swing.length)  # rad/s
+        self.omega = math.sqrt(G / _length(params))  # rad/s
         self.names = tuple(world.observation_names) + (PHASE_NAMES if self.phase else ())
         if self.phase:
             lo, hi = np.append(self._raw.low, [-1.0, -1.0]), np.append(self._raw.high, [1.0, 1.0])
