@@ -39,10 +39,11 @@ def clip_observation(obs: np.ndarray, space: spaces.Box) -> np.ndarray:
 
 def _length(params: Params) -> float:
     """Pivot to seat (the pendulum: pivot to standing bob), m."""
-    try:
-        return float(params.swing.length)
-    except AttributeError:
-        return float(params.pendulum.l_stand)
+    for section, name in (("swing", "length"), ("pendulum", "l_stand")):
+        if section in params.sections:
+            return float(getattr(params.sections[section], name))
+    raise UserError(f"phase_obs needs the swing's length (swing.length or pendulum.l_stand); the {params.model} "
+                    f"model has neither: leave phase_obs off")
 
 
 PHASE_NAMES = ("phase_cos", "phase_sin")  # the phase observations appended with phase_obs=True
@@ -65,7 +66,7 @@ class ObservationMap:
     def __init__(self, world: SwingWorld, params: Params, phase: bool = False) -> None:
         self.phase = bool(phase)
         self._raw = observation_space(world, params)
-        self.omega = math.sqrt(G / _length(params))  # rad/s
+        self.omega = math.sqrt(G / _length(params)) if self.phase else math.nan  # rad/s
         self.names = tuple(world.observation_names) + (PHASE_NAMES if self.phase else ())
         if self.phase:
             lo, hi = np.append(self._raw.low, [-1.0, -1.0]), np.append(self._raw.high, [1.0, 1.0])
