@@ -8,7 +8,9 @@ where f123c52 had summed the step work as t * (v_mean dt) instead of
 (t v_mean) dt; the implicit muscles changed every run's physics. The torque-mode
 run states sim.physics_hz = 960, the humanoids' former default, since torque mode
 now refuses a coarser rate. The ga_seated and neat_standing stats and the replay were re-measured at
-the effort preset's discounted form, issue 12.) A change
+the effort preset's discounted form, issue 12.) Re-measured on branch i9 (issue 9) when the defaults changed
+to converge in the physics step: the seated rider at 480 Hz (``swingbullet validate``'s convergence
+row). A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -85,76 +87,76 @@ def replay_summary(run_dir: Path, tmp: Path) -> dict:
     return got
 
 
-# Measured at 2551297 (main after the implicit muscles; see the module docstring).
+# Measured on branch i9 after the default change (see the module docstring).
 REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
-                                             '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
-                                             '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
-                              'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
-                                           '0,4,9.651941606739888,5.817077573551369,3.4824168003467237,0,0.45313258462841105,1.8748091011286503,4.007323875879008,6.581618051418591,8.391371749090952,9.147713663680314,0,10.805071859483334,6.157501612581918,-0.03441479079626548,-0.011959952949254081,-0.9063727465989035,-0.2753784072442254,-0.21234271534827753,-0.05308567883706938,0.0,0.0,3.2871069133028414,0.6755519972471248,6.0,1426.2328637476983,9390.574285758104,11.0,11947.132501695029\n'
-                                           '1,8,9.651941606739888,5.116825944860842,3.255428339544614,0,0.4473559910645034,1.8460960229845544,3.94420607086463,5.184003090819488,6.356622964815699,8.333814149970213,0,10.805071859483334,5.509169913928686,-0.03441479079626548,-0.013319805169208106,-0.9063727465989035,-0.3098649394713558,-0.21234271534827753,-0.06915922442728051,0.0,0.0,3.2871069133028414,0.6755519972471248,6.0,1426.2328637476983,9390.574285758104,11.0,11947.132501695029\n',
-                              'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
-                                               '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
-                                               '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
-                              'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
-                                               '0,4,23.139099631465186,21.85147892250936,1.0181478000233422,3,20.34264202802217,20.736625634298484,21.32760104371296,21.962087015275046,22.485964894071447,22.87784573650769,0,25.68409635106406,25.089305967450535,-0.18296922299709642,-0.2221252170880209,-2.176914699550053,-2.7647881076687755,-0.1851127970517215,-0.25091372018437463,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,4.0,10998.685169833116,1,1:4\n'},
-                   'replay': {'final_energy_J': 1216.7965979389373,
-                              'fitness_replayed': 26.897661753581907,
-                              'initial_energy_J': 1155.2934268149447,
-                              'max_amplitude_deg': 5.733143807487999,
-                              'max_energy_balance_error_J': 149.77670728251715,
-                              'model_effort_J': 4918.121177774412,
-                              'negative_work_J': -2259.455865707571,
-                              'positive_work_J': 2469.592672170092,
-                              'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
-                                                       'count': 2,
-                                                       'phase_mean_deg': 128.21841262411203},
-                                             'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
-                                                       'count': 2,
-                                                       'phase_mean_deg': 135.79656934472126}},
-                              'pumps': 6,
-                              'reference_max_deg': 7.166230664017963},
-                   'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
-                                                      'initial_energy_J': 1399.801977965579,
-                                                      'max_amplitude_deg': 35.25022668216763,
-                                                      'max_energy_balance_error_J': 490.95829372428307,
-                                                      'negative_work_J': -6727.865718420652,
-                                                      'positive_work_J': 7036.485221836495,
-                                                      'pumps': 6},
-                                'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
-                                                      'initial_energy_J': 1599.727876539335,
-                                                      'max_amplitude_deg': 15.192102022553222,
-                                                      'max_energy_balance_error_J': 255.22693891393072,
-                                                      'negative_work_J': -3595.50989997732,
-                                                      'positive_work_J': 3678.0433009746193,
-                                                      'pumps': 3},
-                                'seated_arms': {'final_energy_J': 672.1795916741864,
-                                                'initial_energy_J': 607.185682984628,
-                                                'max_amplitude_deg': 9.943641436078646,
-                                                'max_energy_balance_error_J': 3.261314342780011,
-                                                'negative_work_J': -197.71293201345958,
-                                                'positive_work_J': 265.28316678096525,
-                                                'pumps': 1},
-                                'seated_heuristic': {'final_energy_J': 547.0428443457516,
-                                                     'initial_energy_J': 578.3317223959456,
-                                                     'max_amplitude_deg': 11.123786322802916,
-                                                     'max_energy_balance_error_J': 54.3958004371008,
-                                                     'negative_work_J': -222.9850369133561,
-                                                     'positive_work_J': 245.13166723481254,
-                                                     'pumps': 3},
-                                'standing_heuristic': {'final_energy_J': 1187.8655008372962,
-                                                       'initial_energy_J': 1164.49201247562,
-                                                       'max_amplitude_deg': 11.966170783427236,
-                                                       'max_energy_balance_error_J': 55.605461472538366,
-                                                       'negative_work_J': -1980.575519080244,
-                                                       'positive_work_J': 2044.2368633314472,
-                                                       'pumps': 4},
-                                'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
-                                                        'initial_energy_J': 1164.4920124294893,
-                                                        'max_amplitude_deg': 14.439922972825476,
-                                                        'max_energy_balance_error_J': 2160.393046592092,
-                                                        'negative_work_J': -2162.8155426094045,
-                                                        'positive_work_J': 4288.564944974461,
-                                                        'pumps': 3}}}
+                           '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
+                           '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
+            'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
+                         '0,4,9.2168219938612,5.045271990522993,3.136080490814597,3,0.4533231593711759,1.7085719661929664,3.5914451764256516,5.255471404429796,6.709298218527137,8.213812483727576,0,9.357612381877546,5.2404996390411345,-0.008151081562061194,-0.009587919865743588,-0.13263930645428312,-0.15085858478656994,-0.0,-0.034781143865828576,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n'
+                         '1,8,9.2168219938612,5.690924097820415,3.2438638076129003,3,0.44842746789429433,2.100990381813591,4.579834752692536,6.549223464763082,7.660312809890961,8.594218320273106,0,9.357612381877546,5.78561903225665,-0.008151081562061194,-0.005137599010691358,-0.13263930645428312,-0.08910890795765013,-0.0,-0.0004484274678942944,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n',
+            'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                             '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
+                             '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
+            'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
+                             '0,4,23.139099631465186,21.85147892250936,1.0181478000233422,3,20.34264202802217,20.736625634298484,21.32760104371296,21.962087015275046,22.485964894071447,22.87784573650769,0,25.68409635106406,25.089305967450535,-0.18296922299709642,-0.2221252170880209,-2.176914699550053,-2.7647881076687755,-0.1851127970517215,-0.25091372018437463,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,4.0,10998.685169833116,1,1:4\n'},
+ 'replay': {'final_energy_J': 1216.7965979389373,
+            'fitness_replayed': 26.897661753581907,
+            'initial_energy_J': 1155.2934268149447,
+            'max_amplitude_deg': 5.733143807487999,
+            'max_energy_balance_error_J': 149.77670728251715,
+            'model_effort_J': 4918.121177774412,
+            'negative_work_J': -2259.455865707571,
+            'positive_work_J': 2469.592672170092,
+            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
+                                     'count': 2,
+                                     'phase_mean_deg': 128.21841262411203},
+                           'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
+                                     'count': 2,
+                                     'phase_mean_deg': 135.79656934472126}},
+            'pumps': 6,
+            'reference_max_deg': 7.166230664017963},
+ 'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
+                                    'initial_energy_J': 1399.801977965579,
+                                    'max_amplitude_deg': 35.25022668216763,
+                                    'max_energy_balance_error_J': 490.95829372428307,
+                                    'negative_work_J': -6727.865718420652,
+                                    'positive_work_J': 7036.485221836495,
+                                    'pumps': 6},
+              'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
+                                    'initial_energy_J': 1599.727876539335,
+                                    'max_amplitude_deg': 15.192102022553222,
+                                    'max_energy_balance_error_J': 255.22693891393072,
+                                    'negative_work_J': -3595.50989997732,
+                                    'positive_work_J': 3678.0433009746193,
+                                    'pumps': 3},
+              'seated_arms': {'final_energy_J': 673.5129340208571,
+                              'initial_energy_J': 607.185682984628,
+                              'max_amplitude_deg': 9.943641436078646,
+                              'max_energy_balance_error_J': 1.6956747006763777,
+                              'negative_work_J': -194.30033016685417,
+                              'positive_work_J': 261.96704701604625,
+                              'pumps': 1},
+              'seated_heuristic': {'final_energy_J': 545.9409639285135,
+                                   'initial_energy_J': 578.3317223959456,
+                                   'max_amplitude_deg': 11.06731074289117,
+                                   'max_energy_balance_error_J': 48.48609534123058,
+                                   'negative_work_J': -226.886933714031,
+                                   'positive_work_J': 242.50188905976074,
+                                   'pumps': 3},
+              'standing_heuristic': {'final_energy_J': 1187.8655008372962,
+                                     'initial_energy_J': 1164.49201247562,
+                                     'max_amplitude_deg': 11.966170783427236,
+                                     'max_energy_balance_error_J': 55.605461472538366,
+                                     'negative_work_J': -1980.575519080244,
+                                     'positive_work_J': 2044.2368633314472,
+                                     'pumps': 4},
+              'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
+                                      'initial_energy_J': 1164.4920124294893,
+                                      'max_amplitude_deg': 14.439922972825476,
+                                      'max_energy_balance_error_J': 2160.393046592092,
+                                      'negative_work_J': -2162.8155426094045,
+                                      'positive_work_J': 4288.564944974461,
+                                      'pumps': 3}}}
 
 
 @pytest.mark.parametrize("name", sorted(SIMULATIONS))
