@@ -155,3 +155,40 @@ def test_humanoid_binary_run_acts_only_in_named_postures(model, postures, tmp_pa
     assert {tuple(a) for a in rec.action.tolist()} <= allowed
     assert score(doc.fitness["preset"], rec).total == doc.fitness["total"]
     assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
+
+
+NEAT_SEED = {"inputs": "seed", "output": "binary", "binary_read": "argmax", "num_outputs": "2"}
+
+
+def test_neat_with_the_seed_representation_runs_and_replays(tmp_path):
+    """NEAT's [Representation]: the report's inputs and its two-output posture choice; best.json replays it."""
+    from swingbullet.cli import main
+    cfg = tiny_config(tmp_path, "neat_pendulum.ini", generations=2, **NEAT_SEED)
+    out = tmp_path / "run"
+    assert evolve("--config", str(cfg), "--workers", "1", "--seed", "3", "--out", str(out)) == 0
+    doc = read_best(out / "best.json")
+    assert doc.inputs["encoding"] == "seed" and doc.outputs["decoding"] == "binary_argmax"
+    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
+    with SwingWorld(load_params(doc.model, overrides=overrides)) as world:
+        world.reset(math.radians(doc.theta0_deg))
+        rec = run_episode(world, controller_from_best(doc), doc.episode_s, energy=False)
+    assert score(doc.fitness["preset"], rec).total == doc.fitness["total"]
+    high, low = doc.outputs["postures"]["actions"]
+    assert all(list(a) in (high, low) for a in rec.action[:-1])  # only the two postures
+    assert main(["inspect", str(out)]) == 0
+    assert evolve("--config", str(cfg), "--workers", "2", "--seed", "3", "--out", str(tmp_path / "p")) == 0
+    assert stats(tmp_path / "p") == stats(out)
+
+
+@pytest.mark.parametrize("replace, match", [
+    ({"inputs": "seed", "output": "binary", "binary_read": "argmax"}, "num_outputs = 2"),
+    ({"inputs": "sign_free"}, "[Representation] inputs must be one of full | seed"),
+    ({"binary_read": "sign\nshape = round"}, "unknown key 'shape' in [Representation]"),
+])
+def test_neat_representation_bad_input_is_one_line(replace, match, tmp_path, capsys):
+    cfg = tiny_config(tmp_path, "neat_pendulum.ini", **replace)
+    out = tmp_path / "run"
+    assert evolve("--config", str(cfg), "--workers", "1", "--out", str(out)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and match in err[0] and "Traceback" not in err[0]
+    assert not out.exists()

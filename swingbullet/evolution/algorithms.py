@@ -82,8 +82,8 @@ class NEATAlgorithm:
         from .neat_run import NeatAlgorithm, check_io, load_neat_config
         self.network = rc.network
         self.config = load_neat_config(rc.neat_text or "", where=rc.path)
-        check_io(self.config, len(io["inputs"]), len(io["outputs"]), rc.model, rc.path, tuple(io["inputs"]),
-                 tuple(io["outputs"]))
+        net_in, net_out = io["blocks"][0]["network_names"], io["blocks"][1]["network_names"]  # representation's
+        check_io(self.config, len(net_in), len(net_out), rc.model, rc.path, tuple(net_in), tuple(net_out))
         control = rc.species_control
         self.alg = (NeatAlgorithm.from_state(self.config, state["neat"], control) if state
                     else NeatAlgorithm(self.config, seed, control))

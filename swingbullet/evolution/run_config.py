@@ -28,6 +28,7 @@ from ..riders import RIDERS
 from .fitness import FitnessWeights, get_preset
 from .ga import GAConfig
 from .neat_run import NEAT_SECTIONS, NETWORKS, split_neat_text
+from .representation import FULL, Representation
 from .species_control import SpeciesControl
 
 ALGOS = ("neat", "ga")
@@ -65,6 +66,14 @@ class RunConfig:
     path: str
     text: str = field(repr=False, default="")
     species_control: SpeciesControl = SpeciesControl()  # NEAT: [SpeciesControl]
+    neat_representation: Representation | None = None  # NEAT: [Representation] (None: full / continuous)
+
+    @property
+    def representation(self) -> Representation:
+        """What the network sees and what its outputs mean (GA: its [GA] keys; NEAT: [Representation])."""
+        if self.ga is not None:
+            return self.ga.representation
+        return self.neat_representation or FULL
 
     def with_overrides(self, **kw: Any) -> "RunConfig":
         """Copy with the given fields replaced (None values ignored), re-validated."""
@@ -117,7 +126,8 @@ def parse_run_config(text: str, where: str) -> RunConfig:
     if has_ga == has_neat:
         raise UserError(f"{where}: a config needs either a [GA] section or the neat-python sections "
                         f"({', '.join(NEAT_SECTIONS)}), not {'both' if has_ga else 'neither'}")
-    allowed = {"swingbullet", "fitness"} | ({"GA"} if has_ga else set(NEAT_SECTIONS) | {"SpeciesControl"})
+    allowed = {"swingbullet", "fitness"} | ({"GA"} if has_ga else
+                                          set(NEAT_SECTIONS) | {"SpeciesControl", "Representation"})
     extra = sorted(sections - allowed)
     if extra:
         raise UserError(f"{where}: unknown section(s) {', '.join('[' + s + ']' for s in extra)}")
@@ -148,9 +158,23 @@ def parse_run_config(text: str, where: str) -> RunConfig:
         ga=GAConfig.from_section(parser["GA"], where) if has_ga else None,
         neat_text=split_neat_text(parser) if has_neat else None, path=where, text=text,
         species_control=SpeciesControl.from_section(
-            parser["SpeciesControl"] if "SpeciesControl" in sections else None, where))
+            parser["SpeciesControl"] if "SpeciesControl" in sections else None, where),
+        neat_representation=_representation(parser, where) if "Representation" in sections else None)
     _validate(rc)
     return rc
+
+
+def _representation(parser: configparser.ConfigParser, where: str) -> Representation:
+    """A NEAT config's ``[Representation]`` section (unknown keys refused)."""
+    sec = parser["Representation"]
+    known = ("inputs", "seed_scale", "output", "binary_read")
+    for key in sec:
+        if key not in known:
+            raise UserError(f"{where}: unknown key {key!r} in [Representation] (known: {', '.join(known)})")
+    try:
+        return Representation(**{k: sec[k].strip() for k in sec})
+    except UserError as exc:
+        raise UserError(f"{where}: {str(exc).replace('[GA]', '[Representation]')}") from None
 
 
 __all__ = ["ALGOS", "RunConfig", "config_dir", "default_config_path", "load_run_config",

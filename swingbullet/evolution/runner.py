@@ -69,12 +69,12 @@ def _model_io(rc: RunConfig) -> dict[str, Any]:
     from ..episode import check_episode_size
     from ..world import SwingWorld
     from .network import input_transform
-    from .representation import FULL, io_blocks
+    from .representation import io_blocks
     params = load_params(rc.model, overrides=episode_overrides(rc.param_overrides, rc.episode_s, rc.theta0_deg))
     with SwingWorld(params) as world:
         check_episode_size(world, rc.episode_s)
         centre, scale = input_transform(world)
-        blocks = io_blocks(rc.ga.representation if rc.ga else FULL, world, centre, scale)
+        blocks = io_blocks(rc.representation, world, centre, scale)
         return {"inputs": list(world.observation_names), "outputs": list(world.action_names),
                 "blocks": blocks, "params": params.as_dict(),
                 "theta0_deg": params.sim.theta0_deg}
@@ -115,7 +115,7 @@ def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
     return EvalSpec(algo=rc.algo, model=rc.model, param_overrides=tuple(sorted(rc.param_overrides.items())),
                     episode_s=rc.episode_s, theta0_deg=rc.theta0_deg, fitness=rc.fitness,
                     weights=asdict(rc.weights), network=rc.network, neat_text=rc.neat_text, mlp=mlp,
-                    representation=asdict(rc.ga.representation) if rc.ga else None)
+                    representation=asdict(rc.representation) if rc.ga or rc.neat_representation else None)
 
 
 class _Start:

@@ -1,0 +1,100 @@
+"""What the GA study's evaluation shortcuts buy, measured as CPU ratios in one run (same numbers, less time).
+
+    python tools/bench_ga_study.py [--generations 4] [--population 200] [--episode 20] [--seed 1]
+                                   [--batch 8] [--repeat 1]
+
+Runs the same GA run (``neat_configs/ga_pendulum.ini``: the study's cell "average + elitist +
+random", pendulum, eq. 71) serially in three ways, alternated ``--repeat`` times:
+
+- ``full``: every episode to its end, one genome at a time (the evaluator before the shortcuts);
+- ``early``: episodes of genomes that provably never change posture end early
+  (swingbullet.evolution.shortcut);
+- ``early+batch``: the same, ``--batch`` genomes per worker stepped in lockstep
+  (swingbullet.evolution.batch).
+
+and prints CPU seconds per generation of each (this process, one core), the ratios to ``full``,
+the share of episodes that ended early per generation, and whether the three stats.csv files are
+byte-identical (they must be). CPU time on a shared machine is noisy; the ratios within one run less.
+Not imported by the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from swingbullet.evolution import evaluate, runner
+from swingbullet.evolution.run_config import default_config_path, load_run_config
+from swingbullet.evolution.runner import RunOptions, evolve
+
+MODES = {"full": dict(early_stop=False, batch=1), "early": dict(early_stop=True, batch=1),
+         "early+batch": dict(early_stop=True, batch=None)}
+
+
+def run(mode: dict, rc, seed: int, out: Path) -> tuple[float, list[float], list[float], str]:
+    """(CPU s, CPU s per generation, share of episodes ended early per generation, stats.csv text)."""
+    real_spec_for, real_eval = runner.spec_for, evaluate.Evaluator.evaluate
+    per_gen, early = [], []
+
+    def spec_for(rc_, mlp):
+        return dataclasses.replace(real_spec_for(rc_, mlp), **mode)
+
+    def timed(self, tasks, progress=None):
+        t0 = time.process_time()
+        res = real_eval(self, tasks, progress)
+        per_gen.append(time.process_time() - t0)
+        early.append(sum(bool(r.shortcut) for r in res.values()) / max(1, len(res)))
+        return res
+    runner.spec_for, evaluate.Evaluator.evaluate = spec_for, timed
+    try:
+        t0 = time.process_time()
+        evolve(rc, RunOptions(out=out, seed=seed, workers=1))
+        cpu = time.process_time() - t0
+    finally:
+        runner.spec_for, evaluate.Evaluator.evaluate = real_spec_for, real_eval
+    return cpu, per_gen, early, (out / "stats.csv").read_text()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--generations", type=int, default=4)
+    ap.add_argument("--population", type=int, default=200)
+    ap.add_argument("--episode", type=float, default=20.0, help="s")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--batch", type=int, default=8)
+    ap.add_argument("--repeat", type=int, default=1)
+    a = ap.parse_args(argv)
+    if a.generations < 1 or a.population < 2 or a.batch < 1 or a.repeat < 1 or not a.episode > 0:
+        sys.stderr.write("--generations, --batch, --repeat must be >= 1, --population >= 2, --episode > 0\n")
+        return 2
+    rc = load_run_config(default_config_path("ga", "pendulum")).with_overrides(
+        episode_s=a.episode, generations=a.generations)
+    rc = dataclasses.replace(rc, ga=dataclasses.replace(rc.ga, population_size=a.population))
+    MODES["early+batch"]["batch"] = a.batch
+    best: dict[str, tuple[float, list[float], list[float]]] = {}
+    texts: dict[str, str] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(a.repeat):
+            for name, mode in MODES.items():
+                cpu, per_gen, early, text = run(mode, rc, a.seed, Path(tmp) / f"{name}-{r}")
+                if texts.setdefault(name, text) != text or text != texts["full"]:
+                    print(f"stats.csv of {name} (repeat {r}) differs", flush=True)
+                if name not in best or cpu < best[name][0]:
+                    best[name] = (cpu, per_gen, early)
+    print(f"GA run: population {a.population}, {a.episode:g} s episodes, {a.generations} generations, seed {a.seed}, "
+          f"one core (best of {a.repeat})")
+    print(f"{'mode':12s} {'CPU s':>8s} {'vs full':>8s}  CPU s per generation (share of episodes ended early)")
+    for name, (cpu, per_gen, early) in best.items():
+        gens = " ".join(f"{g:.1f} ({e:.0%})" for g, e in zip(per_gen, early))
+        print(f"{name:12s} {cpu:8.1f} {best['full'][0] / cpu:8.2f}  {gens}")
+    same = len(set(texts.values())) == 1
+    print(f"stats.csv identical in every mode: {'yes' if same else 'NO'}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
