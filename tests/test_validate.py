@@ -10,13 +10,16 @@ from swingbullet.cli import main
 from swingbullet.validation import CHECKS, run_check
 
 
+# Rows that failed at the former defaults (issue 9) and pass since the seated rider's default is 480 Hz.
+# Each must be present and pass.
+FORMERLY_FAILING = ("convergence.seated",)
 # Rows known to fail at the defaults (issue 9, measured and explained there and in the README). Each must
 # still fail: when a change makes one pass, this list is out of date and the test says so.
 KNOWN_FAILING = {
-    "convergence.standing": "the standing chain's amplitudes at 240 Hz drift from 960 Hz (first-order energy "
-                            "error at the end of each squat, 10.7 J at 240 Hz vs 1.1 J on the rod)",
+    "convergence.standing": "the standing chain's amplitudes at 240 Hz drift from 960 Hz (the hand loop's five "
+                            "servos fight; energy balance error first order in the step)",
     "joint_stops.standing_rod.target.held": "with every joint driven to one end the hand loop presses the "
-                                            "shoulder 0.28 deg into its stop at 240 Hz",
+                                            "shoulder 0.28 deg into its stop at 240 Hz (0.14 at 300 Hz)",
 }
 
 
@@ -30,6 +33,9 @@ def test_check_passes_quick(name):
             continue
         assert r.passed, f"{r.name}: measured {r.measured:.6g}, reference {r.reference:.6g}, error {r.error:.3g} " \
                          f"({r.error_kind}) > tolerance {r.tolerance} [{r.unit}] -- {r.notes}"
+    names = {r.name for r in result.rows}
+    missing = [n for n in FORMERLY_FAILING if n.split(".")[0] == name and n not in names]
+    assert not missing, f"{missing}: no longer rows of validate"
 
 
 def test_cli_only_json_and_plots(tmp_path, capsys):
