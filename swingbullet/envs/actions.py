@@ -54,8 +54,9 @@ class ObservationMap:
     ``phase=True`` two more entries, the swing's phase on the unit circle.
 
     With ``omega = sqrt(g / L)`` (rad/s, the small-angle rate of a point mass at
-    ``L`` = ``swing.length``, the pivot to the seat; the pendulum's ``l_stand``) and ``a = sqrt(theta^2 + (theta_dot / omega)^2)`` (rad, the
-    amplitude of a harmonic swing through this state): ``phase_cos = theta / a``,
+    ``L`` = ``swing.length``, the pivot to the seat; the pendulum's ``l_stand``)
+    and ``a = sqrt(theta^2 + (theta_dot / omega)^2)`` (rad, the amplitude of a
+    harmonic swing through this state): ``phase_cos = theta / a``,
     ``phase_sin = -theta_dot / (omega a)``, i.e. theta = a cos(psi) and
     theta_dot = -a omega sin(psi); both 0 at rest (a = 0). They do not shrink with
     the amplitude as theta and theta_dot do, so a policy that pumps by phase (stand
