@@ -262,11 +262,11 @@ def test_locked_directory_refused(tmp_path, capsys):
 
 
 def test_example_configs_are_valid():
-    """examples/rl/*.toml (the README's runs) load and pass the checks; they decide every 0.1 s."""
+    """examples/rl/*.toml (the README's runs) load and pass the checks; they decide every 0.1 s (DDPG every 0.3 s)."""
     from pathlib import Path
     from swingbullet.rl.config import check, load_config
     paths = sorted((Path(__file__).resolve().parents[1] / "examples" / "rl").glob("*.toml"))
     assert len(paths) == 6
     for path in paths:
         cfg = check(load_config(path))
-        assert cfg.action_repeat == 6 and cfg.episode_s == 60.0, path.name
+        assert cfg.action_repeat == (18 if cfg.algo == "ddpg" else 6) and cfg.episode_s == 60.0, path.name
