@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The README's equal-budget table: NEAT, the GA, DQN and PPO on the seated and standing riders, each with
-# 6000 simulated seconds of learning (100 episodes of 60 s: evolution 20 genomes x 5 generations, RL 60000
-# decisions of 0.1 s), seed 1, one process at a time. Then the table rows (tools/compare_table.py).
+# The README's equal-budget table: NEAT, the GA, DQN and PPO on the seated and standing riders, DDPG seated and
+# SAC standing, each with 6000 simulated seconds of learning (100 episodes of 60 s: evolution 20 genomes x 5
+# generations, RL 60000 decisions of 0.1 s, DDPG 20000 of 0.3 s), seed 1, one process at a time. Then the table rows (tools/compare_table.py).
 #   bash tools/equal_budget.sh RUNS_DIR      (about 40 min of one core on the session's machine)
 set -euo pipefail
 out=${1:?usage: bash tools/equal_budget.sh RUNS_DIR}
@@ -17,11 +17,12 @@ for run in neat_seated ga_seated neat_standing ga_standing; do
   swingbullet evolve --algo "${run%%_*}" --model "${run#*_}" --config "$out/cfg/$run.ini" --workers 1 --seed 1 \
       --out "$out/$run"
 done
-for run in dqn_seated ppo_seated dqn_standing ppo_standing; do
+for run in dqn_seated ppo_seated ddpg_seated dqn_standing ppo_standing sac_standing; do
   swingbullet train --config "$here/examples/rl/$run.toml" --seed 1 --out "$out/$run"
 done
 cd "$out"
 for model in seated standing; do
-  python "$here/tools/compare_table.py" neat_$model ga_$model dqn_$model ppo_$model --duration 60 --actions
+  extra=$([ $model = seated ] && echo ddpg_seated || echo sac_standing)
+  python "$here/tools/compare_table.py" neat_$model ga_$model dqn_$model ppo_$model $extra --duration 60 --actions
   python "$here/tools/compare_table.py" ppo_$model/last.zip --sample 1 --duration 60
 done
