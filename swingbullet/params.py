@@ -90,6 +90,15 @@ class SwingParams:
 
 
 @dataclass(frozen=True)
+class SeatedSimParams(HumanoidSimParams):
+    """The seated rider's time stepping: 480 Hz, since its hip (300 N m cap) cannot hold the lean against the
+    swing's loads and the trunk strikes the hip's stop each half cycle; those impacts converge in the step
+    from 480 Hz (240 Hz: 5.7 % off the 4x rate over 12 s)."""
+    physics_hz: float = param(480.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+                              maximum=MAX_PHYSICS_HZ)
+
+
+@dataclass(frozen=True)
 class Params:
     """The full parameter set of one rider: ``model`` (the rider's name) plus one dataclass per section."""
     model: str
