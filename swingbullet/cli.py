@@ -15,7 +15,10 @@ import argparse
 import errno
 import importlib
 import logging
+import os
+import select
 import sys
+from pathlib import Path
 
 from . import __version__
 from .errors import UserError
@@ -59,7 +62,34 @@ def build_parser() -> argparse.ArgumentParser:
     for name, modname in COMMANDS:
         importlib.import_module(modname).add_parser(sub)
     clean_parser(parser)  # the commands' docstrings are reStructuredText; --help is plain text
+    _refuse_empty_paths(parser)
     return parser
+
+
+_PATH_DESTS = ("out", "json", "gif", "video", "csv")  # string options that name a file or directory
+
+
+def _nonempty(text: str) -> str:
+    """argparse type of path options: an empty path would silently mean the working directory."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the path is empty: give a file or directory name")
+    return text
+
+
+def _nonempty_path(text: str) -> Path:
+    return Path(_nonempty(text))
+
+
+def _refuse_empty_paths(parser: argparse.ArgumentParser) -> None:
+    """Give every ``type=Path`` option of ``parser`` and its sub-commands the non-empty check (in place)."""
+    for action in parser._actions:  # argparse keeps no public list of a parser's actions
+        if action.type is Path:
+            action.type = _nonempty_path
+        elif action.type is None and action.option_strings and action.dest in _PATH_DESTS and action.nargs is None:
+            action.type = _nonempty
+        if isinstance(action, argparse._SubParsersAction):
+            for subparser in action.choices.values():
+                _refuse_empty_paths(subparser)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,6 +100,12 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(message)s", stream=sys.stderr, force=True)
     try:
         return int(args.func(args))
+    except BrokenPipeError:
+        if _stdout_closed():  # e.g. `swingbullet params | head -1`: the reader left; end quietly, as cat does
+            return 141  # 128 + SIGPIPE, the shell's code for a pipe closed by its reader
+        message, code = describe_error(BrokenPipeError(errno.EPIPE, "Broken pipe"))
+        print(f"swingbullet: error: {message}", file=sys.stderr)
+        return code
     except KeyboardInterrupt:
         print("swingbullet: interrupted", file=sys.stderr)
         return 130
@@ -79,6 +115,21 @@ def main(argv: list[str] | None = None) -> int:
         message, code = describe_error(exc)
         print(f"swingbullet: error: {message}", file=sys.stderr)
         return code
+
+
+def _stdout_closed() -> bool:
+    """True when standard output is a pipe its reader has closed (further output is dropped)."""
+    try:
+        fd = sys.stdout.fileno()
+        poller = select.poll()
+        poller.register(fd, select.POLLOUT)
+        if not any(ev & select.POLLERR for _, ev in poller.poll(0)):  # a pipe without a reader reports POLLERR
+            return False
+    except (OSError, ValueError, AttributeError):  # stdout closed, replaced, or poll unavailable
+        return False
+    devnull = os.open(os.devnull, os.O_WRONLY)  # so the interpreter's exit flush does not fail again
+    os.dup2(devnull, sys.stdout.fileno())
+    return True
 
 
 def _one_line(text: str) -> str:

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from ..workers import check_workers
 from ..params import parse_override
 from ..riders import model_help, rider_names
 from ..evolution.fitness import PRESETS
@@ -85,8 +86,7 @@ def _same_value(a: str, b: str) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     from .. import api
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_workers(args.workers)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
     if args.resume:

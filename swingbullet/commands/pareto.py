@@ -28,6 +28,7 @@ import math
 from pathlib import Path
 
 from ..errors import UserError
+from ..workers import check_workers
 
 log = logging.getLogger(__name__)
 SCALE = "effort_scale"  # --weight value that scales every effort weight together
@@ -129,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
     values = parse_values(args.values, args.weight)
     rc = load_run_config(args.config)
     texts = {v: config_with(rc.text, str(args.config), args.weight, v) for v in values}
+    check_workers(args.workers)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
     if args.eval_duration is not None and not args.eval_duration > 0:

@@ -25,8 +25,11 @@ from pathlib import Path
 from ..errors import UserError
 from ..evolution.run_config import ALGOS, default_config_path
 from ..riders import model_help, rider_names
+from ..workers import check_workers
 
 log = logging.getLogger(__name__)
+
+MAX_RUNS = 10_000  # run directories in one sweep (cells x seeds)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -56,8 +59,9 @@ def _plan(args: argparse.Namespace):
     from ..sweep.run import SweepPlan
     if args.seeds < 1:
         raise UserError(f"--seeds must be at least 1, got {args.seeds}")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    if args.seeds > MAX_RUNS:
+        raise UserError(f"--seeds {args.seeds} is more than a sweep's {MAX_RUNS} runs: give fewer seeds")
+    check_workers(args.workers)
     base = args.config or default_config_path(args.algo or "ga", args.model or "pendulum")
     rc0 = load_run_config(base)
     for name in ("algo", "model"):
@@ -65,6 +69,9 @@ def _plan(args: argparse.Namespace):
         if given is not None and given != getattr(rc0, name):
             raise UserError(f"--{name} {given} does not match {base} ({name} = {getattr(rc0, name)})")
     grid, fixed, cells = build(Path(base), args.grid, args.set)
+    if len(cells) * args.seeds > MAX_RUNS:
+        raise UserError(f"sweep: {len(cells)} cells x {args.seeds} seeds is {len(cells) * args.seeds} runs, more than "
+                        f"{MAX_RUNS}: give fewer seeds or grid values")
     gens = args.generations if args.generations is not None else cells[0][2].generations
     if gens < 1:
         raise UserError(f"--generations must be at least 1, got {gens}")

@@ -27,6 +27,7 @@ from ..errors import UserError
 from ..params import parse_override
 from ..riders import rider_names
 from ..progress import progress_bar
+from ..workers import check_workers
 
 log = logging.getLogger(__name__)
 ALGOS = ("dqn", "ddpg", "ppo", "sac")
@@ -73,8 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from ..rl.training import train
     if args.steps is not None and args.steps < 1:
         raise UserError(f"--steps must be at least 1, got {args.steps}")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_workers(args.workers)
     cfg = None
     if args.resume:
         fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "phase_obs",

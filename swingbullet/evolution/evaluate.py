@@ -23,6 +23,7 @@ import os
 from typing import Any, Callable, Iterable
 
 from ..errors import UserError
+from ..workers import check_workers
 from .context import EvalResult, EvalSpec, _context
 
 log = logging.getLogger(__name__)
@@ -191,6 +192,7 @@ def start_local_cluster(address: str):
             raise ValueError
     except ValueError:
         raise UserError(f"--cluster {address!r}: local:K needs a positive number of workers K") from None
+    check_workers(n, "--cluster local:K with K =")
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                         silence_logs=logging.ERROR)
 
@@ -258,9 +260,7 @@ def make_evaluator(spec: EvalSpec, workers: int | None, cluster: str | None) -> 
     """Serial for ``workers == 1``, a process pool for K > 1, Dask for a cluster address."""
     if cluster:
         return DaskEvaluator(spec, cluster)
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    if n < 1:
-        raise UserError(f"--workers must be at least 1, got {n}")
+    n = check_workers(workers) if workers is not None else (os.cpu_count() or 1)
     return Evaluator(spec) if n == 1 else PoolEvaluator(spec, n)
 
 

@@ -38,6 +38,7 @@ from ..errors import UserError
 from ..evolution.fitness import FitnessWeights, get_preset
 from ..params import read_toml
 from ..riders import RIDERS
+from ..workers import check_workers
 from .algos import ACTIVATIONS, ALGOS, DEFAULTS, REWARD_SCALE
 
 
@@ -136,6 +137,7 @@ def check(cfg: TrainConfig) -> TrainConfig:
             flag = "--" + name.replace("_", "-") if name in _FLAGS else name
             raise UserError(f"{flag} must be a whole number "
                             f"{'>= 0' if name == 'seed' else '>= 1'}, got {v!r}")
+    check_workers(cfg.workers)
     for name in ("episode_s", "theta0_deg", "theta0_noise_deg", "reward_scale"):
         v = getattr(cfg, name)
         if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):

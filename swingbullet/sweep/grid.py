@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import configparser
 import itertools
+import math
 import re
 import tempfile
 from dataclasses import dataclass, fields
@@ -24,6 +25,7 @@ from ..evolution.species_control import SpeciesControl
 
 _KNOWN_FIELDS = {"GA": {f.name for f in fields(GAConfig)}, "SpeciesControl": {f.name for f in fields(SpeciesControl)}}
 _SAFE = re.compile(r"[^A-Za-z0-9.+-]+")
+MAX_CELLS = 1_000  # cells of one grid (the product of its value counts)
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,9 @@ def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[l
     text = base_path.read_text()
     grid = [parse_assignment(g, "--grid", many=True) for g in grid_args]
     fixed = [(k, v[0]) for k, v in (parse_assignment(s, "--set", many=False) for s in set_args)]
+    n_cells = math.prod(len(v) for _, v in grid)
+    if n_cells > MAX_CELLS:
+        raise UserError(f"sweep: the grid has {n_cells} cells, more than {MAX_CELLS}: give fewer values per --grid")
     keys = [k for k, _ in grid] + [k for k, _ in fixed]
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:
