@@ -18,6 +18,8 @@ import re
 from pathlib import Path
 from typing import Any, Callable
 
+from .rundir import write_atomic
+
 log = logging.getLogger(__name__)
 
 ITEMS = ("validation", "energy", "controllers", "evolution", "ga_study", "speed", "models")
@@ -54,15 +56,28 @@ def readme_validation(text: str) -> dict[str, str]:
     return out
 
 
-def readme_reached(text: str, row_start: str) -> str:
-    line = next((ln for ln in text.splitlines() if ln.startswith(row_start)), "")
-    cells = [c.strip() for c in line.strip("|").split("|")]
-    return cells[-1] if cells and line else "-"
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+def readme_reached(text: str, row_start: str, column: str = "reached") -> str:
+    """The cell under the header containing ``column`` in the README table row starting ``row_start``
+    ("-" when there is no such row or column)."""
+    lines = text.splitlines()
+    k = next((i for i, ln in enumerate(lines) if ln.startswith(row_start)), None)
+    if k is None:
+        return "-"
+    head = k
+    while head > 0 and lines[head - 1].startswith("|"):  # up to the table's first line, its header
+        head -= 1
+    names, cells = _cells(lines[head]), _cells(lines[k])
+    col = next((i for i, name in enumerate(names) if column in name), None)
+    return cells[col] if col is not None and col < len(cells) else "-"
 
 
 def run_validation(out: Path, quick: bool, text: str) -> list[str]:
     path = out / "validation.json"
-    rc = _main(["validate", "--json", str(path), "--plots", str(out / "plots")] + (["--quick"] if quick else []))
+    rc = _main(["validate", "--json", str(path), "--overwrite", "--plots", str(out / "plots")] + (["--quick"] if quick else []))
     rows = json.loads(path.read_text())["rows"]
     ref = readme_validation(text)
     lines = ["| check | measured | reference | pass | README measured |", "| --- | --- | --- | --- | --- |"]
@@ -97,14 +112,24 @@ def run_evolution(out: Path, quick: bool, text: str) -> list[str]:
             f"![fitness]({(out / 'run' / 'fitness.png').relative_to(out.parent)})"]
 
 
+# models driven by a recorded history: (the model whose trajectory.csv drives it, its extra arguments)
+HISTORY_SOURCES = {"pendulum_history": ("pendulum_sine", ["--param", "length_column=length_m"]),
+                   "body_history": ("barbell", [])}
+
+
 def run_models(out: Path, quick: bool, text: str) -> list[str]:
     from .theory import MODELS
     lines = []
     for name in MODELS:
         d = out / name
-        rc = _main(["model", name, "--out", str(d), "--overwrite"])
+        extra, note = [], ""
+        if name in HISTORY_SOURCES:
+            source, args = HISTORY_SOURCES[name]
+            extra = ["--param", f"history={out / source / 'trajectory.csv'}", *args]
+            note = f", driven by {source}'s recorded history"
+        rc = _main(["model", name, "--out", str(d), "--overwrite", *extra])
         pngs = sorted(d.glob("*.png"))
-        lines.append(f"### {name} (exit code {rc})")
+        lines.append(f"### {name} (exit code {rc}{note})")
         lines += [f"![{name} {p.stem}]({p.relative_to(out.parent)})" for p in pngs] + [""]
     return lines
 
@@ -115,8 +140,24 @@ def _items() -> dict[str, Callable[[Path, bool, str], list[str]]]:
             "evolution": run_evolution, "ga_study": run_ga_study, "speed": run_speed, "models": run_models}
 
 
+QUICK_MARK = " (--quick: shortened runs, not the README's numbers)"
+_SECTION = re.compile(r"(?m)^## (\w+)(.*)$")
+
+
+def earlier_sections(report: Path) -> dict[str, str]:
+    """{item: its heading's remainder and body} of an earlier ``report.md`` ({} when there is none)."""
+    text = report.read_text() if report.is_file() else ""
+    marks = [m for m in _SECTION.finditer(text) if m.group(1) in ITEMS]
+    return {m.group(1): text[m.end(1):(marks[i + 1].start() if i + 1 < len(marks) else len(text))].rstrip() + "\n"
+            for i, m in enumerate(marks)}
+
+
 def reproduce(out: Path, only: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
-    """Run the items into ``out`` and write ``out/report.md``; returns {item: report lines}."""
+    """Run the items into ``out`` and write ``out/report.md``; returns {item: report lines}.
+
+    Items of an earlier report in ``out`` that this call does not run are kept (``--only``
+    adds to a report instead of replacing it); each section says whether it was a quick run.
+    """
     text = readme_text()
     out.mkdir(parents=True, exist_ok=True)
     sections: dict[str, list[str]] = {}
@@ -125,8 +166,12 @@ def reproduce(out: Path, only: list[str] | None = None, quick: bool = False) -> 
         d = out / item
         d.mkdir(parents=True, exist_ok=True)
         sections[item] = _items()[item](d, quick, text)
-    md = ["# swingbullet reproduce" + (" --quick (shortened runs: not the README's numbers)" if quick else ""), ""]
-    for item, lines in sections.items():
-        md += [f"## {item}", "", *lines, ""]
-    (out / "report.md").write_text("\n".join(md) + "\n")
+    kept = earlier_sections(out / "report.md")
+    md = ["# swingbullet reproduce", ""]
+    for item in ITEMS:
+        if item in sections:
+            md += [f"## {item}{QUICK_MARK if quick else ''}", "", *sections[item], ""]
+        elif item in kept:
+            md += [f"## {item}{kept[item]}"]
+    write_atomic(out / "report.md", "\n".join(md) + "\n")
     return sections

@@ -30,7 +30,7 @@ ENERGY_S = 60.0  # s held, as the README's table (quick: 10 s, as validate --qui
 BENCH = Path(__file__).resolve().parents[1] / "tools" / "bench.py"
 # the README's reduced Table 4 run; quick: a tiny grid of the same shape
 TABLE4_GRID = ["--grid", "GA.random_enabled=true,false", "--grid", "GA.elitist_enabled=true,false",
-               "--grid", "GA.crossover_method=uniform,average"]
+               "--grid", "GA.crossover_method=average,uniform"]  # columns in the README table's order
 TABLE4_FULL = ["--set", "GA.population_size=20", "--seeds", "2", "--generations", "5"]
 TABLE4_QUICK = ["--set", "GA.population_size=6", "--set", "swingbullet.episode=3", "--seeds", "1",
                 "--generations", "2"]

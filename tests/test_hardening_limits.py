@@ -86,3 +86,12 @@ def test_closed_pipe_ends_quietly():
     cmd = f"{sys.executable} -m swingbullet params --model standing | true; echo rc=${{PIPESTATUS[0]}} >&2"
     p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, env=env, timeout=120)
     assert p.stderr.strip() == "rc=141", p.stderr
+
+
+def test_validate_json_checked_before_the_checks_run(tmp_path, capsys):
+    f = tmp_path / "rows.json"
+    f.write_text("keep me")
+    one_line_failure(capsys, ["validate", "--only", "period_10", "--json", str(f)], match="--overwrite")
+    assert f.read_text() == "keep me"
+    one_line_failure(capsys, ["validate", "--only", "period_10", "--json", "/proc/rows.json"], match="not writable")
+    assert capsys.readouterr().out == ""  # refused before any check printed a row

@@ -6,10 +6,24 @@ from swingbullet.cli import main
 from swingbullet.reproduce import ITEMS, readme_reached, readme_text, readme_validation
 
 
+def _row_cell(text: str, row_start: str, header: str) -> str:
+    """The README table cell under ``header`` in the row starting ``row_start``, read independently."""
+    lines = text.splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith(row_start))
+    head = max(i for i in range(k) if lines[i].startswith("| model |"))
+    names = [c.strip() for c in lines[head].strip("|").split("|")]
+    return [c.strip() for c in lines[k].strip("|").split("|")][names.index(header)]
+
+
 def test_readme_numbers_are_found():
     text = readme_text()
     assert "period_10" in readme_validation(text)
-    assert "142.8 deg" in readme_reached(text, "| standing, chain | `heuristic`")
+    row = "| standing, chain | `heuristic`"
+    reached = readme_reached(text, row)
+    assert reached == _row_cell(text, row, "reached now") and "deg" in reached
+    assert reached != _row_cell(text, row, "before")  # the column by its header, not the row's last cell
+    assert readme_reached(text, row, column="no such column") == "-"
+    assert readme_reached(text, "| no such row |") == "-"
 
 
 def test_reproduce_quick_produces_every_item(tmp_path, capsys):
@@ -19,7 +33,10 @@ def test_reproduce_quick_produces_every_item(tmp_path, capsys):
     for item in ITEMS:
         assert f"## {item}" in report
     assert "| period_10 |" in report and "PASS" in report
-    assert "142.8 deg in 30 s" in report  # the README's number beside the reproduced one
+    assert readme_reached(readme_text(), "| standing, chain | `heuristic`") in report  # the README's number beside
+    for name in ("pendulum_history", "body_history"):  # the history-driven models get a recorded history
+        assert f"### {name} (exit code 0, driven by" in report, name
+    assert "(exit code 2" not in report
     for line in report.splitlines():  # every image the report shows exists
         if line.startswith("!["):
             assert (out / line.split("](")[1].rstrip(")")).stat().st_size > 1000, line
@@ -36,5 +53,11 @@ def test_reproduce_quick_produces_every_item(tmp_path, capsys):
     ga = report.split("## ga_study", 1)[1].split("\n## ", 1)[0]
     assert "| Both |" in ga and "here: average" in ga and "(exit code 0)" in ga
     assert (out / "ga_study" / "sweep" / "sweep.png").stat().st_size > 5000
+    # --only adds to the report: the other items' sections stay
+    before = report.split("## validation", 1)[1].split("\n## ", 1)[0]
+    assert main(["reproduce", "--quick", "--only", "energy", "--out", str(out)]) == 0
+    again = (out / "report.md").read_text()
+    assert all(f"## {item}" in again for item in ITEMS)
+    assert again.split("## validation", 1)[1].split("\n## ", 1)[0] == before
     assert main(["reproduce", "--only", "nonsense", "--out", str(tmp_path / "x")]) == 2
     assert "unknown item" in capsys.readouterr().err

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from ..outputs import write_json_atomic
+from ..rundir import check_file_writable
 from ..progress import progress_bar
 from ..validation import CHECKS, Check, CheckResult, Plot, Row, run_checks, select
 
@@ -30,7 +31,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--only", metavar="NAME[,NAME]", help="run only these checks (comma separated; see --list)")
     p.add_argument("--quick", action="store_true", help="shorter simulated times (as the test suite)")
-    p.add_argument("--json", metavar="FILE", help="write every row as JSON")
+    p.add_argument("--json", metavar="FILE", help="write every row as JSON (a new file, checked before the checks run)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --json file")
     p.add_argument("--plots", metavar="DIR", help="write one PNG per check into DIR (created)")
     p.add_argument("--list", action="store_true", help="list the checks and exit")
     p.set_defaults(func=run)
@@ -90,8 +92,8 @@ def run(args: argparse.Namespace) -> int:
         if plots.exists() and not plots.is_dir():
             raise UserError(f"--plots {plots} exists and is not a directory")
         plots.mkdir(parents=True, exist_ok=True)
-    if args.json and Path(args.json).is_dir():
-        raise UserError(f"--json {args.json} is a directory: give a file name")
+    if args.json:
+        check_file_writable(args.json, "--json", args.overwrite)
 
     with progress_bar(len(checks), "validate", unit="check") as bar:
         def done(check: Check, result: CheckResult) -> None:
