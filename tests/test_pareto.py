@@ -11,6 +11,7 @@ from swingbullet.cli import main
 from swingbullet.evolution.pareto import ParetoPoint, knee_index, non_dominated
 
 from evolution_helpers import tiny_config
+from hardening_helpers import one_line_failure, snapshot
 
 
 def point(w: float, amp: float, eff: float) -> ParetoPoint:
@@ -37,6 +38,36 @@ def test_pareto_sweep_writes_csv_and_png(tmp_path):
     assert (out / "pareto.png").stat().st_size > 0
     assert (out / "runs" / "W_model=0.01" / "best.json").is_file()
     assert "W_model = 0.01" in (out / "configs" / "W_model=0.01.ini").read_text()
+
+
+def test_resume_only_continues_the_same_sweep(tmp_path, capsys):
+    cfg = tiny_config(tmp_path, fitness="effort", generations=1, episode=3.0)
+    out = tmp_path / "sweep"
+    argv = ["pareto", "--config", str(cfg), "--weight", "W_model", "--values", "0,0.01", "--workers", "1",
+            "--out", str(out)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    before = snapshot(out)
+    for extra, message in ((["--seed", "7"], "--seed"), (["--weight", "W_work"], "--weight"),
+                           (["--eval-duration", "2"], "--eval-duration")):
+        changed = list(argv)
+        if extra[0] in changed:
+            i = changed.index(extra[0])
+            changed[i + 1] = extra[1]
+        else:
+            changed += extra
+        one_line_failure(capsys, [*changed, "--resume"], match=message)
+    other = tmp_path / "other.ini"
+    other.write_text(cfg.read_text().replace("generations = 1", "generations = 2"))
+    one_line_failure(capsys, [*argv[:2], str(other), *argv[3:], "--resume"], match="--config")
+    assert snapshot(out) == before  # refused: nothing changed
+    assert main([*argv, "--resume"]) == 0  # the same command resumes (both runs finished: nothing evolves)
+    capsys.readouterr()
+    foreign = tmp_path / "evolve_run"
+    foreign.mkdir()
+    (foreign / "run.json").write_text("{}")
+    one_line_failure(capsys, [*argv[:-1], str(foreign), "--resume"], match="not a pareto sweep")
+    assert sorted(p.name for p in foreign.iterdir()) == ["run.json"]
 
 
 @pytest.mark.parametrize("args,message", [

@@ -33,6 +33,8 @@ from ..workers import check_workers
 log = logging.getLogger(__name__)
 SCALE = "effort_scale"  # --weight value that scales every effort weight together
 EFFORT_WEIGHTS = ("W_model", "W_work", "W_switch", "W_step")  # the effort preset's effort weights
+MANIFEST = "pareto.json"  # the sweep's settings, checked by --resume
+MANIFEST_FORMAT = "swingbullet-pareto/1"
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -50,6 +52,29 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="sweep directory (runs/, pareto.csv, pareto.png)")
     p.add_argument("--resume", action="store_true", help="keep the finished runs in --out and do the rest")
     p.set_defaults(func=run)
+
+
+def check_resumable(out: Path, manifest: dict) -> None:
+    """``--resume``: ``out`` must be a pareto sweep (its pareto.json) started with the same config, weight,
+    seed and evaluation episode; UserError naming what differs otherwise. New --values may be added."""
+    import json
+    path = out / MANIFEST
+    if not path.is_file():
+        raise UserError(f"--resume: {out} is not a pareto sweep (no {MANIFEST}): give the directory a "
+                        f"`swingbullet pareto` run made, or drop --resume and give a new directory")
+    try:
+        have = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError):
+        raise UserError(f"--resume: {path} is damaged (not JSON): start the sweep in a new directory") from None
+    if not isinstance(have, dict) or have.get("format") != MANIFEST_FORMAT:
+        raise UserError(f"--resume: {path} is not a {MANIFEST_FORMAT} file: give a pareto sweep's directory")
+    flags = {"config_text": "--config (its contents)", "weight": "--weight", "seed": "--seed",
+             "eval_duration": "--eval-duration"}
+    diff = [f"{flag} (the sweep's: {have.get(k)!r})" if k != "config_text" else flag
+            for k, flag in flags.items() if have.get(k) != manifest[k]]
+    if diff:
+        raise UserError(f"--resume continues {out} as it was started; these differ: {'; '.join(diff)}. Give "
+                        f"the same settings, or a new directory")
 
 
 def parse_values(text: str, weight: str) -> list[float]:
@@ -124,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
     from ..evolution.run_config import load_run_config
     from ..pump_metrics import pumping_metrics
     from ..recording import half_cycle_peaks
-    from ..rundir import check_writable, write_with
+    from ..rundir import check_writable, write_json_atomic, write_with
     import numpy as np
 
     values = parse_values(args.values, args.weight)
@@ -138,10 +163,17 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
-    if out.exists() and any(out.iterdir()) and not args.resume:
-        raise UserError(f"--out {out} is not empty: give a new directory, or --resume to continue that sweep")
+    manifest = {"format": MANIFEST_FORMAT, "config": str(args.config), "config_text": rc.text, "weight": args.weight,
+                "seed": args.seed, "eval_duration": args.eval_duration}
+    if args.resume:
+        check_resumable(out, manifest)
+    elif out.exists() and any(out.iterdir()):
+        raise UserError(f"--out {out} is not empty: give a new directory (or, if it is a pareto sweep, the same "
+                        f"command with --resume)")
     check_writable(out)
     (out / "configs").mkdir(parents=True, exist_ok=True)
+    if not (out / MANIFEST).is_file():
+        write_json_atomic(out / MANIFEST, manifest)
     points = []
     for v in values:
         name = f"{args.weight}={v:g}"
