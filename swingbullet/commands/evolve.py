@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     summary = run.summary
     info = summary["best_info"]
     out = summary["out"]
-    log.info("best fitness %.6g (generation %s): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
+    log.info("best fitness %.6g (generation %s, counting from 0 as stats.csv does): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
              "to %.0f deg) with %d pumps. Next: swingbullet inspect %s; swingbullet replay %s --out %s",
              summary["best_fitness"], summary["best_generation"], summary["best_replayed_deg"],
              info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)), out, out,

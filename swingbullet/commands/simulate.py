@@ -122,7 +122,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", choices=CONTROLLERS, default="heuristic",
                    help="none: hold the start posture; heuristic: the report's makeDecision (standing) or "
                         "lean-and-kick (seated); bangbang: stand while rising, squat while falling; "
-                        "keyboard: arrow keys, q stops and saves (needs --gui)")
+                        "keyboard: arrow keys, q stops and saves (needs --gui). Default: heuristic")
     p.set_defaults(func=run)
 
 

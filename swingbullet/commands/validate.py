@@ -4,8 +4,8 @@ Runs PyBullet scenarios against the closed forms and scipy models
 (:mod:`swingbullet.validation`) and prints one row per compared number: name,
 measured, reference, error, tolerance, pass. Exit code 0 only if every check
 passes, 1 if any fails, 2 for bad input (unknown check name). ``--json`` writes
-every row (atomically), ``--plots`` one PNG per check overlaying PyBullet and
-the reference.
+every row (atomically), ``--plots`` a PNG per check that has curves to draw,
+overlaying PyBullet and the reference.
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="shorter simulated times (as the test suite)")
     p.add_argument("--json", metavar="FILE", help="write every row as JSON (a new file, checked before the checks run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --json file")
-    p.add_argument("--plots", metavar="DIR", help="write one PNG per check into DIR (created)")
+    p.add_argument("--plots", metavar="DIR", help="write a PNG per check that draws one (PyBullet against its "
+                   "reference) into DIR (created); table-only checks such as joint_stops write none")
     p.add_argument("--list", action="store_true", help="list the checks and exit")
     p.set_defaults(func=run)
     return p

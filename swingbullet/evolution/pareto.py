@@ -85,8 +85,12 @@ def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, titl
     front = sorted((pts[i] for i in range(len(points)) if nd[i] and math.isfinite(pts[i][0])))
     if len(front) > 1:
         ax.plot([x for x, _ in front], [y for _, y in front], color="#1f5fbf", lw=1, label="non-dominated")
+    labels: dict[tuple[float, float], list[str]] = {}  # points that coincide share one label
     for p, (x, y) in zip(points, pts):
-        ax.annotate(f"{weight_name}={p.weight:g}", (x, y), textcoords="offset points", xytext=(5, 4), fontsize=7)
+        labels.setdefault((round(x, 6), round(y, 6)), []).append(f"{p.weight:g}")
+    for (x, y), weights in labels.items():
+        ax.annotate(f"{weight_name}={', '.join(weights)}", (x, y), textcoords="offset points", xytext=(5, 4),
+                    fontsize=7)
     if knee is not None:
         ax.scatter([pts[knee][0]], [pts[knee][1]], s=160, facecolors="none", edgecolors="tab:red", lw=2, zorder=4,
                    label=f"knee ({weight_name} = {points[knee].weight:g})")

@@ -100,6 +100,8 @@ def fitness_figure(rows: list[dict[str, Any]], title: str, preset: str | None = 
     ax.plot(g, col("mean_fitness"), ":", color="0.3", label="mean")
     ax.plot(g, col("best_fitness"), "-o", ms=3, color="tab:red", label="best")
     ax.set_xlabel("generation")
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # whole generations, also on short runs
     ax.set_ylabel("fitness" + (f" ({preset})" if preset else ""))
     sub = f"\nfitness {PRESET_TEXT.get(preset, preset)}" if preset else ""
     ax.set_title(f"fitness of the population per generation: {title}{sub}", fontsize=10)
@@ -134,6 +136,8 @@ def plot_species(path: Path, rows: list[dict[str, Any]]) -> None:
     ax.stackplot(g, curves, colors=colours, labels=[f"species {sid}" for sid in ids] or ["(none)"],
                  edgecolor="white", linewidth=0.3)
     ax.set_xlabel("generation")
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # whole generations, also on short runs
     ax.set_ylabel("genomes per species (stacked)")
     ax.set_title(f"NEAT speciation: population share of each species ({len(ids)} species over the run)",
                  fontsize=10)

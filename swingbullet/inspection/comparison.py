@@ -162,6 +162,8 @@ def plot_comparison(results: list[dict[str, Any]], out: Path) -> None:
                     label=f"{r['label']} (no stats.csv)")
     presets = {r["row"]["preset"] for r in results}
     ax.set_xlabel("generation")
+    from matplotlib.ticker import MaxNLocator
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # whole generations, also on short runs
     ax.set_ylabel("fitness" + ("" if len(presets) == 1 else " (presets differ: scales not comparable)"))
     ax.set_title("fitness against generation: " + ", ".join(sorted(p or "?" for p in presets)), fontsize=10)
     ax.legend(fontsize=7)

@@ -193,7 +193,7 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (1 = the random start)")
     ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
-    ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seeds per cell")
+    ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seed{'s' if len(plan.seeds) != 1 else ''} per cell")
     # beside the axes, so the cells' lines (which converge toward the same ceiling) are never covered
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="cell")
     fig.tight_layout()
