@@ -119,6 +119,10 @@ class ImplicitMuscles:
         cid = client._client
         self._step_sim = partial(pb.stepSimulation, physicsClientId=cid)
         self._get_states = partial(pb.getJointStates, body, self._read, physicsClientId=cid)
+        # Between a control step's physics steps only the joints whose work is summed are read (the read
+        # list's prefix: actuated, then the friction joints and the pivot when viscous); the last reads all.
+        need = [n - 1] + [k for k, _ in self._fric] + ([pivot_pos] if self._viscous > 0 else [])
+        self._get_work_states = partial(pb.getJointStates, body, self._read[:max(need + [0]) + 1], physicsClientId=cid)
         self._set_pos = partial(pb.setJointMotorControlArray, body, self._servo, pb.POSITION_CONTROL,
                                 forces=self._servo_cap, positionGains=self._servo_gain, velocityGains=self._ones,
                                 physicsClientId=cid)
@@ -225,7 +229,7 @@ class ImplicitMuscles:
         order as before, so every number is bit-identical).
         """
         n, dt = self._n, self._dt
-        step_sim, get_states = self._step_sim, self._get_states
+        step_sim, get_work, last = self._step_sim, self._get_work_states, self._sub - 1
         servo_k, torque_k = self._servo_k, self._torque_k
         tau_sum, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
         fwork = 0.0
@@ -241,7 +245,7 @@ class ImplicitMuscles:
                 tv = -visc * before[pk][1]
                 self._set_one(self._read[pk], pb.TORQUE_CONTROL, force=tv)
             step_sim()
-            after = get_states()
+            after = get_work() if i < last else self._get_states()
             for k in servo_k:
                 t = after[k][3]
                 tau_sum[k] += t
