@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from ..workers import check_workers
 from ..params import parse_override
 from ..riders import model_help, rider_names
 from ..evolution.fitness import PRESETS
@@ -85,8 +86,7 @@ def _same_value(a: str, b: str) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     from .. import api
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_workers(args.workers)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
     if args.resume:
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     summary = run.summary
     info = summary["best_info"]
     out = summary["out"]
-    log.info("best fitness %.6g (generation %s): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
+    log.info("best fitness %.6g (generation %s, counting from 0 as stats.csv does): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
              "to %.0f deg) with %d pumps. Next: swingbullet inspect %s; swingbullet replay %s --out %s",
              summary["best_fitness"], summary["best_generation"], summary["best_replayed_deg"],
              info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)), out, out,
