@@ -192,3 +192,23 @@ def test_neat_representation_bad_input_is_one_line(replace, match, tmp_path, cap
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and match in err[0] and "Traceback" not in err[0]
     assert not out.exists()
+
+
+def test_config_hash_of_a_config_without_representation_is_as_before(tmp_path):
+    """Runs started before NEAT configs had [Representation] still resume (their hash holds)."""
+    import dataclasses
+    import hashlib
+    import json
+    from swingbullet.evolution.documents import config_hash
+    from swingbullet.evolution.run_config import load_run_config
+    cfg = tiny_config(tmp_path, "neat_pendulum.ini")
+    text = cfg.read_text()
+    old = tmp_path / "old.ini"
+    old.write_text(text[:text.index("[Representation]")])
+    rc = load_run_config(old)
+    assert rc.neat_representation is None
+    d = dataclasses.asdict(rc)
+    for k in ("generations", "path", "text", "neat_representation"):
+        d.pop(k)
+    assert config_hash(rc) == hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()
+    assert config_hash(load_run_config(cfg)) != config_hash(rc)  # the section is part of what decides a run

@@ -32,6 +32,8 @@ def config_hash(rc: RunConfig) -> str:
     d = asdict(rc)
     for k in ("generations", "path", "text"):
         d.pop(k, None)
+    if d.get("neat_representation") is None:  # a run from before NEAT had [Representation] keeps its hash
+        d.pop("neat_representation", None)
     return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()
 
 
