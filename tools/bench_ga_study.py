@@ -2,6 +2,7 @@
 
     python tools/bench_ga_study.py [--generations 4] [--population 200] [--episode 20] [--seed 1]
                                    [--batch 8] [--repeat 1]
+    python tools/bench_ga_study.py --checkpoint RUN_DIR/checkpoints/gen-0029.pkl [--batch 8] [--repeat 1]
 
 Runs the same GA run (``neat_configs/ga_pendulum.ini``: the study's cell "average + elitist +
 random", pendulum, eq. 71) serially in three ways, alternated ``--repeat`` times:
@@ -12,7 +13,8 @@ random", pendulum, eq. 71) serially in three ways, alternated ``--repeat`` times
 - ``early+batch``: the same, ``--batch`` genomes per worker stepped in lockstep
   (swingbullet.evolution.batch).
 
-and prints CPU seconds per generation of each (this process, one core), the ratios to ``full``,
+(``--checkpoint``: the population of one generation of an existing GA run, evaluated once in each
+way, fitness compared genome by genome) and prints CPU seconds per generation of each (this process, one core), the ratios to ``full``,
 the share of episodes that ended early per generation, and whether the three stats.csv files are
 byte-identical (they must be). CPU time on a shared machine is noisy; the ratios within one run less.
 Not imported by the package.
@@ -59,6 +61,40 @@ def run(mode: dict, rc, seed: int, out: Path) -> tuple[float, list[float], list[
     return cpu, per_gen, early, (out / "stats.csv").read_text()
 
 
+def population(path: Path, batch: int, repeat: int) -> int:
+    """The three ways on the population a checkpoint holds; 0 when every genome scores the same in each."""
+    from swingbullet.evolution import checkpoint as ckpt
+    from swingbullet.evolution.algorithms import make_algorithm
+    from swingbullet.evolution.documents import RunDocument, read_json_doc
+    out = path.parent.parent
+    run = RunDocument.from_dict(read_json_doc(out / "run.json", "run document"), str(out / "run.json"))
+    rc = run.run_config(str(out / "run.json"))
+    algo = make_algorithm(rc, runner._model_io(rc), run.seed, ckpt.load_checkpoint(path, run).algo_state)
+    tasks = algo.tasks()
+    MODES["early+batch"]["batch"] = batch
+    best: dict[str, float] = {}
+    scores: dict[str, dict] = {}
+    early = 0.0
+    for _ in range(repeat):
+        for name, mode in MODES.items():
+            spec = dataclasses.replace(runner.spec_for(rc, algo.eval_network()), **mode)
+            with evaluate.Evaluator(spec) as ev:
+                ev.evaluate(tasks[:2])  # worlds built
+                t0 = time.process_time()
+                res = ev.evaluate(tasks)
+                cpu = time.process_time() - t0
+            best[name] = min(cpu, best.get(name, cpu))
+            scores[name] = {k: (repr(r.fitness), r.terms) for k, r in res.items()}
+            early = max(early, sum(bool(r.shortcut) for r in res.values()) / len(res))
+    print(f"{out}, generation {algo.generation}: {len(tasks)} genomes, {early:.0%} of episodes ended early "
+          f"(best of {repeat}, one core)")
+    for name, cpu in best.items():
+        print(f"{name:12s} {cpu:8.1f} s CPU  {best['full'] / cpu:5.2f} x")
+    same = all(v == scores["full"] for v in scores.values())
+    print(f"every genome's fitness and terms identical in every mode: {'yes' if same else 'NO'}")
+    return 0 if same else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--generations", type=int, default=4)
@@ -67,10 +103,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--batch", type=int, default=8)
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--checkpoint", type=Path, help="a GA run's checkpoint: time its population")
     a = ap.parse_args(argv)
     if a.generations < 1 or a.population < 2 or a.batch < 1 or a.repeat < 1 or not a.episode > 0:
         sys.stderr.write("--generations, --batch, --repeat must be >= 1, --population >= 2, --episode > 0\n")
         return 2
+    if a.checkpoint is not None:
+        return population(a.checkpoint, a.batch, a.repeat)
     rc = load_run_config(default_config_path("ga", "pendulum")).with_overrides(
         episode_s=a.episode, generations=a.generations)
     rc = dataclasses.replace(rc, ga=dataclasses.replace(rc.ga, population_size=a.population))
