@@ -73,7 +73,9 @@ class _Context:
         self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
         self.n_actions = len(self.world.action_names)
         from . import shortcut
-        self.early_stop = spec.early_stop and shortcut.supported(spec, self.n_actions)
+        fr = self.world.rider.friction(params)  # friction shrinks the orbit: the shortcut's bounds need energy kept
+        conservative = fr.pivot_viscous == 0 and fr.pivot_coulomb == 0 and fr.joint == 0
+        self.early_stop = spec.early_stop and conservative and shortcut.supported(spec, self.n_actions)
         self.preset = get_preset(spec.fitness)
         self.needs_com = spec.fitness in NEEDS_COM and get_rider(spec.model).effort_needs_com
         self.weights = FitnessWeights(**spec.weights)

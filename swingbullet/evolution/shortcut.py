@@ -12,8 +12,8 @@ The argument (:class:`IdleStop`, tried at crossings of the vertical):
 1. So far every action was the same posture (n = 0).
 2. Since the length last moved (by more than 1e-5 m) the window of angles holds two crossings of
    the vertical, so a whole half cycle: a turning point and a passage through the bottom. With the
-   length held, the pendulum is a rigid pendulum whose energy is conserved (or only lost, with
-   pivot friction), so it repeats at most the window's amplitude and speeds.
+   length held, the pendulum is a rigid pendulum whose energy is conserved (the shortcut is off
+   in a world with friction), so it repeats the window's amplitude and speeds.
 3. Every future network input therefore lies in one of ``BINS`` boxes (:func:`orbit_boxes`):
    |theta| in a bin of [0, 1.05 x the window's largest |theta|]; the step change between bounds
    read off the window by the orbit's monotone speed; |theta_prev| within |theta| -+ the change;
