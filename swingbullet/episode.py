@@ -55,6 +55,35 @@ def pump_channels(world: SwingWorld) -> list[dict]:
     return _CHANNELS[world]
 
 
+def build_recording(world: SwingWorld, n: int, last: int, status: str, t, ob, en, com_r, target, tau, work,
+                    tau_sq, fwork, action, gap, dwork) -> Recording:
+    """The Recording of an episode of ``n`` control steps from its per-step arrays (n + 1 rows each).
+
+    A stopped episode (``status`` not "ok") is cut after row ``last``; a whole one holds its last
+    action on the final row. The arrays are used as given (pass copies of views into a larger buffer).
+    """
+    nj = len(world.joint_names)
+    if status != "ok":
+        cut = slice(0, last + 1)
+        t, ob, en, com_r = t[cut], ob[cut], en[cut], com_r[cut]
+        target, tau, work, tau_sq, fwork, action, dwork = (
+            x[cut] for x in (target, tau, work, tau_sq, fwork, action, dwork))
+        gap = gap[cut] if gap.size else gap
+    else:
+        action[n] = action[n - 1] if n > 0 else action[n]
+    theta, theta_dot = ob[:, 0].copy(), ob[:, 1].copy()
+    q, qd = ob[:, 2:2 + nj].copy(), ob[:, 2 + nj:2 + 2 * nj].copy()
+    units = tuple(j.unit for j in world.joints)
+    meta = {"model": world.model, "parameters": world.params.as_dict(),
+            "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
+                         for k, s in world.geometry.segments.items()},
+            "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
+            "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
+            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
+    return Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
+                     tau_sq, fwork, action, gap, meta, status, pd_damping_work=dwork)
+
+
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
                 progress: Callable[[int], None] | None = None, energy: bool = True) -> Recording:
     """Step ``world`` under ``controller`` for ``duration`` s from its current state.
@@ -117,25 +146,8 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
         obs = observe()
         if progress is not None:
             progress(1)
-    if status != "ok":
-        cut = slice(0, last + 1)
-        t, ob, en, com_r = t[cut], ob[cut], en[cut], com_r[cut]
-        target, tau, work, tau_sq, fwork, action, dwork = (
-            x[cut] for x in (target, tau, work, tau_sq, fwork, action, dwork))
-        gap = gap[cut] if gap.size else gap
-    else:
-        action[n] = action[n - 1] if n > 0 else action[n]
-    theta, theta_dot = ob[:, 0].copy(), ob[:, 1].copy()
-    q, qd = ob[:, 2:2 + nj].copy(), ob[:, 2 + nj:2 + 2 * nj].copy()
-    units = tuple(j.unit for j in world.joints)
-    meta = {"model": world.model, "parameters": world.params.as_dict(),
-            "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
-                         for k, s in world.geometry.segments.items()},
-            "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
-            "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
-            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
-    rec = Recording(t, theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target, tau, work,
-                    tau_sq, fwork, action, gap, meta, status, pd_damping_work=dwork)
+    rec = build_recording(world, n, last, status, t, ob, en, com_r, target, tau, work, tau_sq, fwork, action, gap,
+                          dwork)
     if energy and len(t) > 1:
         from .energy_budget import step_terms
         rec.stop_work = np.concatenate([[0.0], step_terms(rec)[0]["lost_in_stops"]])

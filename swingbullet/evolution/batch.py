@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..episode import check_episode_size, pump_channels
+from ..episode import build_recording, check_episode_size
 from ..errors import SimulationBlowup
 from ..recording import Recording
 from .network import ACTIVATIONS, MLPSpec
@@ -163,27 +163,8 @@ def run_lockstep(worlds: Sequence[Any], controller: BatchController, duration: f
 
 def _recording(world: Any, n: int, last: int, status: str, t, ob, gap, target, tau, work, tau_sq, fwork, action,
                dwork) -> Recording:
-    """One genome's Recording, cut and filled exactly as run_episode does."""
-    nj = len(world.joint_names)
-    en = np.full(n + 1, np.nan)
-    com_r = np.full(n + 1, np.nan)
-    if status != "ok":
-        cut = slice(0, last + 1)
-        t, ob, en, com_r = t[cut], ob[cut], en[cut], com_r[cut]
-        target, tau, work, tau_sq, fwork, action, dwork = (
-            x[cut] for x in (target, tau, work, tau_sq, fwork, action, dwork))
-        gap = gap[cut] if gap.size else gap
-    else:
-        action[n] = action[n - 1] if n > 0 else action[n]
-    theta, theta_dot = ob[:, 0].copy(), ob[:, 1].copy()
-    q, qd = ob[:, 2:2 + nj].copy(), ob[:, 2 + nj:2 + 2 * nj].copy()
-    units = tuple(j.unit for j in world.joints)
-    meta = {"model": world.model, "parameters": world.params.as_dict(),
-            "segments": {k: {"length_m": s.length, "mass_kg": s.mass}
-                         for k, s in world.geometry.segments.items()},
-            "rider_mass_kg": world.rider_mass, "control_dt_s": world.control_dt,
-            "joint_lower": [j.lower for j in world.joints], "joint_upper": [j.upper for j in world.joints],
-            "joint_max_effort": [j.max_effort for j in world.joints], "pump_channels": pump_channels(world)}
-    return Recording(t.copy(), theta, theta_dot, en, com_r, world.joint_names, units, q, qd, target.copy(),
-                     tau.copy(), work.copy(), tau_sq.copy(), fwork.copy(), action.copy(),
-                     gap.copy() if gap.size else np.zeros(0), meta, status, pd_damping_work=dwork.copy())
+    """One genome's Recording, cut and filled exactly as run_episode does (copies of its batch rows;
+    energy and COM radius are not recorded here)."""
+    return build_recording(world, n, last, status, t.copy(), ob, np.full(n + 1, np.nan), np.full(n + 1, np.nan),
+                           target.copy(), tau.copy(), work.copy(), tau_sq.copy(), fwork.copy(), action.copy(),
+                           gap.copy() if gap.size else np.zeros(0), dwork.copy())
