@@ -270,3 +270,24 @@ def test_example_configs_are_valid():
     for path in paths:
         cfg = check(load_config(path))
         assert cfg.action_repeat == (18 if cfg.algo == "ddpg" else 6) and cfg.episode_s == 60.0, path.name
+
+
+@pytest.mark.parametrize("algo", ["dqn"])
+def test_train_writes_nothing_in_the_temp_dir(tmp_path, monkeypatch, algo):
+    """A new and a resumed run leave nothing in tempfile.gettempdir() (SB3's default logger made an empty
+    SB3-<date> directory there at every learn call)."""
+    import tempfile
+    import torch._dynamo  # noqa: F401  torch's one per-user cache dir (torchinductor_<user>) is made on this import
+    tmp = tmp_path / "tmpdir"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    assert tempfile.gettempdir() == str(tmp)
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[train]\ncheckpoint_every = 120\neval_every = 120\n" +
+                   ("[algo]\nn_steps = 120\nbatch_size = 60\n" if algo == "ppo" else ""))
+    out = tmp_path / "run"
+    assert main(["train", "--algo", algo, "--config", str(cfg), "--model", "seated", "--episode", "2",
+                 "--steps", "240", "--out", str(out)]) == 0
+    assert main(["train", "--out", str(out), "--resume", "--steps", "360"]) == 0
+    assert json.loads((out / "run.json").read_text())["steps_done"] == 360
+    assert sorted(p.name for p in tmp.iterdir()) == []

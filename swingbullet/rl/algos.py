@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import torch as th
 from stable_baselines3 import DDPG, DQN, PPO, SAC
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import update_learning_rate
 from stable_baselines3.td3.policies import TD3Policy
@@ -90,8 +91,24 @@ ACTIVATIONS = {"relu": th.nn.ReLU, "tanh": th.nn.Tanh, "selu": th.nn.SELU, "elu"
 REWARD_SCALE = 1e-3  # reward multiplier seen by the learner (returns are ~1e3: A theta^2 in deg^2)
 
 
+def quiet_logger() -> Logger:
+    """An SB3 logger with no outputs and no folder.
+
+    Without one, every ``learn`` call configures SB3's default logger, which makes an
+    empty directory ``SB3-<date>`` in ``tempfile.gettempdir()`` even when it writes
+    nothing; the run's own files (learning.csv, eval.csv) are swingbullet's.
+    """
+    return Logger(folder=None, output_formats=[])
+
+
 def build(algo: str, env, hyper: dict[str, Any], seed: int):
     """A new SB3 model of ``algo`` on ``env`` (a VecEnv) with ``hyper`` (DEFAULTS[algo] merged)."""
+    model = _build(algo, env, hyper, seed)
+    model.set_logger(quiet_logger())
+    return model
+
+
+def _build(algo: str, env, hyper: dict[str, Any], seed: int):
     h = dict(hyper)
     hidden = list(h.pop("hidden"))
     act = ACTIVATIONS[h.pop("activation")]
@@ -114,8 +131,10 @@ def build(algo: str, env, hyper: dict[str, Any], seed: int):
 
 
 def load(algo: str, path, env=None):
-    """Load a saved model of ``algo`` (SB3 zip) on CPU."""
-    return CLASSES[algo].load(str(path), env=env, device="cpu")
+    """Load a saved model of ``algo`` (SB3 zip) on CPU, with :func:`quiet_logger` (a zip does not keep one)."""
+    model = CLASSES[algo].load(str(path), env=env, device="cpu")
+    model.set_logger(quiet_logger())
+    return model
 
 
 def is_finite_number(x: Any) -> bool:
