@@ -53,6 +53,8 @@ def test_dqn_resume_continues_exactly(dqn_run, tmp_path):
     drop = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731
     assert drop(a) == drop(b)
     assert json.loads((dqn_run / "run.json").read_text())["steps_done"] == 3000
+    raw = (dqn_run / "learning.csv").read_bytes()  # the kept rows keep the csv module's line ends
+    assert raw.count(b"\r\n") == raw.count(b"\n") == 26
 
 
 def test_ppo_resume_continues_exactly(tmp_path):
@@ -157,6 +159,21 @@ def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path, capsys)
         assert main(["replay", str(run), "--out", str(tmp_path / "r")]) == 2  # the command line: one line, exit 2
         err = capsys.readouterr().err.strip()
         assert message in err and len(err.splitlines()) == 1 and not (tmp_path / "r").exists()
+    assert "q_net.q_net.0.weight is (100, 6) in the file, (100, 4) in the network" in str(
+        pytest.raises(UserError, load_policy, other, "best").value)
+    # --resume with a checkpoint from another SB3 version, or of another model: refused, nothing changed
+    ckpt = sorted(old.glob("checkpoints/step_*.zip"))[-1]
+    with zipfile.ZipFile(dqn_run / "checkpoints" / ckpt.name) as src, zipfile.ZipFile(ckpt, "w") as dst:
+        for item in src.namelist():
+            data = src.read(item)
+            dst.writestr(item, data.replace(b"Stable-Baselines3: 2.", b"Stable-Baselines3: 1.")
+                         if item == "system_info.txt" else data)
+    for run, message in ((old, "install stable-baselines3==1."), (other, "does not fit the run's pendulum environment")):
+        before = {f.name: f.read_bytes() for f in run.iterdir() if f.is_file()}
+        assert main(["train", "--out", str(run), "--resume", "--steps", "4000"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1, err
+        assert {f.name: f.read_bytes() for f in run.iterdir() if f.is_file()} == before
 
 
 def test_without_the_rl_extra(monkeypatch, tmp_path, capsys):

@@ -97,6 +97,16 @@ def policy_weights(zip_path: Path) -> dict[str, Any]:
         raise UserError(f"{zip_path} is corrupt ({type(exc).__name__}: {exc})") from None
 
 
+def _misfit(want: dict[str, Any], got: dict[str, Any]) -> str | None:
+    """The first weight of ``want`` missing from ``got`` or of another shape, said in words; None if all fit."""
+    for key, value in want.items():
+        if key not in got:
+            return f"it has no {key}"
+        if tuple(got[key].shape) != tuple(value.shape):
+            return f"{key} is {tuple(got[key].shape)} in the file, {tuple(value.shape)} in the network"
+    return None
+
+
 def load_policy(run_dir: Path, which: str = "best"):
     """(model, run.json) with ``which`` ("best" | "last") weights, rebuilt without unpickling."""
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -113,10 +123,14 @@ def load_policy(run_dir: Path, which: str = "best"):
     venv = DummyVecEnv([lambda: SwingEnv(model=cfg.model, **kw)])
     model = build(cfg.algo, venv, hyper, cfg.seed)
     state = policy_weights(run_dir / f"{which}.zip")
+    misfit = _misfit(model.policy.state_dict(), state)
     try:
-        model.policy.load_state_dict(state)
+        if misfit is None:
+            model.policy.load_state_dict(state)
     except (RuntimeError, KeyError) as exc:
+        misfit = str(exc).splitlines()[0]
+    if misfit is not None:
         raise UserError(f"{run_dir / (which + '.zip')} does not fit the {cfg.model} model's {cfg.algo} network of "
-                        f"run.json (a policy from another model or run?): {str(exc).splitlines()[0]}") from None
+                        f"run.json (a policy from another model or run?): {misfit}")
     venv.close()
     return model, doc

@@ -93,9 +93,9 @@ class _Csv:
             return max(0, sum(1 for _ in fh) - 1)
 
     def truncate(self, n: int) -> None:
-        with open(self.path) as fh:
+        with open(self.path, newline="") as fh:  # keep the csv module's \r\n line ends
             lines = fh.readlines()[:n + 1]
-        with open(self.path, "w") as fh:
+        with open(self.path, "w", newline="") as fh:
             fh.writelines(lines)
 
     def append(self, row: dict[str, Any]) -> None:
@@ -310,7 +310,7 @@ class Trainer:
             log.warning("the checkpoint at step %d fell mid-episode: the resumed run starts a fresh episode there, "
                         "so it is not the uninterrupted run", state["steps"])
         stem = states[-1].stem
-        model = load(self.cfg.algo, d / f"{stem}.zip", env=venv)
+        model = self._load_checkpoint(d / f"{stem}.zip", venv, load)
         if self.cfg.algo in OFF_POLICY:
             model.load_replay_buffer(d / f"{stem}.buffer.pkl")
         model._last_obs = None  # the new environments start a fresh episode (the checkpoint is at a boundary)
@@ -324,6 +324,24 @@ class Trainer:
         self.evals.truncate(state["eval_rows"])
         log.info("resuming %s from step %d (%d episodes)", self.out, state["steps"], self.episodes)
         return model
+
+
+    def _load_checkpoint(self, path: Path, venv, load):
+        """The checkpoint's SB3 model on ``venv``; UserError if another SB3 version saved it or it does not fit."""
+        import stable_baselines3
+        from .rundir import sb3_version_of
+        version = sb3_version_of(path)
+        if version is None:
+            raise UserError(f"{path} is not a Stable-Baselines3 model zip (no system_info.txt): the checkpoint is "
+                            f"damaged; start a new run with another --out")
+        if version != stable_baselines3.__version__:
+            raise UserError(f"{path} was saved by Stable-Baselines3 {version}, this is "
+                            f"{stable_baselines3.__version__}: install stable-baselines3=={version} to resume it")
+        try:
+            return load(self.cfg.algo, path, env=venv)
+        except ValueError as exc:  # SB3: spaces of the saved model and of the run's environment differ
+            raise UserError(f"{path} does not fit the run's {self.cfg.model} environment (a checkpoint from another "
+                            f"model or run?): {str(exc).split(':')[0]}") from None
 
 
 def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None = None,
