@@ -15,8 +15,10 @@ the ringing of a stiff explicit PD, and saturates at its torque cap. q_ref
 moves toward the commanded target at no more than the muscle's speed (the
 same rate limit as ``sim.muscles = python``); targets sit inside the joint
 range. The control step's physics steps run inside one ``stepSimulation``
-(``numSubSteps``): measured bit-identical to calling it once per physics step,
-except that Bullet caps the motor impulse at force x control step, so the cap
+(``numSubSteps``): measured bit-identical to calling it once per physics step
+when the substeps are a power of two (240, 480, 960 Hz at 60 Hz control; at 300 Hz, 5 substeps, the
+two agree to rounding, 1e-14 rad over 3 s, since cap / 5 x control step and cap x physics step round
+differently), except that Bullet caps the motor impulse at force x control step, so the cap
 sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last
 physics step's impulse / control step, i.e. the torque / substeps (both
 corrected here).
@@ -75,7 +77,7 @@ class ImplicitMuscles:
     joints, as ``SwingWorld``); ``fric`` gives (position in ``read``, cap N m) of
     the dry-friction velocity motors. ``exact_work`` (``sim.work_rule = physics``):
     one ``stepSimulation`` per physics step with the work summed per physics step
-    (the same motion, measured bit-identical); otherwise one per control step
+    (the same motion: bit-identical for power-of-two substeps, else to rounding); otherwise one per control step
     (``numSubSteps``) with the control-step work rule above.
     """
 

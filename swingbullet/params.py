@@ -90,6 +90,24 @@ class SwingParams:
 
 
 @dataclass(frozen=True)
+class StandingSwingParams(SwingParams):
+    """The standing rider's swing: a rigid rod by default. With the hands on a chain, the hinge at the hands
+    leaves the five servos of the closed hand loop (ankle to elbow) fighting one another, and the pumping is
+    not converged in the physics step at any rate measured (240-3840 Hz; ``swingbullet validate``, issue 9)."""
+    kind: str = param("rod", "-", "rod (one rigid link) or chain (links rigid links; with the hands on it the "
+                      "pumping is not converged in the physics step)", choices=("rod", "chain"))
+
+
+@dataclass(frozen=True)
+class StandingSimParams(HumanoidSimParams):
+    """The standing rider's time stepping: 300 Hz, since PyBullet's joint stops act only once a joint is past
+    them: with the hands on the rope the loop presses the shoulder against its stop, and each re-impact runs
+    in by about the closing speed x the physics step (0.28 deg at 240 Hz, 0.14 at 300; limit 0.25)."""
+    physics_hz: float = param(300.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+                              maximum=MAX_PHYSICS_HZ)
+
+
+@dataclass(frozen=True)
 class SeatedSimParams(HumanoidSimParams):
     """The seated rider's time stepping: 480 Hz, since its hip (300 N m cap) cannot hold the lean against the
     swing's loads and the trunk strikes the hip's stop each half cycle; those impacts converge in the step

@@ -145,7 +145,7 @@ def test_shipped_urdfs_match_builder():
     from swingbullet.riders import get_rider
     root = Path(__file__).resolve().parents[1] / "urdf"
     cases = {"pendulum.urdf": ("pendulum", {}), "pendulum_flywheel.urdf": ("pendulum", {"pendulum.flywheel": "true"}),
-             "standing_chain2.urdf": ("standing", {}), "standing_rod.urdf": ("standing", {"swing.kind": "rod"}),
+             "standing_chain2.urdf": ("standing", {"swing.kind": "chain"}), "standing_rod.urdf": ("standing", {}),
              "seated_chain2.urdf": ("seated", {}), "seated_arms_chain2.urdf": ("seated", {"seated.arms": "true"})}
     for name, (model, over) in cases.items():
         assert (root / name).read_text() == get_rider(model).build(load_params(model, overrides=over)).urdf, name

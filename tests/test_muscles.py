@@ -21,13 +21,20 @@ def _run(model: str, seconds: float, **over: str):
     return rec
 
 
-@pytest.mark.parametrize("model", ["pendulum", "standing", "seated"])
-def test_substep_loop_is_the_same_motion(model):
-    """numSubSteps (work_rule = control) and one stepSimulation per physics step move bit-identically."""
-    a = _run(model, 3.0, **{"sim.work_rule": "physics"})
-    b = _run(model, 3.0, **{"sim.work_rule": "control"})
+@pytest.mark.parametrize("model,over", [("pendulum", {}), ("standing", {"sim.physics_hz": "240"}),
+                                        ("seated", {}), ("standing", {})])
+def test_substep_loop_is_the_same_motion(model, over):
+    """numSubSteps (work_rule = control) and one stepSimulation per physics step move bit-identically when
+    the substeps per control step are a power of two (240 and 480 Hz); at the standing default 300 Hz (5
+    substeps) the motor cap sent, cap / 5, rounds differently, and the two agree to rounding."""
+    a = _run(model, 3.0, **over, **{"sim.work_rule": "physics"})
+    b = _run(model, 3.0, **over, **{"sim.work_rule": "control"})
     assert a.ok and b.ok
-    assert np.array_equal(a.theta, b.theta) and np.array_equal(a.q, b.q)
+    sub = a.meta["parameters"]["sim"]["physics_hz"] / a.meta["parameters"]["sim"]["control_hz"]
+    if sub in (1, 2, 4, 8, 16):
+        assert np.array_equal(a.theta, b.theta) and np.array_equal(a.q, b.q)
+    else:  # measured 1.4e-14 rad at 300 Hz
+        assert np.abs(a.theta - b.theta).max() < 1e-11 and np.abs(a.q - b.q).max() < 1e-11
 
 
 @pytest.mark.parametrize("over", [{}, {"swing.kind": "rod"}, {"seated.arms": "true"}])

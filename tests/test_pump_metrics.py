@@ -30,7 +30,10 @@ def test_ideal_bangbang_gains_the_exact_map_energy():
 
 
 def test_heuristic_standing_rider_metrics():
-    _, rec = episode("standing", "heuristic", 10.0)
+    # 11.9 s ends standing, like the start: the energy gained (last minus first) is then the swing's gain,
+    # not the squat's lower centre of mass (about 120 J on the rod, which ends a 10 s run squatting).
+    _, rec = episode("standing", "heuristic", 11.9)
+    assert np.array_equal(rec.action[-1], rec.action[0]), "the run no longer ends standing: pick a duration that does"
     from swingbullet.pump_metrics import pumping_metrics
     m = pumping_metrics(rec)
     assert m["switches_per_half_cycle_median"] == 2.0  # stand at the bottom, squat near the turning point

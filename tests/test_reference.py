@@ -10,7 +10,10 @@ run states sim.physics_hz = 960, the humanoids' former default, since torque mod
 now refuses a coarser rate. The ga_seated and neat_standing stats and the replay were re-measured at
 the effort preset's discounted form, issue 12.) Re-measured on branch i9 (issue 9) when the defaults changed
 to converge in the physics step: the seated rider at 480 Hz (``swingbullet validate``'s convergence
-row). A change
+row). Re-measured again on branch i9 when the standing rider's default became a rod at 300 Hz (the
+convergence and joint_stops rows; the chain's closed hand loop does not converge in the step) and its
+heuristic's falling test stopped needing |theta * theta_dot| > 0.01 rad^2/s (so it pumps from 5 deg);
+the standing chain run was added back, on ``--swing chain``. A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -41,6 +44,7 @@ SIMULATIONS = {
     "pendulum_flywheel": ["--model", "pendulum", "--controller", "heuristic", "--duration", "3",
                           "--param", "pendulum.flywheel=true"],
     "standing_heuristic": ["--model", "standing", "--controller", "heuristic", "--duration", "2"],
+    "standing_chain": ["--model", "standing", "--controller", "heuristic", "--duration", "2", "--swing", "chain"],
     "standing_rod_torque": ["--model", "standing", "--controller", "heuristic", "--duration", "1.5",
                             "--swing", "rod", "--param", "sim.control_mode=torque",
                             "--param", "sim.physics_hz=960"],
@@ -98,23 +102,23 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
             'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
-                             '0,4,23.139099631465186,21.85147892250936,1.0181478000233422,3,20.34264202802217,20.736625634298484,21.32760104371296,21.962087015275046,22.485964894071447,22.87784573650769,0,25.68409635106406,25.089305967450535,-0.18296922299709642,-0.2221252170880209,-2.176914699550053,-2.7647881076687755,-0.1851127970517215,-0.25091372018437463,0.0,0.0,5.067947942813152,5.0000000002089395,5.0,3162.9445555139887,9407.949030954618,4.0,10998.685169833116,1,1:4\n'},
- 'replay': {'final_energy_J': 1216.7965979389373,
-            'fitness_replayed': 26.897661753581907,
-            'initial_energy_J': 1155.2934268149447,
-            'max_amplitude_deg': 5.733143807487999,
-            'max_energy_balance_error_J': 149.77670728251715,
-            'model_effort_J': 4918.121177774412,
-            'negative_work_J': -2259.455865707571,
-            'positive_work_J': 2469.592672170092,
-            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': 0.8829241086528945,
-                                     'count': 2,
-                                     'phase_mean_deg': 128.21841262411203},
-                           'stand': {'angle_past_bottom_mean_deg': -3.6729568359078932,
-                                     'count': 2,
-                                     'phase_mean_deg': 135.79656934472126}},
-            'pumps': 6,
-            'reference_max_deg': 7.166230664017963},
+                             '0,4,23.053769195310164,22.286451090523194,0.890116912270223,4,20.835744953852362,21.26902416708931,21.918942986944728,22.628145106465126,22.995653210043592,23.030522801203535,0,24.953414805479344,25.054617066448667,-0.14819478779887885,-0.23940495676809997,-1.6592357455890627,-2.313156481028042,-0.09221507678124065,-0.21560453812933006,0.0,0.0,4.9953393083432625,5.0000000002087885,2.0,2571.289519616188,7197.242808896524,2.0,8240.06518880057,1,1:4\n'},
+ 'replay': {'final_energy_J': 964.9616973790966,
+            'fitness_replayed': 22.321846930690665,
+            'initial_energy_J': 1155.293426769199,
+            'max_amplitude_deg': 5.0000000002087885,
+            'max_energy_balance_error_J': 50.95871321889831,
+            'model_effort_J': 2603.0155149256975,
+            'negative_work_J': -1187.1457443001573,
+            'positive_work_J': 1042.3741681487818,
+            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -0.6323606933075362,
+                                     'count': 8,
+                                     'phase_mean_deg': 115.31393728033838},
+                           'stand': {'angle_past_bottom_mean_deg': -1.3772293046516517,
+                                     'count': 8,
+                                     'phase_mean_deg': 127.72026228834892}},
+            'pumps': 10,
+            'reference_max_deg': 6.25356642737373},
  'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
                                     'initial_energy_J': 1399.801977965579,
                                     'max_amplitude_deg': 35.25022668216763,
@@ -143,19 +147,26 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                                    'negative_work_J': -226.886933714031,
                                    'positive_work_J': 242.50188905976074,
                                    'pumps': 3},
-              'standing_heuristic': {'final_energy_J': 1187.8655008372962,
-                                     'initial_energy_J': 1164.49201247562,
-                                     'max_amplitude_deg': 11.966170783427236,
-                                     'max_energy_balance_error_J': 55.605461472538366,
-                                     'negative_work_J': -1980.575519080244,
-                                     'positive_work_J': 2044.2368633314472,
+              'standing_chain': {'final_energy_J': 1188.8843615805008,
+                                 'initial_energy_J': 1164.49201247562,
+                                 'max_amplitude_deg': 12.806389343520705,
+                                 'max_energy_balance_error_J': 46.966920442391896,
+                                 'negative_work_J': -1928.6471989835954,
+                                 'positive_work_J': 1981.6869232879262,
+                                 'pumps': 4},
+              'standing_heuristic': {'final_energy_J': 1165.1185429505133,
+                                     'initial_energy_J': 1164.4920124294893,
+                                     'max_amplitude_deg': 10.650494979192501,
+                                     'max_energy_balance_error_J': 2.308572377433066,
+                                     'negative_work_J': -1791.4926817251148,
+                                     'positive_work_J': 1793.85964234277,
                                      'pumps': 4},
-              'standing_rod_torque': {'final_energy_J': 1140.0370929238545,
+              'standing_rod_torque': {'final_energy_J': 1011.8671884484344,
                                       'initial_energy_J': 1164.4920124294893,
-                                      'max_amplitude_deg': 14.439922972825476,
-                                      'max_energy_balance_error_J': 2160.393046592092,
-                                      'negative_work_J': -2162.8155426094045,
-                                      'positive_work_J': 4288.564944974461,
+                                      'max_amplitude_deg': 11.14584788577608,
+                                      'max_energy_balance_error_J': 3000.5834019825143,
+                                      'negative_work_J': -1809.8843374831135,
+                                      'positive_work_J': 4657.332192381543,
                                       'pumps': 3}}}
 
 

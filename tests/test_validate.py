@@ -10,17 +10,14 @@ from swingbullet.cli import main
 from swingbullet.validation import CHECKS, run_check
 
 
-# Rows that failed at the former defaults (issue 9) and pass since the seated rider's default is 480 Hz.
-# Each must be present and pass.
-FORMERLY_FAILING = ("convergence.seated",)
+# Rows that failed at the former defaults (issue 9) and pass since the defaults converge in the physics
+# step (seated: 480 Hz; standing: a rod at 300 Hz, with the heuristic's falling test working at any
+# amplitude). Each must be present and pass.
+FORMERLY_FAILING = ("convergence.seated", "convergence.standing", "joint_stops.standing.target.held")
 # Rows known to fail at the defaults (issue 9, measured and explained there and in the README). Each must
-# still fail: when a change makes one pass, this list is out of date and the test says so.
-KNOWN_FAILING = {
-    "convergence.standing": "the standing chain's amplitudes at 240 Hz drift from 960 Hz (the hand loop's five "
-                            "servos fight; energy balance error first order in the step)",
-    "joint_stops.standing_rod.target.held": "with every joint driven to one end the hand loop presses the "
-                                            "shoulder 0.28 deg into its stop at 240 Hz (0.14 at 300 Hz)",
-}
+# still fail: when a change makes one pass, this list is out of date and the test says so. None today:
+# the standing chain (not converged in the step, see swing.kind's help) is no longer a default.
+KNOWN_FAILING: dict[str, str] = {}
 
 
 @pytest.mark.parametrize("name", list(CHECKS))

@@ -163,7 +163,7 @@ def test_pendulum_at_rest_cannot_pump():
 
 def test_chain_hinge_bends():
     """A chain is not a rod: its hinge angle moves when the rider pumps."""
-    params = load_params("standing")
+    params = load_params("standing", overrides={"swing.kind": "chain"})
     with SwingWorld(params) as world:
         ctrl = make_controller("heuristic", world)
         run_episode(world, ctrl, 5.0, energy=False)

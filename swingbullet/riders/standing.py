@@ -9,7 +9,7 @@ import numpy as np
 
 from ..controllers import BangBangController, TwoPostureController
 from ..errors import UserError
-from ..params import HumanoidSimParams, SwingParams, param
+from ..params import StandingSimParams, StandingSwingParams, param
 from ..posture import solve_standing
 from ..urdf_builder import build_standing
 from .base import EpisodeDefaults, PhaseStatement, SwingRider, max_accel_param, max_speed_param, muscle_tau_param
@@ -50,17 +50,21 @@ class StandingParams:
 
 
 _DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
-_DEAD_BAND_RATE = 1.0  # rad/s: with _DEAD_BAND, the least |theta * theta_dot| that counts as falling
 _SQUAT_FRACTION = 0.9  # report makeDecision: squat once |theta| passes this share of the last peak
 _SQUAT_HIP_RATIO = 0.7  # hip flexion of the squat posture, share of the knee's
 _ARM_JOINTS = ("shoulder", "elbow")
 
 
 class StandingHeuristic(TwoPostureController):
-    """``heuristic`` (standing): the report's makeDecision.
+    """``heuristic`` (standing): the report's makeDecision, with Wirkus, Rand & Ruina's (1998) phases.
 
-    Stand when the swing passes the vertical; squat near the turning point, i.e.
-    once |theta| reaches 90 % of the previous peak or the swing starts to fall.
+    Stand when the swing passes the vertical (the bottom); squat near the turning point (the extreme),
+    i.e. once |theta| reaches 90 % of the previous peak or the swing starts to fall (theta * theta_dot
+    < 0), and stay squatting until the next pass. Both tests use only the sign and ratio of the swing
+    angle and rate, so they fire at any amplitude. (The falling test used to need |theta * theta_dot|
+    above 0.01 rad^2/s, which a 2.2 m swing only reaches above about 6 deg: from 5 deg the rider then
+    squatted once per cycle, at 90 % of the previous peak, and on the rod at 300 Hz the swing decayed
+    from 5 to 0.3 deg in 15 s.)
     """
 
     def reset(self) -> None:
@@ -77,7 +81,7 @@ class StandingHeuristic(TwoPostureController):
             self._last_peak, self._peak = self._peak, 0.0
             return self._out(False)
         self._peak = max(self._peak, abs(theta))
-        falling = theta * theta_dot < -_DEAD_BAND * _DEAD_BAND_RATE
+        falling = theta * theta_dot < 0.0
         near_top = self._last_peak > 0 and abs(theta) >= _SQUAT_FRACTION * self._last_peak
         if falling or near_top:
             return self._out(True)
@@ -89,7 +93,7 @@ class StandingRider(SwingRider):
 
     name = "standing"
     description = "stickman standing on the seat, hands on the rope"
-    sections = {"sim": HumanoidSimParams, "swing": SwingParams, "standing": StandingParams}
+    sections = {"sim": StandingSimParams, "swing": StandingSwingParams, "standing": StandingParams}
     postures = ("stand", "squat")
     start_posture = "stand"
     pump_event = "stand"

@@ -47,7 +47,7 @@ STOP_TOL_DEG = 3.0  # deg past a stop at impact under full torque (issue)
 STOP_HOLD_TOL_DEG = 0.25  # deg past a stop once pressed against it (issue)
 STOP_TOL_M = 0.03  # m: the pendulum's length past its stop at impact
 STOP_HOLD_TOL_M = 0.01  # m: and once pressed against it
-STOP_VARIANTS = {"pendulum": {}, "standing": {}, "standing_rod": {"swing.kind": "rod"}, "seated": {},
+STOP_VARIANTS = {"pendulum": {}, "standing": {}, "standing_chain": {"swing.kind": "chain"}, "seated": {},
                  "seated_arms": {"seated.arms": "true"}}
 MAX_PROBE_HZ = 12000.0  # Hz: the rate a long chain's modes are computed at (any rate the chain check allows)
 STOP_PUSH_S = 2.0  # s pushing to each side; the second half counts as pressed against the stop
