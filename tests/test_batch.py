@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from swingbullet.episode import run_episode
-from swingbullet.evolution.batch import BatchController, BatchNetworks, run_lockstep
+from swingbullet.evolution.batch import BatchNetworks
 from swingbullet.evolution.evaluate import Evaluator, PoolEvaluator, _context, evaluate_chunk, evaluate_task
 from swingbullet.evolution.ga import GeneticAlgorithm
 from swingbullet.evolution.network import MLP, MLPSpec
@@ -55,14 +55,7 @@ def test_lockstep_recordings_are_bit_identical(rep):
         alone.append(run_episode(ctx.world, ctx.controller(w), spec.episode_s, energy=False))
     for k in (1, 3, 7):
         for start in range(0, len(genomes), k):
-            part = genomes[start:start + k]
-            while len(ctx._worlds) < len(part):
-                ctx._worlds.append(ctx._new_world())
-            worlds = ctx._worlds[:len(part)]
-            for w in worlds:
-                w.restore()
-            ctl = BatchController(BatchNetworks(ctx.mlp, part), ctx.inputs, ctx.outputs, len(part))
-            recs = run_lockstep(worlds, ctl, spec.episode_s, [None] * len(part))
+            recs = ctx.run_batch(genomes[start:start + k])
             for i, rec in enumerate(recs):
                 ref = alone[start + i]
                 assert rec.status == ref.status

@@ -136,8 +136,9 @@ class _Context:
             return EvalResult(math.nan, status=f"blowup: {exc}")
         return self.score(rec)
 
-    def evaluate_batch(self, payloads: list[Any]) -> list[EvalResult]:
-        """The fitness of several GA genomes stepped in lockstep (.batch), one world each."""
+    def run_batch(self, payloads: list[Any], early_stop: bool = False) -> list[Any]:
+        """The episodes (Recordings) of several GA genomes stepped in lockstep (.batch), one world each;
+        ``early_stop``: idle ones may end early (.shortcut)."""
         from .batch import BatchController, BatchNetworks, run_lockstep
         from .network import MLP
         while len(self._worlds) < len(payloads):
@@ -146,11 +147,15 @@ class _Context:
         for w in worlds:
             w.restore()
         ctl = BatchController(BatchNetworks(self.mlp, payloads), self.inputs, self.outputs, len(payloads))
-        watchers = [self._watcher(MLP(self.mlp, p)) if self.early_stop else None for p in payloads]
+        watchers = [self._watcher(MLP(self.mlp, p)) if early_stop else None for p in payloads]
         for w in watchers:
             if w is not None:
                 w.reset()
-        return [self.score(rec) for rec in run_lockstep(worlds, ctl, self.spec.episode_s, watchers)]
+        return run_lockstep(worlds, ctl, self.spec.episode_s, watchers)
+
+    def evaluate_batch(self, payloads: list[Any]) -> list[EvalResult]:
+        """The fitness of several GA genomes stepped in lockstep (.batch), one world each."""
+        return [self.score(rec) for rec in self.run_batch(payloads, early_stop=self.early_stop)]
 
     def score(self, rec: Any) -> EvalResult:
         """The fitness of a recorded episode (one that ended early by .shortcut: exact fitness and terms)."""
