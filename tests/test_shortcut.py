@@ -54,6 +54,29 @@ def test_early_end_gives_the_whole_episodes_fitness_bit_for_bit(rep):
     assert early >= idle // 2 and early >= 10, (early, idle)  # the shortcut is taken, not vacuous
 
 
+def test_an_exhausted_watcher_never_ends_an_episode():
+    """Once ``exhausted`` (the lockstep batch then stops calling it), ``done`` stays False to the episode's end."""
+    spec, _, genomes = _spec_and_genomes(REPRESENTATIONS[0], 40, seed=11)
+    ctx = _context(spec)
+    seen = 0
+    for w in genomes.values():
+        ctx.world.restore()
+        rec = run_episode(ctx.world, ctx.controller(w), spec.episode_s, energy=False)
+        watch = ctx._watcher(MLP(ctx.mlp, w))
+        watch.reset()
+        since = None
+        for k in range(len(rec.action)):
+            stop = watch.done(np.concatenate([[rec.theta[k], rec.theta_dot[k]], rec.q[k], rec.qd[k]]), rec.action[k])
+            if since is not None:
+                assert not stop, k
+            elif watch.exhausted:
+                since = k
+            if stop:
+                break
+        seen += since is not None
+    assert seen >= 3  # pumping genomes (the posture changed) were watched past exhaustion
+
+
 def _borderline(mlp: MLPSpec, w: np.ndarray, spec, offset: float) -> np.ndarray:
     """``w`` with its first output bias moved so that the idle swing's smallest |output| over its first
     4 s is ``offset``: the decision sits a hair from flipping, where a loose certificate would be wrong."""

@@ -78,15 +78,22 @@ class BatchController:
     def reset(self) -> None:
         self._prev: np.ndarray | None = None
         self._max = np.zeros(self._k)
+        self._buf = np.zeros((self._k, 4))  # the seed inputs before scaling, filled in place each step
 
     def _features(self, obs: np.ndarray) -> np.ndarray:
         if not self._seed:
             return (obs - self._centre) * self._scale
         theta = obs[:, 0]
         prev = theta if self._prev is None else self._prev
-        self._max = np.maximum(self._max, np.abs(theta))
+        f = self._buf
+        np.abs(theta, out=f[:, 0])
+        np.subtract(theta, prev, out=f[:, 1])
+        np.abs(f[:, 1], out=f[:, 1])
+        np.abs(prev, out=f[:, 2])
+        np.maximum(self._max, f[:, 0], out=self._max)
+        f[:, 3] = self._max
         self._prev = theta.copy()
-        return np.column_stack([np.abs(theta), np.abs(theta - prev), np.abs(prev), self._max]) * self._scale
+        return f * self._scale
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """(K, n_actions) actions for the observations ``obs`` (K, n_obs)."""
@@ -104,8 +111,10 @@ def run_lockstep(worlds: Sequence[Any], controller: BatchController, duration: f
     """One episode per world (each from its current state), stepped together; as run_episode(energy=False).
 
     ``watchers[i]`` (or None): an object whose ``done(obs, action)`` ends world i's episode early
-    (:class:`.shortcut.IdleStop`), recorded as ``run_episode`` records an EpisodeStopped.
+    (:class:`.shortcut.IdleStop`), recorded as ``run_episode`` records an EpisodeStopped; once its
+    ``exhausted`` is True (``done`` can no longer return True) it is no longer called.
     """
+    watchers = list(watchers)
     kk = len(worlds)
     w0 = worlds[0]
     n = check_episode_size(w0, duration)
@@ -138,10 +147,14 @@ def run_lockstep(worlds: Sequence[Any], controller: BatchController, duration: f
         still = []
         for i in active:
             a = acts[i]
-            if watchers[i] is not None and watchers[i].done(obs[i], a):
-                status[i] = f"stopped: {watchers[i].reason} at t = {t[i, k]:.2f} s"
-                last[i] = k
-                continue
+            watcher = watchers[i]
+            if watcher is not None:
+                if watcher.done(obs[i], a):
+                    status[i] = f"stopped: {watcher.reason} at t = {t[i, k]:.2f} s"
+                    last[i] = k
+                    continue
+                if watcher.exhausted:  # it can no longer end the episode: stop paying for it
+                    watchers[i] = None
             action[i, k] = a
             world = worlds[i]
             try:

@@ -177,6 +177,11 @@ class IdleStop:
             raise EpisodeStopped(self.reason)
         return a
 
+    @property
+    def exhausted(self) -> bool:
+        """True once :meth:`done` can never again return True (the posture changed, or every try was made)."""
+        return self._changed or self._tries >= MAX_TRIES
+
     def done(self, obs: np.ndarray, a: np.ndarray) -> bool:
         """Watch one step (``obs`` and the action ``a`` the genome takes on it); True: end the episode here."""
         k = len(self._theta)
