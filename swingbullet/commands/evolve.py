@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from . import int_at_least
 from ..workers import check_workers
 from ..params import parse_override
 from ..riders import model_help, rider_names
@@ -43,7 +44,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     par.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1 = serial)")
     par.add_argument("--cluster", metavar="ADDRESS",
                      help="Dask scheduler tcp://host:8786, or local:K for a local K-worker Dask cluster")
-    p.add_argument("--seed", type=int, help=f"random seed (default: [NEAT] seed of the config, else {DEFAULT_SEED})")
+    p.add_argument("--seed", type=int_at_least(0), help=f"random seed (default: [NEAT] seed of the config, else {DEFAULT_SEED})")
     p.add_argument("--out", type=Path, required=True, help="run directory (stats.csv, best.json, checkpoints)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.set_defaults(func=run)

@@ -28,6 +28,7 @@ import math
 from pathlib import Path
 
 from ..errors import UserError
+from . import int_at_least
 from ..workers import check_workers
 
 log = logging.getLogger(__name__)
@@ -45,7 +46,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--weight", default=SCALE, help=f"the [fitness] weight to sweep, or {SCALE} (default): a factor "
                    f"on every effort weight ({', '.join(EFFORT_WEIGHTS)})")
     p.add_argument("--values", required=True, help="comma-separated values of the weight, at least 2, e.g. 0,0.01")
-    p.add_argument("--seed", type=int, default=1, help="seed of every run (default 1)")
+    p.add_argument("--seed", type=int_at_least(0), default=1, help="seed of every run (default 1)")
     p.add_argument("--generations", type=int, help="generations per run (default: the config's)")
     p.add_argument("--workers", type=int, help="worker processes per run (default: all cores)")
     p.add_argument("--eval-duration", type=float, help="evaluation episode, s (default: the config's episode)")

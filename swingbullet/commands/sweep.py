@@ -23,6 +23,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from . import int_at_least
 from ..evolution.run_config import ALGOS, default_config_path
 from ..riders import model_help, rider_names
 from ..workers import check_workers
@@ -43,7 +44,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", default=[], metavar="SECTION.key=VALUE",
                    help="override for every cell (repeatable), e.g. GA.population_size=100")
     p.add_argument("--seeds", type=int, default=9, help="seeds per cell (default 9, as the report)")
-    p.add_argument("--seed-start", type=int, default=1, help="first seed (default 1): seeds start..start+N-1")
+    p.add_argument("--seed-start", type=int_at_least(0), default=1, help="first seed (default 1): seeds start..start+N-1")
     p.add_argument("--generations", type=int, help="generations per run (default: the config's)")
     par = p.add_mutually_exclusive_group()
     par.add_argument("--workers", type=int, help="local worker processes per run (default: all cores; 1 = serial)")

@@ -96,6 +96,10 @@ def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
     path = Path(out) / "run.json"
     if not path.is_file():
         raise UserError(f"--resume: {out} holds no run to resume (no run.json); drop --resume to start one")
+    from ..rl.rundir import is_rl_run
+    if is_rl_run(Path(out)):
+        raise UserError(f"--resume: {out} is a reinforcement-learning run: continue it with "
+                        f"`swingbullet train --out {out} --resume`")
     doc = RunDocument.from_dict(read_json_doc(path, "run document"), str(path))
     return doc, doc.run_config(str(path))
 

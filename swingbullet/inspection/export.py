@@ -90,6 +90,10 @@ def export_network(genome: Genome, fmt: str = "json") -> dict[str, Any]:
     if fmt not in FORMATS:
         raise UserError(f"unknown export format {fmt!r}: choose one of {', '.join(FORMATS)}")
     doc = genome.doc
+    if genome.policy is not None:
+        raise UserError(f"{genome.path} is a reinforcement-learning policy: export writes evolved networks "
+                        f"(give an evolve run or its best.json); the policy itself is the SB3 zip, loadable with "
+                        f"stable_baselines3's {doc.get('algo', 'ALGO').upper()}.load")
     if doc["network"]["kind"] == "mlp":
         data = _mlp_export(doc)
     else:

@@ -268,11 +268,9 @@ class Trainer:
         self._open_logs(list(info["terms"]))
         venv = _vec_env(cfg)
         try:
-            if resume:
-                model = self._restore(venv, load)
-            else:
-                model = build(cfg.algo, venv, cfg.hyperparameters(), cfg.seed)
-                self._write_run(complete=False)
+            def build_new():
+                return build(cfg.algo, venv, cfg.hyperparameters(), cfg.seed)
+            model = self._restore(venv, load, build_new) if resume else self._build(build_new)
             remaining = cfg.steps - model.num_timesteps
             if remaining > 0:
                 model.learn(total_timesteps=remaining, callback=_RunCallback.make(self),
@@ -298,13 +296,28 @@ class Trainer:
                         "fall mid-episode and --resume will not be exact (set [algo] n_steps to a multiple of %d)",
                         per_env, self.eval_env.decisions, self.eval_env.decisions * self.cfg.workers)
 
-    def _restore(self, venv, load):
+    def _build(self, build_new):
+        """A new model (the run's first step); SB3's refusals of a setting become one UserError line."""
+        try:
+            model = build_new()
+        except (AssertionError, ValueError, RuntimeError, MemoryError) as exc:
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            raise UserError(f"Stable-Baselines3 cannot build the {self.cfg.algo} model from these [algo] settings "
+                            f"({first}): fix them in the config") from None
+        self._write_run(complete=False)
+        return model
+
+    def _restore(self, venv, load, build_new):
         from .algos import OFF_POLICY
         d = self.out / "checkpoints"
         states = sorted(d.glob("step_*.json")) if d.is_dir() else []
-        if not states:
-            raise UserError(f"{self.out} has no checkpoint to resume from (checkpoints/step_*.json): start a new "
-                            f"run with another --out")
+        if not states:  # killed (or finished) before its first checkpoint: the run restarts, as `evolve` does
+            log.warning("%s has no checkpoint yet: the run starts again from step 0", self.out)
+            self.learning.truncate(0)
+            self.evals.truncate(0)
+            for f in ("best.zip", "last.zip"):
+                (self.out / f).unlink(missing_ok=True)
+            return self._build(build_new)
         state = json.loads(states[-1].read_text())
         if not state.get("boundary", True):
             log.warning("the checkpoint at step %d fell mid-episode: the resumed run starts a fresh episode there, "
@@ -350,7 +363,12 @@ def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None 
     if resume:
         if not out.is_dir() or not is_rl_run(out):
             read_run(out)  # raises with the reason
-        saved = TrainConfig.from_dict(read_run(out)["config"])
+        doc = read_run(out)
+        saved = TrainConfig.from_dict(doc["config"])
+        done = int(doc.get("steps_done") or 0)
+        if steps is not None and steps < done:
+            raise UserError(f"--steps {steps} is below the {done} steps {out} has already trained: give a total "
+                            f"of at least {done}, or start a new run with another --out")
         cfg = replace(saved, steps=steps if steps is not None else saved.steps,
                       workers=workers if workers is not None else saved.workers)
         if cfg.workers != saved.workers:
@@ -361,6 +379,8 @@ def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None 
     cfg = check(cfg)
     if out.exists() and any(out.iterdir()):
         clash = [f for f in RUN_FILES + ("stats.csv", "best.json") if (out / f).exists()]
+        if clash and not is_rl_run(out):
+            raise UserError(f"{out} already holds files of another run ({clash[0]}): give another --out")
         if clash:
             raise UserError(f"{out} already holds a run ({clash[0]}): use --resume to continue it, or another --out")
     return cfg
@@ -371,9 +391,26 @@ def train(cfg: TrainConfig | None, out: Path, resume: bool = False, steps: int |
           progress: Callable[[int], None] | None = None) -> dict[str, Any]:
     """Train (or resume) in ``out``; returns a summary (best and last evaluation)."""
     cfg = prepare(cfg, out, resume, steps, workers)
+    created = not out.exists()
     with locked(out):
-        trainer = Trainer(cfg, out, command or ["swingbullet"] + sys.argv[1:], progress)
-        return trainer.run(resume)
+        try:
+            trainer = Trainer(cfg, out, command or ["swingbullet"] + sys.argv[1:], progress)
+            return trainer.run(resume)
+        except BaseException:
+            if not resume and not (out / "run.json").exists():  # failed before it started: leave nothing
+                _remove_unstarted(out, created)
+            raise
+
+
+def _remove_unstarted(out: Path, created: bool) -> None:
+    """Remove what a new run wrote before it failed to start (its run.json not yet written)."""
+    for name in ("learning.csv", "eval.csv"):
+        (out / name).unlink(missing_ok=True)
+    if created:
+        try:
+            out.rmdir()
+        except OSError:  # something else is in it: leave it
+            pass
 
 
 __all__ = ["train", "prepare", "Trainer", "evaluate_policy", "make_env", "ScaledReward"]

@@ -1,0 +1,121 @@
+"""swingbullet train and its neighbours attacked as a hostile user would: nothing stranded, nothing destroyed."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from swingbullet.cli import main
+
+pytest.importorskip("stable_baselines3", reason="the rl extra is installed in CI (pip install -e '.[test,rl]')")
+
+QUICK = ["--algo", "dqn", "--model", "pendulum", "--episode", "2"]
+
+
+def _rows(path):
+    with open(path) as fh:
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(fh)]
+
+
+def _one_line(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """A finished run too short for a checkpoint (checkpoints come every 10 episodes)."""
+    out = tmp_path_factory.mktemp("rl") / "short"
+    assert main(["train", *QUICK, "--steps", "600", "--out", str(out)]) == 0
+    assert not list(out.glob("checkpoints/step_*.json"))
+    return out
+
+
+def test_resume_below_the_steps_done_is_refused(short_run, capsys):
+    before = (short_run / "learning.csv").read_bytes(), (short_run / "run.json").read_bytes()
+    assert main(["train", "--out", str(short_run), "--resume", "--steps", "300"]) == 2
+    assert "below the 600 steps" in _one_line(capsys)
+    assert ((short_run / "learning.csv").read_bytes(), (short_run / "run.json").read_bytes()) == before
+
+
+def test_run_without_a_checkpoint_resumes_from_the_start(short_run, tmp_path):
+    """Extending a run that never checkpointed gives the uninterrupted longer run (as evolve restarts)."""
+    ext = tmp_path / "ext"
+    ext.mkdir()
+    for f in short_run.iterdir():
+        if f.is_file():
+            (ext / f.name).write_bytes(f.read_bytes())
+    assert main(["train", "--out", str(ext), "--resume", "--steps", "900"]) == 0
+    ref = tmp_path / "ref"
+    assert main(["train", *QUICK, "--steps", "900", "--out", str(ref)]) == 0
+    assert _rows(ext / "learning.csv") == _rows(ref / "learning.csv")
+    assert _rows(ext / "eval.csv") == _rows(ref / "eval.csv")
+    assert json.loads((ext / "run.json").read_text())["steps_done"] == 900
+
+
+@pytest.mark.parametrize("algo,algo_settings,message", [
+    ("ppo", "n_steps = 120\nbatch_size = 0", "cannot build the ppo model"),  # SB3 PPO: batch_size > 1
+    ("dqn", "learning_rate = -1.0", "learning rate"),
+])
+def test_settings_refused_by_sb3_leave_nothing(tmp_path, capsys, algo, algo_settings, message):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(f"[algo]\n{algo_settings}\n")
+    out = tmp_path / "run"
+    argv = ["train", "--algo", algo, *QUICK[2:], "--steps", "100", "--config", str(cfg), "--out", str(out)]
+    assert main(argv) == 2
+    assert message in _one_line(capsys).lower()
+    assert not out.exists()
+
+
+def test_bad_world_parameter_leaves_no_directory(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["train", *QUICK, "--steps", "100", "--param", "sim.physics_hz=nan", "--out", str(out)]) == 2
+    _one_line(capsys)
+    assert not out.exists()
+
+
+def test_failed_start_in_an_existing_directory_keeps_its_files(tmp_path, capsys):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text("[algo]\nn_steps = 120\nbatch_size = 0\n")
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    assert main(["train", "--algo", "ppo", *QUICK[2:], "--steps", "100", "--config", str(cfg), "--out", str(out)]) == 2
+    _one_line(capsys)
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
+def test_train_into_an_evolution_run_says_another_out(tmp_path, capsys):
+    (tmp_path / "stats.csv").write_text("generation\n0\n")
+    assert main(["train", *QUICK, "--steps", "100", "--out", str(tmp_path)]) == 2
+    assert "give another --out" in _one_line(capsys)
+    assert (tmp_path / "stats.csv").read_text() == "generation\n0\n"
+
+
+def test_export_and_evolve_resume_on_an_rl_run(short_run, tmp_path, capsys):
+    out = tmp_path / "net.json"
+    assert main(["export", str(short_run), "--out", str(out)]) == 2
+    assert "reinforcement-learning policy" in _one_line(capsys)
+    assert not out.exists()
+    before = (short_run / "run.json").read_bytes()
+    assert main(["evolve", "--out", str(short_run), "--resume"]) == 2
+    assert "swingbullet train --out" in _one_line(capsys)
+    assert (short_run / "run.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("argv", [
+    ["sweep", "--algo", "ga", "--model", "pendulum", "--grid", "GA.crossover_method=uniform", "--seeds", "1",
+     "--seed-start", "-5"],
+    ["evolve", "--seed", "-5"],
+    ["pareto", "--model", "pendulum", "--seed", "-1"],
+])
+def test_negative_seeds_refused_before_anything_is_written(tmp_path, capsys, argv):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(out)])
+    assert exc.value.code == 2
+    assert "must be at least 0" in capsys.readouterr().err
+    assert not out.exists()
