@@ -57,8 +57,14 @@ def test_run_without_a_checkpoint_resumes_from_the_start(short_run, tmp_path):
 
 
 @pytest.mark.parametrize("algo,algo_settings,message", [
-    ("ppo", "n_steps = 120\nbatch_size = 0", "cannot build the ppo model"),  # SB3 PPO: batch_size > 1
-    ("dqn", "learning_rate = -1.0", "learning rate"),
+    ("ppo", "n_steps = 120\nbatch_size = 0", "batch_size must be a whole number >= 2"),  # SB3's PPO asserts
+    ("dqn", "batch_size = 0", "batch_size must be a whole number >= 2"),  # SB3's DQN trained silently
+    ("dqn", "learning_rate = -1.0", "learning_rate must be positive"),
+    ("dqn", "gamma = 2.0", "gamma must be in (0, 1]"),
+    ("ppo", "n_steps = 0", "n_steps must be a whole number >= 2"),
+    ("dqn", "hidden = [0]", "hidden must list layer sizes"),
+    ("dqn", "hidden = [100000, 100000, 100000]", "hidden must list layer sizes"),
+    ("dqn", "buffer_size = 1000000000000", "cannot build the dqn model"),  # numpy cannot allocate it
 ])
 def test_settings_refused_by_sb3_leave_nothing(tmp_path, capsys, algo, algo_settings, message):
     cfg = tmp_path / "bad.toml"
@@ -79,11 +85,11 @@ def test_bad_world_parameter_leaves_no_directory(tmp_path, capsys):
 
 def test_failed_start_in_an_existing_directory_keeps_its_files(tmp_path, capsys):
     cfg = tmp_path / "bad.toml"
-    cfg.write_text("[algo]\nn_steps = 120\nbatch_size = 0\n")
+    cfg.write_text("[algo]\nbuffer_size = 1000000000000\n")
     out = tmp_path / "mine"
     out.mkdir()
     (out / "notes.txt").write_text("keep me")
-    assert main(["train", "--algo", "ppo", *QUICK[2:], "--steps", "100", "--config", str(cfg), "--out", str(out)]) == 2
+    assert main(["train", *QUICK, "--steps", "100", "--config", str(cfg), "--out", str(out)]) == 2
     _one_line(capsys)
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
 
@@ -118,4 +124,31 @@ def test_negative_seeds_refused_before_anything_is_written(tmp_path, capsys, arg
         main([*argv, "--out", str(out)])
     assert exc.value.code == 2
     assert "must be at least 0" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_foreign_and_damaged_policies_named_in_one_line(short_run, tmp_path, capsys):
+    import zipfile
+    stray = tmp_path / "mypolicy.zip"
+    stray.write_bytes((short_run / "last.zip").read_bytes())
+    assert main(["inspect", str(stray)]) == 2
+    assert "is a zip, not a best.json" in _one_line(capsys)
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    for f in ("run.json", "learning.csv", "eval.csv"):
+        (broken / f).write_bytes((short_run / f).read_bytes())
+    with zipfile.ZipFile(short_run / "best.zip") as src, zipfile.ZipFile(broken / "best.zip", "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            dst.writestr(item, data[:len(data) // 2] if item.filename == "policy.pth" else data)
+    assert main(["inspect", str(broken)]) == 2
+    err = _one_line(capsys)
+    assert "best.zip is corrupt" in err and "policy.pth" in err
+
+
+@pytest.mark.parametrize("only", [",", ""])
+def test_reproduce_only_naming_nothing_is_refused(tmp_path, capsys, only):
+    out = tmp_path / "rp"
+    assert main(["reproduce", "--quick", "--only", only, "--out", str(out)]) == 2
+    assert "names no item" in _one_line(capsys)
     assert not out.exists()

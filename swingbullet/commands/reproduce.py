@@ -32,8 +32,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..reproduce import ITEMS, reproduce
     only = None
-    if args.only:
+    if args.only is not None:
         only = [s.strip() for s in args.only.split(",") if s.strip()]
+        if not only:
+            raise UserError(f"--only {args.only!r} names no item: choose from {', '.join(ITEMS)}")
         bad = [s for s in only if s not in ITEMS]
         if bad:
             raise UserError(f"--only {','.join(bad)}: unknown item; choose from {', '.join(ITEMS)}")

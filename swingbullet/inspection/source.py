@@ -10,6 +10,7 @@ told so and pointed to best.json.
 from __future__ import annotations
 
 import json
+import zipfile
 import pickle
 from dataclasses import dataclass
 from pathlib import Path
@@ -206,5 +207,8 @@ def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
         if not trust_pickle:
             raise _pickle_refused(path)
         return _from_pickle(path)
+    if path.suffix == ".zip" and zipfile.is_zipfile(path):
+        raise UserError(f"{path} is a zip, not a best.json: give an RL run directory, or its best.zip / last.zip "
+                        f"inside the run directory (a policy needs its run's run.json)")
     run_dir = path.parent if (path.parent / "stats.csv").is_file() else None
     return _from_best_json(path, "best.json", run_dir)

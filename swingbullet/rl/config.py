@@ -156,7 +156,41 @@ def check(cfg: TrainConfig) -> TrainConfig:
             raise UserError(f"[algo] {key!r} is not a {cfg.algo} hyperparameter here (known: {', '.join(known)})")
         if type(val) is not type(known[key]) and not (isinstance(known[key], float) and isinstance(val, int)):
             raise UserError(f"[algo] {key} must be like {known[key]!r}, got {val!r}")
+    _check_ranges(cfg.hyper)
     if cfg.hyper.get("activation", "relu") not in ACTIVATIONS:
         raise UserError(f"[algo] activation {cfg.hyper['activation']!r}: choose one of {', '.join(ACTIVATIONS)}")
     FitnessWeights.from_mapping(cfg.weights)
     return cfg
+
+
+# [algo] keys and the range each must lie in: (low, high, low included); counts are whole numbers >= low
+_UNIT = {"gamma": (0.0, 1.0, False), "gae_lambda": (0.0, 1.0, True), "tau": (0.0, 1.0, False),
+         "lr_decay": (0.0, 1.0, False), "eps_decay": (0.0, 1.0, False),
+         "exploration_initial_eps": (0.0, 1.0, True), "exploration_final_eps": (0.0, 1.0, True)}
+_POSITIVE = ("learning_rate", "lr_min", "clip_range")
+_NON_NEGATIVE = ("ent_coef", "action_noise")
+_COUNTS = {"buffer_size": 1, "learning_starts": 0, "batch_size": 2, "train_freq": 1, "target_update_interval": 1,
+           "n_steps": 2, "n_epochs": 1}
+
+
+def _check_ranges(hyper: dict[str, Any]) -> None:
+    """UserError naming the first [algo] value outside its range (SB3 would accept some and misbehave)."""
+    for key, val in hyper.items():
+        if isinstance(val, float) and not math.isfinite(val):
+            raise UserError(f"[algo] {key} must be finite, got {val!r}")
+        if key in _UNIT:
+            lo, hi, lo_in = _UNIT[key]
+            if not ((lo <= val if lo_in else lo < val) and val <= hi):
+                raise UserError(f"[algo] {key} must be in {'[' if lo_in else '('}{lo:g}, {hi:g}], got {val!r}")
+        elif key in _POSITIVE and not val > 0:
+            raise UserError(f"[algo] {key} must be positive, got {val!r}")
+        elif key in _NON_NEGATIVE and not val >= 0:
+            raise UserError(f"[algo] {key} must be >= 0, got {val!r}")
+        elif key in _COUNTS and not val >= _COUNTS[key]:
+            raise UserError(f"[algo] {key} must be a whole number >= {_COUNTS[key]}, got {val!r}")
+        elif key == "hidden" and not (val and all(isinstance(n, int) and not isinstance(n, bool)
+                                                  and 1 <= n <= MAX_HIDDEN for n in val)):
+            raise UserError(f"[algo] hidden must list layer sizes from 1 to {MAX_HIDDEN}, got {val!r}")
+
+
+MAX_HIDDEN = 4096  # units per hidden layer: [100000] * 3 asks torch for 40 GB

@@ -93,8 +93,9 @@ def policy_weights(zip_path: Path) -> dict[str, Any]:
         with zipfile.ZipFile(zip_path) as z:
             raw = z.read("policy.pth")
         return th.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
-    except (KeyError, zipfile.BadZipFile, RuntimeError, OSError) as exc:
-        raise UserError(f"{zip_path} is corrupt ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # noqa: BLE001  torch.load raises many kinds on a damaged policy.pth
+        raise UserError(f"{zip_path} is corrupt: its policy.pth cannot be read ({type(exc).__name__}: {exc}); "
+                        f"retrain, or use the run's other policy (best.zip / last.zip)") from None
 
 
 def _misfit(want: dict[str, Any], got: dict[str, Any]) -> str | None:
