@@ -32,7 +32,8 @@ class BulletMuscles:
         self._m = ImplicitMuscles(client, body, layout.jidx, layout.read, self._cap, np.array(servo.tau),
                                   ref_step / dt, np.array(servo.accel), substeps, dt, np.array(layout.pd_joint),
                                   np.array(layout.limp), list(zip(layout.fric_pos, [f for _, f in layout.fric])),
-                                  layout.pivot_pos, layout.viscous, exact_work=exact_work)
+                                  layout.pivot_pos, layout.viscous, exact_work=exact_work,
+                                  eccentric=np.array(servo.eccentric))
         self._m.configure()
         self._lo, self._span = self.tlo.tolist(), (self.thi - self.tlo).tolist()
         self._cap_l = self._cap.tolist()

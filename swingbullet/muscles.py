@@ -35,6 +35,20 @@ exact it is overall is measured by the energy-balance checks of
 against the per-physics-step sum. The report's explicit PD stays as
 ``sim.muscles = python`` (swingbullet.world) for validation and comparison.
 
+Eccentric capacity. A muscle that brakes (its torque opposes the joint's motion,
+the muscle lengthening) holds more than its isometric force: 1.5-1.9 times in
+isolated muscle (Katz 1939, J. Physiol. 96, 45), 1.4-1.7 times in people's knee
+muscles under electrical stimulation, but only 0.9-1.2 times in their maximal
+voluntary torques (Pain, Young, Kim & Forrester 2013, J. Biomech. 46, 645; the
+"differential activation" of Yeadon, King & Wilson 2006, J. Biomech. 39, 476).
+Per control step, a servo joint whose torque (the last physics step's) opposes
+its rate v gets the cap T_max (1 + (e - 1) min(1, |v| / ECC_RAMP)), e the
+rider's ``eccentric`` ratio per joint (1: the symmetric cap; the concentric side
+keeps T_max, no Hill drop with speed, a stated simplification). The cap is set
+once per control step (1/60 s, about a muscle's activation time constant,
+10-40 ms: Zajac 1989, Crit. Rev. Biomed. Eng. 17, 359), so a torque that
+reverses within a step keeps it for that step.
+
 Source of the servo law: the velocity-constraint motor of Featherstone
 multibodies in Bullet (Coumans, Bullet Physics SDK, btMultiBodyJointMotor);
 a first-order position servo with a torque limit is the "rate-limited PD with
@@ -54,6 +68,9 @@ from .errors import UserError
 
 MODELS = ("bullet", "python")
 MAX_STEP_OVER_TAU = 0.5  # physics step / servo time constant above which the servo is refused (stable < 1)
+# rad/s (m/s): lengthening speed at which the eccentric cap reaches its plateau (Katz 1939: the force rises
+# steeply at small lengthening speeds, about a tenth of the maximal shortening speed, ~10 rad/s at hip and knee)
+ECC_RAMP = 1.0
 
 
 def check_rate(physics_hz: float, tau: float, what: str) -> None:
@@ -82,7 +99,7 @@ class ImplicitMuscles:
     def __init__(self, client: BulletClient, body: int, jidx: list[int], read: list[int], cap: np.ndarray,
                  tau: np.ndarray, speed: np.ndarray, accel: np.ndarray, substeps: int, dt: float,
                  pd_mask: np.ndarray, limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int,
-                 viscous: float, exact_work: bool = True) -> None:
+                 viscous: float, exact_work: bool = True, eccentric: np.ndarray | None = None) -> None:
         self._c = client
         self._body = body
         self._jidx = list(jidx)
@@ -111,6 +128,9 @@ class ImplicitMuscles:
         self._div = 1 if self.exact_work else self._sub  # Bullet caps the motor impulse at force x its time step
         self._servo_cap = [float(cap[k]) / self._div for k in self._servo_k]
         self._servo_gain = [self._gain[k] for k in self._servo_k]
+        ecc = [1.0] * n if eccentric is None or len(eccentric) == 0 else [float(e) for e in eccentric]
+        self._servo_ecc = [ecc[k] - 1.0 for k in self._servo_k]  # extra share of the cap when braking
+        self._any_ecc = any(e != 0.0 for e in self._servo_ecc)
         self._ones = [1.0] * len(self._servo_k)
         self.ref = [0.0] * n
         self.ref_rate = [0.0] * n
@@ -150,6 +170,7 @@ class ImplicitMuscles:
         """Start a new episode holding ``target`` (the reference jumps there, at rest)."""
         self.ref = [float(x) for x in target]
         self.ref_rate = [0.0] * self._n
+        self.states = None  # the caps sent here are the isometric ones (no rate to brake yet)
         self._send(self.ref, self.ref_rate, [0.0] * self._n)
         self.send_friction()
         self.states = self._get_states()
@@ -157,9 +178,29 @@ class ImplicitMuscles:
     def _send(self, pos: list[float], vel: list[float], direct: list[float]) -> None:
         if self._servo:
             k = self._servo_k
-            self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k])
+            if self._any_ecc and self.states is not None:
+                self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
+                              forces=self._braking_caps())
+            else:
+                self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k])
         if self._torque:
             self._set_torque(forces=[direct[i] for i in self._torque_k])
+
+    def _braking_caps(self) -> list[float]:
+        """The servo joints' caps for this control step: raised by the eccentric ratio where the servo brakes.
+
+        It brakes when its torque of the last physics step opposes the joint's rate at the step's start
+        (see the module docstring).
+        """
+        out = []
+        for i, k in enumerate(self._servo_k):
+            cap, extra = self._servo_cap[i], self._servo_ecc[i]
+            if extra != 0.0:
+                v, last_torque = self.states[k][1], self.states[k][3]
+                if last_torque * v < 0.0:
+                    cap *= 1.0 + extra * min(1.0, abs(v) / ECC_RAMP)
+            out.append(cap)
+        return out
 
     def _advance_reference(self, target: list[float]) -> list[float]:
         """The reference's move over this control step toward ``target``: a trapezoidal speed profile.

@@ -91,3 +91,32 @@ def test_targets_inside_the_range():
         lo = np.array([j.lower for j in world.joints])
         hi = np.array([j.upper for j in world.joints])
         assert np.all(world.target < hi) and np.all(world.target > lo)
+
+
+def _stop_share(rec) -> float:
+    from swingbullet.energy_budget import energy_budget
+    b = energy_budget(rec)
+    return -b.terms["lost_in_stops"] / b.terms["muscle_positive_work"]
+
+
+def test_braking_muscles_hold_more_and_keep_the_seated_trunk_off_its_stop():
+    """Eccentric capacity (seated.eccentric_ratio 1.2, Pain et al. 2013's voluntary 0.9-1.2): the hip's torque exceeds its
+    isometric cap only while it brakes, by at most the ratio; with a symmetric cap (1) the leaning trunk
+    outruns its cap and lands on the hip's stop, losing more than 10 % of the muscles' positive work over
+    30 s from 10 deg; at the default the loss stays under 10 % (issue 12's limit)."""
+    cap = 300.0
+    over = {"sim.theta0_deg": "10", "seated.hip_torque": str(cap)}
+    sym = _run("seated", 30.0, **over, **{"seated.eccentric_ratio": "1"})
+    ecc = _run("seated", 30.0, **over)
+    hip = list(ecc.joint_names).index("hip")
+    assert np.max(np.abs(sym.tau[:, hip])) <= cap * (1 + 1e-6)
+    t, v = ecc.tau[:, hip], ecc.qd[:, hip]
+    over_cap = np.abs(t) > cap * 1.001
+    assert over_cap.sum() > 10 and np.max(np.abs(t)) <= 1.2 * cap * (1 + 1e-6)
+    # above the isometric cap where it brakes: the cap is set per control step from the last torque, so a
+    # joint whose torque reverses within the step may keep the raised cap for that step (a few per cent)
+    k = np.where(over_cap)[0]
+    k = k[k > 0]
+    braking = (t[k] * v[k - 1] < 0) | (t[k] * v[k] < 0)
+    assert braking.mean() > 0.9
+    assert _stop_share(sym) > 0.10 > _stop_share(ecc)

@@ -10,7 +10,8 @@ run states sim.physics_hz = 960, the humanoids' former default, since torque mod
 now refuses a coarser rate. The ga_seated and neat_standing stats and the replay were re-measured at
 the effort preset's discounted form, issue 12.) Re-measured on branch i9 (issue 9) when the defaults changed
 to converge in the physics step: the seated rider at 480 Hz (``swingbullet validate``'s convergence
-row). A change
+row). The seated rows re-measured on branch i12 (issue 12) when the seated
+muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2. A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -87,13 +88,14 @@ def replay_summary(run_dir: Path, tmp: Path) -> dict:
     return got
 
 
-# Measured on branch i9 after the default change (see the module docstring).
+# Measured on branch i9 after the default change; the seated rows re-measured on branch i12 (issue 12) when the
+# seated muscles got their eccentric (braking) capacity, seated.eccentric_ratio = 1.2 (see the module docstring).
 REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
                            '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
                            '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
             'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
-                         '0,4,9.2168219938612,5.045271990522993,3.136080490814597,3,0.4533231593711759,1.7085719661929664,3.5914451764256516,5.255471404429796,6.709298218527137,8.213812483727576,0,9.357612381877546,5.2404996390411345,-0.008151081562061194,-0.009587919865743588,-0.13263930645428312,-0.15085858478656994,-0.0,-0.034781143865828576,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n'
-                         '1,8,9.2168219938612,5.690924097820415,3.2438638076129003,3,0.44842746789429433,2.100990381813591,4.579834752692536,6.549223464763082,7.660312809890961,8.594218320273106,0,9.357612381877546,5.78561903225665,-0.008151081562061194,-0.005137599010691358,-0.13263930645428312,-0.08910890795765013,-0.0,-0.0004484274678942944,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n',
+                         '0,4,9.044152410445793,5.813731500183106,3.292320812791538,3,0.4533207387244444,2.0870454604477273,4.537632543032651,6.878726425781093,8.154825382931548,8.688421599440096,0,9.165946733406303,6.091575782072207,-0.007538229421140955,-0.010600068747758892,-0.11425609353936986,-0.22402310641899575,-0.0,-0.04322110672234739,0.0,0.0,3.0275314586980433,0.6755519972471248,0.0,333.3968327395487,1263.3145523665285,0.0,1346.6637605514156\n'
+                         '1,8,9.044152410445793,4.9362784245656,3.04650448258092,3,0.4454081289798497,1.8301393991780257,3.9072363044752887,5.12777657941838,6.156818699508692,7.889218926070953,0,9.165946733406303,5.059041163679314,-0.007538229421140955,-0.006051690290591009,-0.11425609353936986,-0.10556467940632648,-0.0,-0.01114636941679646,0.0,0.0,3.0275314586980433,0.6755519972471248,0.0,333.3968327395487,1263.3145523665285,0.0,1346.6637605514156\n',
             'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
@@ -129,19 +131,19 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                                     'negative_work_J': -3595.50989997732,
                                     'positive_work_J': 3678.0433009746193,
                                     'pumps': 3},
-              'seated_arms': {'final_energy_J': 673.5129340208571,
+              'seated_arms': {'final_energy_J': 672.389451834247,
                               'initial_energy_J': 607.185682984628,
                               'max_amplitude_deg': 9.943641436078646,
-                              'max_energy_balance_error_J': 1.6956747006763777,
-                              'negative_work_J': -194.30033016685417,
-                              'positive_work_J': 261.96704701604625,
+                              'max_energy_balance_error_J': 1.6618689109878915,
+                              'negative_work_J': -200.58897735710846,
+                              'positive_work_J': 267.13234518817205,
                               'pumps': 1},
-              'seated_heuristic': {'final_energy_J': 545.9409639285135,
+              'seated_heuristic': {'final_energy_J': 549.3774330053835,
                                    'initial_energy_J': 578.3317223959456,
-                                   'max_amplitude_deg': 11.06731074289117,
-                                   'max_energy_balance_error_J': 48.48609534123058,
-                                   'negative_work_J': -226.886933714031,
-                                   'positive_work_J': 242.50188905976074,
+                                   'max_amplitude_deg': 10.973646826631567,
+                                   'max_energy_balance_error_J': 30.35156787695475,
+                                   'negative_work_J': -244.8391659247865,
+                                   'positive_work_J': 245.60291279664483,
                                    'pumps': 3},
               'standing_heuristic': {'final_energy_J': 1187.8655008372962,
                                      'initial_energy_J': 1164.49201247562,

@@ -65,12 +65,14 @@ class ServoConstants:
     """Per actuated joint: the implicit muscles' constants (``sim.muscles = bullet``, :mod:`..muscles`).
 
     tau: servo time constant, s; speed: fastest the reference moves, rad/s (m/s); accel: fastest it
-    speeds up or slows down, rad/s^2 (m/s^2); margin: targets stay this far inside each stop, rad (m).
+    speeds up or slows down, rad/s^2 (m/s^2); margin: targets stay this far inside each stop, rad (m);
+    eccentric: braking cap / isometric cap per joint (-; empty: 1 for every joint, see :mod:`..muscles`).
     """
     tau: tuple[float, ...]
     speed: tuple[float, ...]
     accel: tuple[float, ...]
     margin: tuple[float, ...]
+    eccentric: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -259,6 +261,13 @@ def max_speed_param() -> Any:
                  "tracks the moving target", positive=True)
 
 
+def eccentric_param(default: float) -> Any:
+    """``eccentric_ratio``: the muscles' braking (eccentric) cap over their isometric cap."""
+    return param(default, "-", "braking torque cap / torque cap of every joint muscle (sim.muscles = bullet): "
+                 "a lengthening muscle holds more (maximal voluntary: 0.9-1.2, Pain et al. 2013); 1 = symmetric",
+                 positive=True)
+
+
 class SwingRider(Rider):
     """A body on the chain or rod swing of ``swing.*`` (the humanoids): shared rules, gains and friction."""
 
@@ -275,7 +284,8 @@ class SwingRider(Rider):
         """Every joint: ``muscle_tau``, ``max_speed_deg``, ``max_accel_deg``; targets 1 deg inside the stops."""
         sec, n = params.sections[self.name], len(joints)
         return ServoConstants(tau=(sec.muscle_tau,) * n, speed=(math.radians(sec.max_speed_deg),) * n,
-                              accel=(math.radians(sec.max_accel_deg),) * n, margin=(_TARGET_MARGIN,) * n)
+                              accel=(math.radians(sec.max_accel_deg),) * n, margin=(_TARGET_MARGIN,) * n,
+                              eccentric=(float(getattr(sec, "eccentric_ratio", 1.0)),) * n)
 
     def check(self, params: "Params") -> None:
         sw = params.swing

@@ -12,8 +12,8 @@ from ..errors import UserError
 from ..params import SeatedSimParams, SwingParams, param
 from ..posture import solve_seated_arms
 from ..urdf_builder import build_seated
-from .base import (Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider, max_accel_param, max_speed_param,
-                   muscle_tau_param)
+from .base import (Channel, EpisodeDefaults, PhaseStatement, RateAction, SwingRider, eccentric_param, max_accel_param,
+                   max_speed_param, muscle_tau_param)
 
 
 @dataclass(frozen=True)
@@ -28,6 +28,7 @@ class SeatedParams:
     muscle_tau: float = muscle_tau_param()
     max_accel_deg: float = max_accel_param()
     max_speed_deg: float = max_speed_param()
+    eccentric_ratio: float = eccentric_param(1.2)
     hip_torque: float = param(300.0, "N m", "hip torque cap", positive=True)
     knee_torque: float = param(150.0, "N m", "knee torque cap", positive=True)
     shoulder_torque: float = param(100.0, "N m", "shoulder torque cap (arms only)", positive=True)
