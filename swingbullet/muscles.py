@@ -41,8 +41,8 @@ isolated muscle (Katz 1939, J. Physiol. 96, 45), 1.4-1.7 times in people's knee
 muscles under electrical stimulation, but only 0.9-1.2 times in their maximal
 voluntary torques (Pain, Young, Kim & Forrester 2013, J. Biomech. 46, 645; the
 "differential activation" of Yeadon, King & Wilson 2006, J. Biomech. 39, 476).
-Per control step, a servo joint whose torque (the last physics step's) opposes
-its rate v gets the cap T_max (1 + (e - 1) min(1, |v| / ECC_RAMP)), e the
+Per control step, a servo joint whose drive v* - v (v* the rate the servo asks
+for) opposes its rate v gets the cap T_max (1 + (e - 1) min(1, |v| / ECC_RAMP)), e the
 rider's ``eccentric`` ratio per joint (1: the symmetric cap; the concentric side
 keeps T_max, no Hill drop with speed, a stated simplification). The cap is set
 once per control step (1/60 s, about a muscle's activation time constant,
@@ -131,6 +131,7 @@ class ImplicitMuscles:
         ecc = [1.0] * n if eccentric is None or len(eccentric) == 0 else [float(e) for e in eccentric]
         self._servo_ecc = [ecc[k] - 1.0 for k in self._servo_k]  # extra share of the cap when braking
         self._any_ecc = any(e != 0.0 for e in self._servo_ecc)
+        self._servo_tau = [float(tau[k]) for k in self._servo_k]
         self._ones = [1.0] * len(self._servo_k)
         self.ref = [0.0] * n
         self.ref_rate = [0.0] * n
@@ -180,24 +181,26 @@ class ImplicitMuscles:
             k = self._servo_k
             if self._any_ecc and self.states is not None:
                 self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
-                              forces=self._braking_caps())
+                              forces=self._braking_caps(pos, vel))
             else:
                 self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k])
         if self._torque:
             self._set_torque(forces=[direct[i] for i in self._torque_k])
 
-    def _braking_caps(self) -> list[float]:
+    def _braking_caps(self, pos: list[float], vel: list[float]) -> list[float]:
         """The servo joints' caps for this control step: raised by the eccentric ratio where the servo brakes.
 
-        It brakes when its torque of the last physics step opposes the joint's rate at the step's start
-        (see the module docstring).
+        The servo asks for the rate v* = v_ref + (q_ref - q) / tau; it brakes when v* - v opposes the
+        joint's rate v, judged from the state at the step's start (see the module docstring). Where the
+        cap binds the torque nearly always has the sign of v* - v (tests/test_muscles.py measures it).
         """
         out = []
         for i, k in enumerate(self._servo_k):
             cap, extra = self._servo_cap[i], self._servo_ecc[i]
             if extra != 0.0:
-                v, last_torque = self.states[k][1], self.states[k][3]
-                if last_torque * v < 0.0:
+                q, v = self.states[k][0], self.states[k][1]
+                drive = vel[k] + (pos[k] - q) / self._servo_tau[i] - v
+                if drive * v < 0.0:
                     cap *= 1.0 + extra * min(1.0, abs(v) / ECC_RAMP)
             out.append(cap)
         return out

@@ -106,6 +106,10 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["switches_per_half_cycle_median"]), pa["kind"], f(pa["mean_deg"], ".1f"),
                  f(pa["sd_deg"], ".1f"), f(m["mean_mechanical_power_W"], ".0f"),
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
+        if m.get("transferred_between_joints_J") is not None:
+            log.info("  positive work: %.1f J by the whole body, %.1f J more passed from joint to joint "
+                     "(absorbed by another joint in the same step)", m["body_positive_work_J"],
+                     m["transferred_between_joints_J"])
         src = m.get("energy_sources") or {}
         if src.get("com_raising_J") is not None:
             log.info("  energy sources (Post et al. 2007): raising the centre of mass %.1f J (share %s; half "

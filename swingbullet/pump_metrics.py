@@ -125,6 +125,24 @@ def _ratio(a: float, b: float) -> float | None:
     return a / b if b > 0 and math.isfinite(a) else None
 
 
+def joint_transfer(work: np.ndarray) -> dict[str, float]:
+    """How much of the joints' positive work other joints absorb in the same control step, J.
+
+    ``work``: (T, J) work per control step and joint. ``joint_positive_J`` sums each joint's
+    positive steps (what ``metabolic_J`` bills); ``body_positive_J`` sums the whole body's net
+    positive steps, sum_t max(sum_j w_tj, 0) (the work "with energy transfer" between segments:
+    Aleshinsky 1986, J. Biomech. 19, 287; the transfer two-joint muscles make: Prilutsky &
+    Zatsiorsky 1994, J. Biomech. 27, 25); ``transferred_J`` is the difference (>= 0): power that
+    flows from one joint's muscle into another's and does no work on the swing.
+    """
+    w = np.asarray(work, dtype=float)
+    if w.ndim != 2 or w.size == 0:
+        return {"joint_positive_J": 0.0, "body_positive_J": 0.0, "transferred_J": 0.0}
+    joint = float(np.clip(w, 0.0, None).sum())
+    body = float(np.clip(w.sum(axis=1), 0.0, None).sum())
+    return {"joint_positive_J": joint, "body_positive_J": body, "transferred_J": joint - body}
+
+
 def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
                     efficiency: float = MUSCLE_EFFICIENCY_SEED,
                     negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any]:
@@ -138,7 +156,8 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     mean and sd, deg, and its event kind), ``mean_mechanical_power_W`` (positive work /
     duration), ``mean_metabolic_power_W``, ``metabolic_J`` (W+/efficiency + |W-|/1.2 unless
     given), ``effort_per_joule_gained`` (metabolic J per J of swing energy gained; None if
-    nothing was gained), ``energy_sources`` (:func:`energy_sources`).
+    nothing was gained), ``energy_sources`` (:func:`energy_sources`), ``body_positive_work_J``
+    and ``transferred_between_joints_J`` (:func:`joint_transfer`).
     """
     work = np.asarray(rec.work, dtype=float)
     wp, wn = (float(x) for x in split_work(work))
@@ -157,6 +176,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     per_half = switches_per_half_cycle(rec, events)
     n_half = max(len(peaks) - 1, 0) + 0.0
     kind = get_rider(rec.meta.get("model")).pump_event
+    transfer = joint_transfer(work)
     ang = np.degrees([ev.angle_past_bottom for ev in events if ev.kind == kind])
     return {
         "mechanical_efficiency": _ratio(gained, wp),
@@ -173,4 +193,6 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
         "swing_energy_gained_J": gained,
         "effort_per_joule_gained": _ratio(metabolic_J, gained),
         "energy_sources": energy_sources(rec),
+        "body_positive_work_J": transfer["body_positive_J"],
+        "transferred_between_joints_J": transfer["transferred_J"],
     }

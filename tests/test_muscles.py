@@ -103,9 +103,9 @@ def test_braking_muscles_hold_more_and_keep_the_seated_trunk_off_its_stop():
     """Eccentric capacity (seated.eccentric_ratio 1.2, Pain et al. 2013's voluntary 0.9-1.2): the hip's torque exceeds its
     isometric cap only while it brakes, by at most the ratio; with a symmetric cap (1) the leaning trunk
     outruns its cap and lands on the hip's stop, losing more than 10 % of the muscles' positive work over
-    30 s from 10 deg; at the default the loss stays under 10 % (issue 12's limit)."""
+    30 s from rest; at the default the loss stays under 10 % (issue 12's limit)."""
     cap = 300.0
-    over = {"sim.theta0_deg": "10", "seated.hip_torque": str(cap)}
+    over = {"sim.theta0_deg": "0", "seated.hip_torque": str(cap)}
     sym = _run("seated", 30.0, **over, **{"seated.eccentric_ratio": "1"})
     ecc = _run("seated", 30.0, **over)
     hip = list(ecc.joint_names).index("hip")

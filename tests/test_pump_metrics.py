@@ -94,3 +94,25 @@ def test_energy_sources_a_length_pumper_gains_by_raising_its_mass():
     assert src["half_cycles"] >= 4 and src["com_share_low"] is not None
     _, still = episode("pendulum", "none", 8.0)
     assert abs(energy_sources(still)["com_raising_J"]) < 1.0
+
+
+def test_joint_transfer_counts_work_one_joint_absorbs_from_another():
+    """Positive work another joint absorbs in the same step is transfer, not body work (Aleshinsky 1986)."""
+    from swingbullet.pump_metrics import joint_transfer
+    w = np.array([[0.0, 0.0], [5.0, -3.0], [2.0, 1.0], [-4.0, 1.0]])
+    t = joint_transfer(w)
+    assert t["joint_positive_J"] == 9.0  # 5 + 2 + 1 + 1
+    assert t["body_positive_J"] == 5.0  # 2 + 3 + 0
+    assert t["transferred_J"] == 4.0
+    assert joint_transfer(np.array([[1.0], [-2.0], [3.0]]))["transferred_J"] == 0.0  # one joint: nothing to pass
+
+
+def test_standing_squats_pass_most_of_their_work_between_joints():
+    """The standing rider's hand loop: most of the joints' positive work in a bang-bang pump is absorbed by
+    other joints in the same step (measured: about 60 %, 10 s on the rod at 300 Hz)."""
+    _, rec = episode("standing", "bangbang", 10.0, **{"swing.kind": "rod", "sim.physics_hz": "300"})
+    from swingbullet.pump_metrics import pumping_metrics
+    m = pumping_metrics(rec)
+    joint_positive = m["body_positive_work_J"] + m["transferred_between_joints_J"]
+    assert joint_positive == pytest.approx(m["mean_mechanical_power_W"] * (rec.t[-1] - rec.t[0]))
+    assert 0.3 < m["transferred_between_joints_J"] / joint_positive < 0.95
