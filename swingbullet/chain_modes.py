@@ -81,3 +81,40 @@ def check_chain(client: BulletClient, body: int, passive: list[int], params: "Pa
                         f"({omega / (2 * math.pi):.0f} Hz) needs a physics step under {MAX_OMEGA_DT:g}/omega; set "
                         f"sim.physics_hz to at least {need:g}, or use fewer swing.links or swing.kind = rod")
     return omega
+
+
+def check_upright(client: BulletClient, body: int, passive: list[int], params: "Params") -> None:
+    """UserError when what hangs from the chain's lowest hinge (the lowest link, the seat and the rider in
+    the start posture, at rest) has its centre of mass above that hinge: a rigid body hung below its
+    centre of mass is an inverted pendulum, and it topples over the hinge until it hangs upside down.
+    Measured (seated rider without arms, 20 s held still from 10 deg, each chain at the least rate
+    check_chain allows): from 9 links the centre of mass (0.27 m above the seat) is above the lowest
+    hinge; with 10-16 links the rider turns over (the lowest hinge at 135-270 deg after 20 s) and the
+    energy balance is 0.19 / 0.59 / 5.7 / 12.5 % off at 10 / 12 / 14 / 16 links (the tumbling is
+    integrated to first order in the step); with 8 links it stays 2.7 cm below, the seat tilts (53 deg
+    at 20 s) and the balance is 0.06 %. With the hands on the chain (seated.arms = true) the lowest
+    link runs from the grip to the seat: 16 links stay upright (2 deg) and within 0.006 %. Call at rest."""
+    if len(passive) < 2:  # a rod: no hinge below the pivot
+        return
+    n = client.getNumJoints(body)
+    hinge_z = {j: client.getLinkState(body, j, computeForwardKinematics=True)[4][2] for j in passive}
+    low = min(passive, key=hinge_z.__getitem__)
+    parent = [client.getJointInfo(body, j)[16] for j in range(n)]
+
+    def hangs_from_low(j: int) -> bool:
+        while j != -1:
+            if j == low:
+                return True
+            j = parent[j]
+        return False
+
+    below = [j for j in range(n) if hangs_from_low(j)]
+    mass = np.array([client.getDynamicsInfo(body, j)[0] for j in below])
+    com_z = np.array([client.getLinkState(body, j, computeForwardKinematics=True)[0][2] for j in below])
+    above = float(mass @ com_z / mass.sum()) - hinge_z[low]
+    if above > 0.0:
+        links = params.swing.links if "swing" in params.sections else len(passive) - 1
+        raise UserError(f"swing.links = {links} makes the lowest link too short: the seat and rider hanging from "
+                        f"the lowest hinge have their centre of mass {100 * above:.1f} cm above it, so they cannot hang upright "
+                        f"from it and tip over it (an inverted pendulum); use fewer swing.links, a longer swing.length, or hands on the chain "
+                        f"(seated.arms = true)")

@@ -23,7 +23,7 @@ from ._bullet import BulletClient, connect, pb
 from .bullet_body import BulletBody
 from .constants import G
 from .bullet_muscles import BulletMuscles
-from .chain_modes import check_chain
+from .chain_modes import check_chain, check_upright
 from .errors import SimulationBlowup
 from .kinematics import PlanarKinematics
 from .params import Params
@@ -92,6 +92,7 @@ class SwingWorld:
         self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
         passive = [j for j in self._body.movable_joints() if j not in self._jidx]
         self.chain_omega = check_chain(c, self.body, passive, params)
+        check_upright(c, self.body, passive, params)
         self.reset(math.radians(sim.theta0_deg))
 
     # ------------------------------------------------------------------ set-up

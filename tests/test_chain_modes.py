@@ -46,6 +46,7 @@ def test_modes_grow_with_links_and_rate_needed():
 
 @pytest.mark.parametrize("argv,match", [
     (["--model", "seated", "--links", "16"], "at least 960"),
+    (["--model", "seated", "--links", "10", "--param", "sim.physics_hz=1200"], "tip over it"),
     (["--model", "standing", "--swing", "rod", "--links", "3"], "needs a chain"),
     (["--model", "standing", "--links", "4"], "swing.links"),
     (["--model", "seated", "--param", "sim.muscles=implicit"], "sim.muscles must be one of"),
@@ -64,3 +65,16 @@ def test_long_chain_runs_at_the_rate_it_asks_for():
     with SwingWorld(load_params("seated", overrides={"swing.links": "8", "sim.physics_hz": "480"})) as world:
         rec = run_episode(world, make_controller("heuristic", world), 6.0, energy=False)
     assert rec.ok and np.all(np.isfinite(rec.theta))
+
+
+def test_rider_hangs_upright_from_the_lowest_hinge_or_is_refused():
+    """The seated rider's centre of mass is 0.27 m above the seat: 8 links (lowest hinge 0.30 m above it)
+    hang, 9 (0.26 m) are refused; hands on the chain make the lowest link run from the grip, so 16 hang."""
+    from swingbullet.errors import UserError
+    with SwingWorld(load_params("seated", overrides={"swing.links": "8", "sim.physics_hz": "480"})):
+        pass
+    with pytest.raises(UserError, match=r"centre of mass 0\.\d cm above it"):
+        SwingWorld(load_params("seated", overrides={"swing.links": "9", "sim.physics_hz": "600"}))
+    with SwingWorld(load_params("seated", overrides={"swing.links": "16", "seated.arms": "true",
+                                                     "sim.physics_hz": "1560"})):
+        pass

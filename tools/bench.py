@@ -12,9 +12,10 @@ the defaults (240 Hz). Ratios in the same run matter more than absolute numbers 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
 
-``--chains`` prints the cost of long chains instead: the seated heuristic on 2-64 links, each at the
-least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU s and in
-CPU us per link and physics step.
+``--chains`` prints the cost of long chains instead: the seated heuristic, hands on the chain
+(``seated.arms = true``: without them the rider tips over the lowest hinge from 9 links), on 2-64 links,
+each at the least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU
+s and in CPU us per link and physics step.
 
 Not imported by the package.
 """
@@ -104,16 +105,18 @@ CHAIN_LINKS = (2, 4, 8, 16, 32, 64)
 
 
 def chains(seconds: float, repeat: int) -> dict[str, dict[str, float]]:
-    """Seated heuristic per chain length at the least rate its chain allows: speed and cost per link-step."""
+    """Seated heuristic, hands on the chain, per chain length at the least rate its chain allows: speed and
+    cost per link-step."""
     from swingbullet.chain_modes import needed_rate
     print(f"{'links':>5} {'Hz':>6} {'mode Hz':>8} {'sim s/CPU s':>12} {'us/step':>8} {'us/link-step':>13}")
     out = {}
     for links in CHAIN_LINKS:
-        probe = SwingWorld(load_params("seated", overrides={"swing.links": str(links), "sim.physics_hz": "12000"}))
+        chain = {"swing.links": str(links), "seated.arms": "true"}
+        probe = SwingWorld(load_params("seated", overrides={**chain, "sim.physics_hz": "12000"}))
         omega = probe.chain_omega
         probe.close()
         hz = max(240.0, needed_rate(omega, 60.0))
-        world = SwingWorld(load_params("seated", overrides={"swing.links": str(links), "sim.physics_hz": f"{hz:g}"}))
+        world = SwingWorld(load_params("seated", overrides={**chain, "sim.physics_hz": f"{hz:g}"}))
         ctrl = make_controller("heuristic", world)
 
         def episode():

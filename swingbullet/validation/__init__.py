@@ -67,8 +67,8 @@ _CHECKS: list[Check] = [
           fc.check_convergence_genome),
     Check("joint_stops", "joints pushed into their stops: 3 deg past at most, 0.25 deg once pressed (3 / 1 cm)",
           fc.check_joint_stops),
-    Check("long_chain", "a 16-link chain at the least rate the chain check allows: stable, step-corrected energy "
-          "within 0.5 %",
+    Check("long_chain", "a 16-link chain, hands on it, at the least rate the chain check allows: stable, "
+          "step-corrected energy within 0.5 %, held-still amplitudes converged (rate vs 4x)",
           fc.check_long_chain),
 ]
 

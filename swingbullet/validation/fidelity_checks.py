@@ -12,10 +12,10 @@
   and under full torque in torque mode at the rider's least torque-mode rate:
   at most 3 deg past a stop at impact, at most 0.25 deg once pressed against it
   (the pendulum's length: 3 cm and 1 cm).
-- ``long_chain``: a 16-link (quick: 8) seated chain at the least rate the chain
-  check allows (:mod:`swingbullet.chain_modes`): 20 s of the heuristic without a
-  blow-up, and the passive energy balance of the ``energy_*`` checks (1 % of the
-  swing energy over 60 s; quick: 10 s).
+- ``long_chain``: a 16-link (quick: 8) seated chain, hands on it, at the least rate
+  the chain check allows (:mod:`swingbullet.chain_modes`): 20 s of the heuristic
+  without a blow-up, the passive energy balance of the ``energy_*`` checks (over
+  60 s; quick: 10 s), and held still, the half-cycle amplitudes at the rate vs 4x.
 """
 
 from __future__ import annotations
@@ -170,23 +170,33 @@ def check_joint_stops(quick: bool) -> CheckResult:
 
 
 def check_long_chain(quick: bool) -> CheckResult:
-    """A long seated chain at the least physics rate the chain check allows: pumping stays stable, and the
-    passive energy balance (as the ``energy_*`` checks) holds."""
-    links, passive_s = (8, 10.0) if quick else (16, 60.0)
-    probe = make_world("seated", **{"swing.links": str(links), "sim.physics_hz": f"{MAX_PROBE_HZ:g}"})
+    """A long seated chain, hands on it (without them the rider tips over the lowest hinge from 9 links:
+    :func:`swingbullet.chain_modes.check_upright`), at the least physics rate the chain check allows:
+    pumping stays stable, the passive energy balance (as the ``energy_*`` checks) holds, and held still
+    the half-cycle amplitudes converge in the step (as ``convergence``, the rate vs 4x)."""
+    links, passive_s, conv_s = (8, 10.0, 6.0) if quick else (16, 60.0, CONVERGENCE_S)
+    base = {"swing.links": str(links), "seated.arms": "true"}
+    probe = make_world("seated", **base, **{"sim.physics_hz": f"{MAX_PROBE_HZ:g}"})
     with probe:
         omega = probe.chain_omega
     hz = needed_rate(omega, probe.params.sim.control_hz)
-    over = {"swing.links": str(links), "sim.physics_hz": f"{hz:g}"}
-    world = make_world("seated", **over)
+    world = make_world("seated", **base, **{"sim.physics_hz": f"{hz:g}"})
     with world:
         rec = record(world, make_controller("heuristic", world), 20.0)
         e_swing = swing_energy(world, math.radians(ENERGY_THETA0_DEG))
         held, shadow, _ = shadow_energy_record(world, passive_s)
+    peaks = []
+    for rate in (hz, CONVERGENCE_FACTOR * hz):
+        w = make_world("seated", **base, **{"sim.physics_hz": f"{rate:g}", "sim.theta0_deg": f"{ENERGY_THETA0_DEG:g}"})
+        with w:
+            peaks.append(np.abs(deg(half_cycle_peaks(record(w, make_controller("none", w), conv_s).theta))))
+    n = min(len(p) for p in peaks)
+    conv = float(np.max(np.abs(peaks[0][:n] - peaks[1][:n]) /
+                        np.maximum(CONVERGENCE_ABS_DEG, CONVERGENCE_REL * peaks[1][:n]))) if n else math.inf
     amp = float(np.max(np.abs(deg(rec.theta))))
     bal = float(np.max(np.abs(shadow)) / e_swing)
     bal_end = float(np.max(np.abs(held.energy_balance_error())) / e_swing)
-    mode = f"{links} links at {hz:g} Hz (fastest mode {omega / (2 * math.pi):.0f} Hz)"
+    mode = f"{links} links, hands on the chain, at {hz:g} Hz (fastest mode {omega / (2 * math.pi):.0f} Hz)"
     return CheckResult([
         row(f"long_chain.{links}", omega / hz, 0.0, MAX_OMEGA_DT, "-", kind="absolute", error=omega / hz,
             notes=f"{mode}: 20 s of the seated heuristic without a blow-up, amplitude {amp:.1f} deg"),
@@ -194,7 +204,11 @@ def check_long_chain(quick: bool) -> CheckResult:
             notes=f"{mode}, held still {passive_s:g} s from {ENERGY_THETA0_DEG:g} deg: E' - E'0 - muscle work (E' "
                   f"step-corrected), share of the swing energy {e_swing:.1f} J"),
         row(f"long_chain.{links}.energy.step_end", bal_end, 0.0, ENERGY_TOL, "-", kind="share", error=bal_end,
-            notes="the same with E read at step ends")],
+            notes="the same with E read at step ends"),
+        row(f"long_chain.{links}.convergence", conv, 0.0, 1.0, "-", kind="share", error=conv,
+            notes=f"held still {conv_s:g} s from {ENERGY_THETA0_DEG:g} deg, {n} half-cycle amplitudes at {hz:g} vs "
+                  f"{CONVERGENCE_FACTOR * hz:g} Hz, worst as a share of max({CONVERGENCE_ABS_DEG:g} deg, "
+                  f"{CONVERGENCE_REL:.0%})")],
         [Plot(f"long_chain.{links}: energy change held still", "time (s)", "J", [
             Curve("E - E0 - muscle work", held.t, held.energy_balance_error()),
             Curve("conserved", held.t, 0 * held.t, reference=True)])])
