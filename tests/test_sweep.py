@@ -125,3 +125,21 @@ def test_seed_angle_scale():
     assert seed_scale_fitness("eq71", 90.0, 9.46, 4) == pytest.approx(5122 / 2, rel=1e-3)
     assert seed_scale_fitness("eq71", 50.0, 10.0, 0) == 0.0
     assert math.isnan(seed_scale_fitness("effort", 50.0, 10.0, 3))
+
+
+def test_the_table_between_runs_counts_every_finished_run_replayed_once(tmp_path, monkeypatch):
+    """table.md written after each run has the reached-90-deg column of the runs so far (each replayed once)."""
+    import swingbullet.sweep.summary as ss
+    replayed, tables = [], []
+    monkeypatch.setattr(ss, "pumps_to_target", lambda run_dir, *a: replayed.append(run_dir.name) or 7.0)
+    real = ss.write_summary
+
+    def spy(*a, **k):
+        res = real(*a, **k)
+        tables.append(res["table"])
+        return res
+    monkeypatch.setattr(ss, "write_summary", spy)
+    assert sweep("--grid", "GA.random_enabled=true", "--seeds", "2", *TINY, "--out", str(tmp_path / "s")) == 0
+    assert sorted(replayed) == ["seed-1", "seed-2"]  # once each, not again for the final table
+    assert "| 1 | " in tables[0] and "| 1 of 1 | 7 |" in tables[0]
+    assert "| 2 of 2 | 7 |" in tables[-1]

@@ -116,12 +116,13 @@ def run(args: argparse.Namespace) -> int:
     check_out(plan, args.resume)
     cluster = _Cluster(args.cluster)
     preset = plan.cells[0][2].fitness
+    reach: dict = {}  # finished runs' length changes to 90 deg, each replayed once
     try:
         counts = run_sweep(plan, args.workers, cluster.address, args.resume,
-                           after_run=lambda: write_summary(plan, preset, replay=False))
+                           after_run=lambda: write_summary(plan, preset, reach))
     finally:
         cluster.close()
-    summary = write_summary(plan, preset)
+    summary = write_summary(plan, preset, reach)
     log.info("sweep: %d runs run, %d already finished; %s", counts["done"], counts["skipped"],
              f"table {plan.out / 'table.md'}")
     sys.stdout.write(summary["table"])

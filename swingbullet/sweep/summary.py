@@ -203,14 +203,20 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def write_summary(plan: SweepPlan, preset: str, replay: bool = True) -> dict[str, Any]:
-    """Write sweep.csv, table.md and sweep.png from the run directories as they are now."""
+def write_summary(plan: SweepPlan, preset: str, reach: dict[tuple[str, int], float] | None = None) -> dict[str, Any]:
+    """Write sweep.csv, table.md and sweep.png from the run directories as they are now.
+
+    Every finished run's best genome is replayed once for its length changes to 90 deg; ``reach``
+    (cell name, seed) -> that number, kept between calls, saves replaying a run twice.
+    """
     from ..evolution.reporting import write_csv
     rows = collect(plan, preset)
     write_csv(plan.out / "sweep.csv", rows)
     last = _final(rows, plan.generations)
-    reach = {key: pumps_to_target(plan.run_dir(next(c for c, _, _ in plan.cells if c.name == key[0]), key[1]))
-             for key in last} if replay else {}
+    reach = {} if reach is None else reach
+    for key in last:
+        if key not in reach:
+            reach[key] = pumps_to_target(plan.run_dir(next(c for c, _, _ in plan.cells if c.name == key[0]), key[1]))
     table = table_md(plan, rows, reach)
     write_atomic(plan.out / "table.md", table)
     plot(plan, rows, plan.out / "sweep.png")
