@@ -149,7 +149,7 @@ def test_summary_json_is_strict(tmp_path):
 def test_second_start_says_how_to_continue(neat_run, capsys):
     before = snapshot(neat_run)
     one_line_failure(capsys, ["evolve", "--out", str(neat_run)], match="add --resume")
-    one_line_failure(capsys, ["train", "--out", str(neat_run)], match="already holds a run")
+    one_line_failure(capsys, ["train", "--out", str(neat_run)], match="give another --out")
     assert snapshot(neat_run) == before
 
 
