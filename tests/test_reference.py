@@ -13,7 +13,9 @@ to converge in the physics step: the seated rider at 480 Hz (``swingbullet valid
 row). Re-measured again on branch i9 when the standing rider's default became a rod at 300 Hz (the
 convergence and joint_stops rows; the chain's closed hand loop does not converge in the step) and its
 heuristic's falling test stopped needing |theta * theta_dot| > 0.01 rad^2/s (so it pumps from 5 deg);
-the standing chain run was added back, on ``--swing chain``. A change
+the standing chain run was added back, on ``--swing chain``. The seated rows re-measured on branch
+i12 (issue 12) when the seated muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2.
+A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
 """
@@ -96,8 +98,8 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                            '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
                            '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
             'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
-                         '0,4,9.2168219938612,5.045271990522993,3.136080490814597,3,0.4533231593711759,1.7085719661929664,3.5914451764256516,5.255471404429796,6.709298218527137,8.213812483727576,0,9.357612381877546,5.2404996390411345,-0.008151081562061194,-0.009587919865743588,-0.13263930645428312,-0.15085858478656994,-0.0,-0.034781143865828576,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n'
-                         '1,8,9.2168219938612,5.690924097820415,3.2438638076129003,3,0.44842746789429433,2.100990381813591,4.579834752692536,6.549223464763082,7.660312809890961,8.594218320273106,0,9.357612381877546,5.78561903225665,-0.008151081562061194,-0.005137599010691358,-0.13263930645428312,-0.08910890795765013,-0.0,-0.0004484274678942944,0.0,0.0,3.0590214745695308,0.6755519972471248,0.0,353.748030177437,1439.1002293700212,0.0,1527.5372369143804\n',
+                         '0,4,9.239312555950784,5.767571313126853,3.298869767457943,3,0.4532961897494432,2.060864275604958,4.47221640438823,6.68883825340359,7.984193162142213,8.737264798427356,0,9.363223369670742,6.031365076952545,-0.007740230864720608,-0.009546288222870614,-0.11617058285523571,-0.21263546543302161,-0.0,-0.04161201016979979,0.0,0.0,3.059938458477677,0.6755519972471248,0.0,335.0998602048738,1257.350935491553,0.0,1341.1259005427714\n'
+                         '1,8,9.239312555950784,5.02229577090117,3.1153032278326487,3,0.44503431852807596,1.8414970936195765,3.936191256256826,5.202418104562911,6.288522619207256,8.058996581253373,0,9.363223369670742,5.1563723035254885,-0.007740230864720608,-0.006332423856521815,-0.11617058285523571,-0.11644920392161377,-0.0,-0.011294904846181973,0.0,0.0,3.059938458477677,0.6755519972471248,0.0,335.0998602048738,1257.350935491553,0.0,1341.1259005427714\n',
             'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
@@ -133,19 +135,19 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                                     'negative_work_J': -3595.50989997732,
                                     'positive_work_J': 3678.0433009746193,
                                     'pumps': 3},
-              'seated_arms': {'final_energy_J': 673.5129340208571,
+              'seated_arms': {'final_energy_J': 672.6891848202891,
                               'initial_energy_J': 607.185682984628,
                               'max_amplitude_deg': 9.943641436078646,
-                              'max_energy_balance_error_J': 1.6956747006763777,
-                              'negative_work_J': -194.30033016685417,
-                              'positive_work_J': 261.96704701604625,
+                              'max_energy_balance_error_J': 1.6648104444838623,
+                              'negative_work_J': -202.63230978734214,
+                              'positive_work_J': 269.4788584350601,
                               'pumps': 1},
-              'seated_heuristic': {'final_energy_J': 545.9409639285135,
+              'seated_heuristic': {'final_energy_J': 549.7252818517362,
                                    'initial_energy_J': 578.3317223959456,
-                                   'max_amplitude_deg': 11.06731074289117,
-                                   'max_energy_balance_error_J': 48.48609534123058,
-                                   'negative_work_J': -226.886933714031,
-                                   'positive_work_J': 242.50188905976074,
+                                   'max_amplitude_deg': 10.986943793589917,
+                                   'max_energy_balance_error_J': 30.878614215029415,
+                                   'negative_work_J': -264.5225856699636,
+                                   'positive_work_J': 266.15346930634985,
                                    'pumps': 3},
               'standing_chain': {'final_energy_J': 1188.8843615805008,
                                  'initial_energy_J': 1164.49201247562,
