@@ -101,7 +101,9 @@ def test_phase_obs_run_replays_its_evaluation(tmp_path):
     (["--algo", "a2c"], "unknown algorithm 'a2c'"),
     (["--algo", "dqn", "--actions", "continuous"], "dqn needs a discrete action space"),
     (["--algo", "sac", "--actions", "discrete"], "sac needs a continuous action space"),
-    (["--algo", "ppo", "--steps", "0"], "--steps must be at least 1"),
+    (["--algo", "ppo", "--steps", "0"], "argument --steps: must be at least 1"),
+    (["--algo", "ppo", "--seed", "-1"], "argument --seed: must be at least 0"),
+    (["--algo", "ppo", "--action-repeat", "100000"], "holds each action longer than the episode"),
     (["--algo", "ppo", "--fitness", "nope"], "unknown fitness preset"),
     (["--algo", "ppo", "--param", "sim.nope=1"], "unknown parameter"),
     (["--algo", "ppo", "--config", "ACT"], "activation 'sigmoid': choose one of"),
@@ -111,7 +113,11 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, message):
     if "ACT" in argv:
         (tmp_path / "act.toml").write_text('[algo]\nactivation = "sigmoid"\n')
         argv = [str(tmp_path / "act.toml") if a == "ACT" else a for a in argv]
-    assert main(["train", *argv, "--episode", "1", "--out", str(out)]) == 2
+    try:
+        rc = main(["train", *argv, "--episode", "1", "--out", str(out)])
+    except SystemExit as exc:  # argparse's own refusals (a flag's type) exit 2 from inside parse_args
+        rc = exc.code
+    assert rc == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
     assert not (out / "run.json").exists()

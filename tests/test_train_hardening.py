@@ -152,3 +152,21 @@ def test_reproduce_only_naming_nothing_is_refused(tmp_path, capsys, only):
     assert main(["reproduce", "--quick", "--only", only, "--out", str(out)]) == 2
     assert "names no item" in _one_line(capsys)
     assert not out.exists()
+
+
+def test_run_json_is_strict_json(short_run):
+    """run.json opens in any JSON reader: no NaN / Infinity tokens (an unreached target is null)."""
+    def refuse(token):
+        raise AssertionError(f"run.json holds the non-JSON token {token}")
+    doc = json.loads((short_run / "run.json").read_text(), parse_constant=refuse)
+    assert doc["steps_done"] == 600
+
+
+def test_reproduce_into_another_run_is_refused(tmp_path, capsys):
+    """reproduce --out names a directory of its own: an evolution run there is left as it was."""
+    run = tmp_path / "evolved"
+    run.mkdir()
+    (run / "stats.csv").write_text("generation\n0\n")
+    assert main(["reproduce", "--only", "models", "--quick", "--out", str(run)]) == 2
+    assert "not reproduce's (stats.csv)" in _one_line(capsys)
+    assert sorted(p.name for p in run.iterdir()) == ["stats.csv"]

@@ -42,6 +42,12 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
+    if out.is_dir():
+        foreign = sorted(p.name for p in out.iterdir() if not p.name.startswith("report.md") and p.name not in ITEMS)
+        if foreign:
+            raise UserError(f"--out {out} holds files that are not reproduce's ({', '.join(foreign[:3])}"
+                            f"{', ...' if len(foreign) > 3 else ''}): give a new directory or an earlier "
+                            f"reproduce --out")
     reproduce(out, only, args.quick)
     log.info("wrote %s", out / "report.md")
     return 0

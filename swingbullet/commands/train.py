@@ -28,17 +28,10 @@ from ..params import parse_override
 from ..riders import rider_names
 from ..progress import progress_bar
 from ..workers import check_workers
+from . import int_at_least
 
 log = logging.getLogger(__name__)
 ALGOS = ("dqn", "ddpg", "ppo", "sac")
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    return v
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -51,7 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fitness", help="fitness preset used as reward (default: evolution's for the model)")
     p.add_argument("--actions", choices=("discrete", "continuous"), help="action space (default: dqn discrete, "
                    "the others continuous)")
-    p.add_argument("--action-repeat", type=_positive_int, metavar="K",
+    p.add_argument("--action-repeat", type=int_at_least(1), metavar="K",
                    help="frame skip: hold each action for K control steps (default 1)")
     p.add_argument("--phase-obs", action="store_true", default=None,
                    help="append the swing's phase (phase_cos, phase_sin: amplitude-free) to the observation")
@@ -59,9 +52,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--theta0", type=float, help="start angle, deg")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                    help="world parameter override (repeatable), e.g. sim.limits=false")
-    p.add_argument("--steps", type=_positive_int, help="environment steps in total (on --resume: the new total)")
-    p.add_argument("--seed", type=_positive_int, help="random seed (default 1)")
-    p.add_argument("--workers", type=_positive_int, help="environments in as many processes (default 1)")
+    p.add_argument("--steps", type=int_at_least(1), help="environment steps in total (on --resume: the new total)")
+    p.add_argument("--seed", type=int_at_least(0), help="random seed (default 1)")
+    p.add_argument("--workers", type=int_at_least(1), help="environments in as many processes (default 1)")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.set_defaults(func=run)
@@ -72,8 +65,6 @@ def run(args: argparse.Namespace) -> int:
     require()
     from ..rl.config import load_config
     from ..rl.training import train
-    if args.steps is not None and args.steps < 1:
-        raise UserError(f"--steps must be at least 1, got {args.steps}")
     check_workers(args.workers)
     cfg = None
     if args.resume:

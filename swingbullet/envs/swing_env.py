@@ -115,6 +115,11 @@ class SwingEnv(gym.Env):
         self.world.reset(math.radians(self.theta0_deg))
         self.world.save()
         self.max_steps = int(round(self.episode_s / w.control_dt))  # control steps
+        if self.action_repeat > self.max_steps:
+            self.world.close()
+            raise UserError(f"action_repeat {self.action_repeat} holds each action longer than the episode "
+                            f"({self.max_steps} control steps of {w.control_dt:g} s): choose at most "
+                            f"{self.max_steps}")
         self.decisions = -(-self.max_steps // self.action_repeat)  # env steps per episode
         interval = reward_interval or max(1, int(round(GENERIC_INTERVAL_S / w.control_dt)))
         self.score = PrefixScore(self.fitness, self.weights, interval)

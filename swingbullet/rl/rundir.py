@@ -48,9 +48,10 @@ def read_run(path: Path) -> dict[str, Any]:
 
 
 def write_json(path: Path, doc: dict[str, Any]) -> None:
-    """Write JSON atomically (temporary file + rename)."""
+    """Write strict JSON atomically (temporary file + rename; NaN / infinity written as null)."""
+    from ..rundir import to_json
     tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(doc, indent=2, default=str) + "\n")
+    tmp.write_text(to_json(doc))
     os.replace(tmp, path)
 
 
