@@ -71,7 +71,7 @@ NEW_DIR_CASES = [
     ("train-steps-0", ["train", "--steps", "0"], "--steps"),
     ("train-workers-0", ["train", "--workers", "0"], "--workers"),
     ("train-theta0-400", ["train", "--theta0", "400"], "theta0_deg must be at most 180"),
-    ("train-action-repeat-0", ["train", "--action-repeat", "0"], "--action-repeat must be a whole number >= 1"),
+    ("train-action-repeat-0", ["train", "--action-repeat", "0"], "--action-repeat: must be at least 1"),
     ("sweep-workers-0", SWEEP + ["--workers", "0"], "--workers must be at least 1"),
 ]
 

@@ -72,9 +72,7 @@ def test_sweep_size_refused(tmp_path, capsys):
 ], ids=["simulate-out", "urdf-out", "validate-json"])
 def test_empty_path_refused(argv, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(SystemExit) as exc:
-        main(argv)
-    assert exc.value.code == 2
+    assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "the path is empty" in err, err
     assert list(tmp_path.iterdir()) == []

@@ -147,9 +147,8 @@ def test_evolve_and_replay_the_dumbbell(dumbbell, tmp_path):
 
 
 def test_unregistered_rider_is_refused_in_one_line(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exc:  # argparse: --model choices are the registered riders
-        main(["simulate", "--model", "dumbbell", "--out", str(tmp_path / "x")])
-    assert exc.value.code == 2
+    # argparse: --model choices are the registered riders
+    assert main(["simulate", "--model", "dumbbell", "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err
     assert "invalid choice: 'dumbbell'" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "x").exists()

@@ -113,11 +113,7 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, argv, message):
     if "ACT" in argv:
         (tmp_path / "act.toml").write_text('[algo]\nactivation = "sigmoid"\n')
         argv = [str(tmp_path / "act.toml") if a == "ACT" else a for a in argv]
-    try:
-        rc = main(["train", *argv, "--episode", "1", "--out", str(out)])
-    except SystemExit as exc:  # argparse's own refusals (a flag's type) exit 2 from inside parse_args
-        rc = exc.code
-    assert rc == 2
+    assert main(["train", *argv, "--episode", "1", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1
     assert not (out / "run.json").exists()

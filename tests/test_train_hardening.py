@@ -120,9 +120,7 @@ def test_export_and_evolve_resume_on_an_rl_run(short_run, tmp_path, capsys):
 ])
 def test_negative_seeds_refused_before_anything_is_written(tmp_path, capsys, argv):
     out = tmp_path / "out"
-    with pytest.raises(SystemExit) as exc:
-        main([*argv, "--out", str(out)])
-    assert exc.value.code == 2
+    assert main([*argv, "--out", str(out)]) == 2
     assert "must be at least 0" in capsys.readouterr().err
     assert not out.exists()
 
