@@ -9,6 +9,8 @@ physics layer: it holds the PyBullet joint indices the world gives it.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ._bullet import BulletClient
@@ -16,13 +18,18 @@ from .muscles import ImplicitMuscles
 from .pd_muscles import MuscleLayout
 from .riders.base import ServoConstants
 
+if TYPE_CHECKING:
+    from .hand_loop import LoopCoupling
+
 
 class BulletMuscles:
     """The implicit muscles of one body: ``set_action`` then ``step`` (one control step)."""
 
     def __init__(self, client: BulletClient, body: int, layout: MuscleLayout, lower: np.ndarray, upper: np.ndarray,
-                 servo: ServoConstants, substeps: int, dt: float, exact_work: bool) -> None:
-        """``lower``/``upper``: the joints' ranges, rad (m); ``layout.tlo``/``thi`` (the PD's) are not used."""
+                 servo: ServoConstants, substeps: int, dt: float, exact_work: bool,
+                 coupling: "LoopCoupling | None" = None) -> None:
+        """``lower``/``upper``: the joints' ranges, rad (m); ``layout.tlo``/``thi`` (the PD's) are not used.
+        ``coupling``: the references of a closed hand loop (:mod:`.hand_loop`), or None."""
         self.layout = layout
         self._cap = np.array(layout.cap)
         self.tlo = lower + np.array(servo.margin)
@@ -33,7 +40,7 @@ class BulletMuscles:
                                   ref_step / dt, np.array(servo.accel), substeps, dt, np.array(layout.pd_joint),
                                   np.array(layout.limp), list(zip(layout.fric_pos, [f for _, f in layout.fric])),
                                   layout.pivot_pos, layout.viscous, exact_work=exact_work,
-                                  eccentric=np.array(servo.eccentric))
+                                  eccentric=np.array(servo.eccentric), coupling=coupling)
         self._m.configure()
         self._lo, self._span = self.tlo.tolist(), (self.thi - self.tlo).tolist()
         self._cap_l = self._cap.tolist()

@@ -62,11 +62,15 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._bullet import BulletClient, pb
 from .errors import UserError
+
+if TYPE_CHECKING:
+    from .hand_loop import LoopCoupling
 
 MODELS = ("bullet", "python")
 MAX_STEP_OVER_TAU = 0.5  # physics step / servo time constant above which the servo is refused (stable < 1)
@@ -101,8 +105,13 @@ class ImplicitMuscles:
     def __init__(self, client: BulletClient, body: int, jidx: list[int], read: list[int], cap: np.ndarray,
                  tau: np.ndarray, speed: np.ndarray, accel: np.ndarray, substeps: int, dt: float,
                  pd_mask: np.ndarray, limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int,
-                 viscous: float, exact_work: bool = True, eccentric: np.ndarray | None = None) -> None:
+                 viscous: float, exact_work: bool = True, eccentric: np.ndarray | None = None,
+                 coupling: "LoopCoupling | None" = None) -> None:
         self._c = client
+        # the standing rider's hand loop (swingbullet.hand_loop): leaders move in step, followers follow them
+        self._coupling = coupling
+        self._leaders = list(coupling.leaders) if coupling is not None else []
+        self._followers = list(coupling.followers) if coupling is not None else []
         self._body = body
         self._jidx = list(jidx)
         self._read = list(read)
@@ -172,6 +181,9 @@ class ImplicitMuscles:
     def reset(self, target: np.ndarray) -> None:
         """Start a new episode holding ``target`` (the reference jumps there, at rest)."""
         self.ref = [float(x) for x in target]
+        if self._coupling is not None:
+            for k, v in zip(self._followers, self._coupling.follow(self.ref)):
+                self.ref[k] = v
         self.ref_rate = [0.0] * self._n
         self.states = None  # the caps sent here are the isometric ones (no rate to brake yet)
         self._send(self.ref, self.ref_rate, [0.0] * self._n)
@@ -217,10 +229,14 @@ class ImplicitMuscles:
         """
         T = self._T
         out = [0.0] * self._n
+        share = self._sync_shares(target) if self._leaders else None
         for k in range(self._n):
             e = target[k] - self.ref[k]
             v0 = self.ref_rate[k]
             a, vmax = self._amax[k], self._vmax[k]
+            if share is not None and k in share:  # hand loop: the leaders on one straight line in joint space
+                vmax *= share[k]
+                a *= share[k] if share[k] > 0.0 else 1.0
             vs = min(vmax, a * (math.sqrt(0.25 * T * T + 2.0 * abs(e) / a) - 0.5 * T))
             vs = vs if e >= 0 else -vs
             dv = a * T
@@ -231,6 +247,22 @@ class ImplicitMuscles:
             out[k] = dr
             self.ref_rate[k] = v1
         return out
+
+    def _sync_shares(self, target: list[float]) -> dict[int, float]:
+        """Leaders (hand loop): each one's speed share, its remaining distance over the largest one's (0-1)."""
+        dist = {k: abs(target[k] - self.ref[k]) for k in self._leaders}
+        far = max(dist.values())
+        return {k: (d / far if far > 0.0 else 1.0) for k, d in dist.items()}
+
+    def _follow_step(self, dr: list[float]) -> tuple[list[float], list[float]]:
+        """Hand loop: the followers' move over this step and mid-step positions from the leaders' references."""
+        ref, T = self.ref, self._T
+        mid = [ref[k] + 0.5 * dr[k] for k in range(self._n)]
+        end = [ref[k] + dr[k] for k in range(self._n)]
+        for k, m, e in zip(self._followers, self._coupling.follow(mid), self._coupling.follow(end)):
+            mid[k], dr[k] = m, e - ref[k]
+            self.ref_rate[k] = dr[k] / T
+        return dr, mid
 
     def step(self, target: list[float], direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
         """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N), plain float lists.
@@ -243,7 +275,11 @@ class ImplicitMuscles:
         ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
         direct_l = direct
-        self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
+        if self._coupling is not None:
+            dr, mid = self._follow_step(dr)
+            self._send(mid, [d / T for d in dr], direct_l)
+        else:
+            self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
         self.ref = [ref[k] + dr[k] for k in range(n)]
         if self.exact_work:
             return self._step_exact(direct_l)

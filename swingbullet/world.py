@@ -141,9 +141,12 @@ class SwingWorld:
             tlo=lo_a - over, thi=hi_a + over)
         self._implicit = implicit
         if implicit:
+            servo = rider.servo(p, self.joint_names)
+            margin = np.array(servo.margin)
+            coupling = rider.reference_coupling(p, self.geometry, self.joint_names, lo_a + margin, hi_a - margin)
             self._muscles: PDMuscles | BulletMuscles = BulletMuscles(
-                self._client, self.body, layout, lo_a, hi_a, rider.servo(p, self.joint_names), self.substeps,
-                self.dt, exact_work=p.sim.work_rule == "physics")
+                self._client, self.body, layout, lo_a, hi_a, servo, self.substeps,
+                self.dt, exact_work=p.sim.work_rule == "physics", coupling=coupling)
             self._alo, self._ahi = self._muscles.tlo, self._muscles.thi  # the range action_for maps onto [-1, 1]
             if rider.swing_angle_from_com:
                 self._setup_kinematics()

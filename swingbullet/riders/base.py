@@ -196,6 +196,14 @@ class Rider:
     def friction(self, params: "Params") -> Friction:
         return Friction()
 
+    def reference_coupling(self, params: "Params", geometry: "ModelGeometry", joints: tuple[str, ...],
+                           lower: np.ndarray, upper: np.ndarray) -> Any:
+        """Servo references tied together by a closed loop (:class:`..hand_loop.LoopCoupling`), or None.
+
+        ``lower``/``upper``: the servo targets' range per actuated joint, rad (m). Default: none.
+        """
+        return None
+
     def muscle_tau(self, params: "Params") -> tuple[float, str]:
         """(time constant of the implicit muscles' servo, s; the parameter it comes from), for sim.muscles = bullet."""
         raise NotImplementedError

@@ -47,6 +47,11 @@ class StandingParams:
     elbow_min_deg: float = param(0.0, "deg", "elbow limit: full extension (table 2)")
     elbow_max_deg: float = param(150.0, "deg", "elbow limit: flexion (table 2)")
     squat_knee_deg: float = param(80.0, "deg", "knee flexion of the squat posture (heuristic, action scale)")
+    arm_targets: str = param("free", "-", "free: every joint's servo chases its own target (five servos on the "
+                             "hand loop's 3 degrees of freedom fight one another); loop: ankle, knee and hip move "
+                             "in step and the shoulder and elbow follow them by the loop's kinematics (the arm "
+                             "actions are not used; needs swing.kind = rod and sim.muscles = bullet)",
+                             choices=("free", "loop"))
 
 
 _DEAD_BAND = 0.01  # rad: the vertical counts as passed only beyond this angle (filters chain jitter)
@@ -110,6 +115,9 @@ class StandingRider(SwingRider):
         if params.standing.grip_height >= sw.length:
             raise UserError(f"standing.grip_height ({params.standing.grip_height:g} m) must be below the "
                             f"pivot: less than swing.length ({sw.length:g} m)")
+        if params.standing.arm_targets == "loop" and (sw.kind != "rod" or params.sim.muscles != "bullet"):
+            raise UserError("standing.arm_targets = loop needs swing.kind = rod and sim.muscles = bullet "
+                            f"(got {sw.kind} and {params.sim.muscles}): set them, or standing.arm_targets = free")
 
     def build(self, params):
         return build_standing(params)
@@ -124,6 +132,14 @@ class StandingRider(SwingRider):
         arm = [j in _ARM_JOINTS for j in joints]
         return self._humanoid_gains(s, joints, kp=[s.arm_kp if a else s.kp for a in arm],
                                     kd=[s.arm_kd if a else s.kd for a in arm])
+
+    def reference_coupling(self, params, geometry, joints, lower, upper):
+        """``standing.arm_targets = loop`` in target mode: the hand loop's references (:mod:`..hand_loop`)."""
+        if params.standing.arm_targets != "loop" or params.sim.control_mode != "target":
+            return None
+        from ..hand_loop import loop_coupling
+        ranges = {n: (float(lower[joints.index(n)]), float(upper[joints.index(n)])) for n in ("shoulder", "elbow")}
+        return loop_coupling(geometry.segments, params.standing.grip_height, joints, ranges)
 
     def posture(self, world, name: str) -> dict[str, float]:
         """``stand`` / ``squat``: the hand loop closed with the centre of mass over the feet."""
