@@ -170,12 +170,26 @@ def test_policy_from_another_model_or_version_refused(dqn_run, tmp_path, capsys)
             data = src.read(item)
             dst.writestr(item, data.replace(b"Stable-Baselines3: 2.", b"Stable-Baselines3: 1.")
                          if item == "system_info.txt" else data)
+    _reseal(ckpt)  # as if that SB3 had written it: its hashes are the run's own
     for run, message in ((old, "install stable-baselines3==1."), (other, "does not fit the run's pendulum environment")):
         before = {f.name: f.read_bytes() for f in run.iterdir() if f.is_file()}
         assert main(["train", "--out", str(run), "--resume", "--steps", "4000"]) == 2
         err = capsys.readouterr().err.strip()
         assert message in err and len(err.splitlines()) == 1, err
         assert {f.name: f.read_bytes() for f in run.iterdir() if f.is_file()} == before
+
+
+def _reseal(zip_path):
+    """Record a replaced checkpoint zip's SHA-256 in its state file, and the state file's in run.json."""
+    from swingbullet.rl.checkpoints import sha256
+    state_path = zip_path.with_suffix(".json")
+    state = json.loads(state_path.read_text())
+    state["files"][zip_path.name] = sha256(zip_path)
+    state_path.write_text(json.dumps(state))
+    run_json = zip_path.parent.parent / "run.json"
+    doc = json.loads(run_json.read_text())
+    doc["checkpoints"][state_path.name] = sha256(state_path)
+    run_json.write_text(json.dumps(doc))
 
 
 def test_without_the_rl_extra(monkeypatch, tmp_path, capsys):

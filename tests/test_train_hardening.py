@@ -168,3 +168,72 @@ def test_reproduce_into_another_run_is_refused(tmp_path, capsys):
     assert main(["reproduce", "--only", "models", "--quick", "--out", str(run)]) == 2
     assert "not reproduce's (stats.csv)" in _one_line(capsys)
     assert sorted(p.name for p in run.iterdir()) == ["stats.csv"]
+
+
+@pytest.fixture(scope="module")
+def checkpointed_run(tmp_path_factory):
+    """A DQN run with two checkpoints (every 300 steps of 2 s pendulum episodes)."""
+    out = tmp_path_factory.mktemp("rl") / "ckpt"
+    cfg = out.parent / "ckpt.toml"
+    cfg.write_text('[train]\nmodel = "pendulum"\nalgo = "dqn"\nepisode_s = 2.0\nsteps = 900\n'
+                   'checkpoint_every = 300\neval_every = 300\n')
+    assert main(["train", "--config", str(cfg), "--out", str(out)]) == 0
+    assert len(list((out / "checkpoints").glob("step_*.json"))) == 2
+    return out
+
+
+def _copy(run, dest):
+    import shutil
+    shutil.copytree(run, dest)
+    return dest
+
+
+@pytest.mark.parametrize("victim,damage", [
+    ("buffer.pkl", "crafted"), ("buffer.pkl", "empty"), ("json", "brace"), ("zip", "truncated")])
+def test_changed_checkpoint_files_are_refused_before_unpickling(checkpointed_run, tmp_path, capsys, victim, damage):
+    """A replay buffer that would run code when unpickled is never unpickled; each damage is named in one line."""
+    import pickle
+    run = _copy(checkpointed_run, tmp_path / "run")
+    newest = sorted((run / "checkpoints").glob("step_*.json"))[-1].stem
+    path = run / "checkpoints" / f"{newest}.{victim}"
+    flag = tmp_path / "PWNED"
+
+    class Crafted:
+        def __reduce__(self):
+            return (open, (str(flag), "w"))
+    if damage == "crafted":
+        path.write_bytes(pickle.dumps(Crafted()))
+    elif damage == "empty":
+        path.write_bytes(b"")
+    elif damage == "brace":
+        path.write_text("{")
+    else:
+        path.write_bytes(path.read_bytes()[:100])
+    before = (run / "learning.csv").read_bytes()
+    assert main(["train", "--out", str(run), "--resume", "--steps", "1200"]) == 2
+    err = _one_line(capsys)
+    assert path.name in err and "remove checkpoints/" in err and "to resume from the checkpoint before it" in err
+    assert not flag.exists()
+    assert (run / "learning.csv").read_bytes() == before
+
+
+def test_removing_a_damaged_checkpoint_resumes_from_the_one_before(checkpointed_run, tmp_path):
+    """The advice works: without the newest checkpoint the run resumes from the one before, exactly."""
+    run = _copy(checkpointed_run, tmp_path / "run")
+    states = sorted((run / "checkpoints").glob("step_*.json"))
+    for f in (run / "checkpoints").glob(states[-1].stem + ".*"):
+        f.unlink()
+    assert main(["train", "--out", str(run), "--resume", "--steps", "900"]) == 0
+    assert _rows(run / "learning.csv") == _rows(checkpointed_run / "learning.csv")
+    assert _rows(run / "eval.csv") == _rows(checkpointed_run / "eval.csv")
+
+
+def test_a_checkpoint_the_run_never_recorded_is_ignored(checkpointed_run, tmp_path):
+    """Killed between writing a checkpoint and recording it in run.json: that checkpoint never counted."""
+    run = _copy(checkpointed_run, tmp_path / "run")
+    doc = json.loads((run / "run.json").read_text())
+    newest = sorted(doc["checkpoints"])[-1]
+    del doc["checkpoints"][newest]
+    (run / "run.json").write_text(json.dumps(doc))
+    assert main(["train", "--out", str(run), "--resume", "--steps", "900"]) == 0
+    assert _rows(run / "learning.csv") == _rows(checkpointed_run / "learning.csv")

@@ -8,7 +8,9 @@ row per deterministic evaluation), ``learning.png``, ``best.zip`` and
 Replaying a policy never unpickles: the network is rebuilt from run.json and
 only its weights (``policy.pth`` inside the SB3 zip) are read, with
 ``torch.load(weights_only=True)``. Resuming a run loads its own checkpoints
-with SB3 (which does unpickle: a run directory is trusted by whoever resumes it).
+with SB3, which unpickles: only files whose SHA-256 matches the one the run
+recorded (:mod:`swingbullet.rl.checkpoints`), so a changed or foreign file is
+refused before it is read; run.json itself is trusted.
 """
 
 from __future__ import annotations

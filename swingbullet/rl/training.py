@@ -12,7 +12,6 @@ environments give another run than 1, as in SB3).
 from __future__ import annotations
 
 import csv
-import json
 import logging
 import math
 import platform
@@ -29,6 +28,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..riders import get_rider
+from .checkpoints import payload_files, sha256, verified_state
 from .config import TrainConfig, check
 from .rundir import RUN_FILES, RUN_FORMAT, is_rl_run, locked, read_run, write_json
 
@@ -154,6 +154,7 @@ class Trainer:
         self.best = {"return": -math.inf}
         self.last_eval = 0
         self.last_ckpt = 0
+        self.ckpt_hashes: dict[str, str] = {}  # checkpoints/step_N.json -> SHA-256 (recorded in run.json)
 
     # ----------------------------------------------------------------- files
     def _open_logs(self, term_names: list[str]) -> None:
@@ -221,13 +222,16 @@ class Trainer:
         state = {"steps": n, "episodes": self.episodes, "best": self.best, "last_eval": self.last_eval,
                  "learning_rows": self.learning.rows(), "eval_rows": self.evals.rows(), "wall_s": self.wall(),
                  "boundary": boundary, "rng": _rng_state(),
-                 "action_space_rng": model.action_space.np_random.bit_generator.state}
+                 "action_space_rng": model.action_space.np_random.bit_generator.state,
+                 "files": {p.name: sha256(p) for p in payload_files(d, name, self.cfg.algo in OFF_POLICY)}}
         write_json(d / f"{name}.json", state)  # written last: a checkpoint counts once its state exists
+        self.ckpt_hashes[f"{name}.json"] = sha256(d / f"{name}.json")
         self.last_ckpt = n
         states = sorted(d.glob("step_*.json"))
         for old in states[:-KEEP_CHECKPOINTS]:
             for f in d.glob(old.stem + ".*"):
                 f.unlink()
+            self.ckpt_hashes.pop(old.name, None)
         self._write_run(complete=False)
 
     # ----------------------------------------------------------------- run
@@ -246,7 +250,7 @@ class Trainer:
                "parameters": env.params.as_dict(), "weights": env.weights.__dict__,
                "steps_done": self.last_ckpt if not complete else self.cfg.steps, "episodes": self.episodes,
                "best": self.best if math.isfinite(self.best["return"]) else None, "last": last,
-               "complete": complete, "wall_s": self.wall(),
+               "complete": complete, "wall_s": self.wall(), "checkpoints": dict(sorted(self.ckpt_hashes.items())),
                "versions": {"swingbullet": __version__, "stable_baselines3": stable_baselines3.__version__,
                             "torch": torch.__version__, "gymnasium": gym.__version__,
                             "python": platform.python_version()}}
@@ -311,18 +315,26 @@ class Trainer:
         from .algos import OFF_POLICY
         d = self.out / "checkpoints"
         states = sorted(d.glob("step_*.json")) if d.is_dir() else []
-        if not states:  # killed (or finished) before its first checkpoint: the run restarts, as `evolve` does
-            log.warning("%s has no checkpoint yet: the run starts again from step 0", self.out)
-            self.learning.truncate(0)
-            self.evals.truncate(0)
-            for f in ("best.zip", "last.zip"):
-                (self.out / f).unlink(missing_ok=True)
-            return self._build(build_new)
-        state = json.loads(states[-1].read_text())
+        if not states:  # killed (or finished) before its first checkpoint
+            return self._restart(build_new)
+        recorded = read_run(self.out).get("checkpoints")
+        if recorded is None:
+            raise UserError(f"{self.out}'s run.json records no checkpoint hashes (written by an older swingbullet): "
+                            f"its checkpoints cannot be verified before unpickling; start a new run with another --out")
+        self.ckpt_hashes = dict(recorded)
+        unrecorded = [p for p in states if p.name not in recorded]
+        states = [p for p in states if p.name in recorded]
+        if unrecorded:  # written as the run was stopped, before run.json recorded it: it never counted
+            log.warning("ignoring %s (written as the run was stopped, before run.json recorded it)",
+                        ", ".join(p.name for p in unrecorded))
+        if not states:
+            return self._restart(build_new)
+        stem = states[-1].stem
+        earlier = states[-2].stem if len(states) > 1 else None
+        state = verified_state(d, stem, self.ckpt_hashes, self.cfg.algo in OFF_POLICY, earlier)
         if not state.get("boundary", True):
             log.warning("the checkpoint at step %d fell mid-episode: the resumed run starts a fresh episode there, "
                         "so it is not the uninterrupted run", state["steps"])
-        stem = states[-1].stem
         model = self._load_checkpoint(d / f"{stem}.zip", venv, load)
         if self.cfg.algo in OFF_POLICY:
             model.load_replay_buffer(d / f"{stem}.buffer.pkl")
@@ -338,6 +350,14 @@ class Trainer:
         log.info("resuming %s from step %d (%d episodes)", self.out, state["steps"], self.episodes)
         return model
 
+    def _restart(self, build_new):
+        """No checkpoint to resume from: the run restarts from step 0, as `evolve` does."""
+        log.warning("%s has no checkpoint yet: the run starts again from step 0", self.out)
+        self.learning.truncate(0)
+        self.evals.truncate(0)
+        for f in ("best.zip", "last.zip"):
+            (self.out / f).unlink(missing_ok=True)
+        return self._build(build_new)
 
     def _load_checkpoint(self, path: Path, venv, load):
         """The checkpoint's SB3 model on ``venv``; UserError if another SB3 version saved it or it does not fit."""
