@@ -227,3 +227,29 @@ def test_leftover_temporaries_are_removed_at_the_next_start(tmp_path):
     r = run_cli(["simulate", "--model", "pendulum", "--duration", "0.3", "--out", str(out)])
     assert r.returncode == 0, r.stderr
     assert temporaries(out) == [] and (out / "summary.json").is_file()
+
+
+def test_ctrl_c_with_workers_is_one_line_and_resumable(cfg, tmp_path):
+    """A terminal's Ctrl-C (SIGINT to the process group) ends a --workers 2 run with one line, no worker tracebacks."""
+    import signal
+    import time
+    out = tmp_path / "run"
+    e = dict(os.environ)
+    e["PYTHONPATH"] = str(ROOT) + os.pathsep + e.get("PYTHONPATH", "")
+    p = subprocess.Popen([sys.executable, "-m", "swingbullet", "evolve", "--config", str(cfg), "--workers", "2",
+                          "--generations", "1000", "--out", str(out)], stderr=subprocess.PIPE, text=True, env=e,
+                         start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    lines = []
+    for line in p.stderr:  # wait for a finished generation: the workers are busy evaluating
+        lines.append(line)
+        if line.startswith("generation 2/"):
+            break
+    time.sleep(0.5)
+    os.killpg(p.pid, signal.SIGINT)
+    rest = p.stderr.read()
+    assert p.wait(timeout=120) == 130
+    assert "Traceback" not in rest and rest.strip().splitlines()[-1] == "swingbullet: interrupted", rest
+    assert [line for line in rest.splitlines() if not line.startswith("generation ")] == ["swingbullet: interrupted"]
+    r = run_cli(["evolve", "--config", str(cfg), "--workers", "1", "--generations", "3", "--out", str(out),
+                 "--resume"])
+    assert r.returncode == 0, r.stderr

@@ -20,6 +20,7 @@ import logging
 import math
 import multiprocessing
 import os
+import signal
 from typing import Any, Callable, Iterable
 
 from ..errors import UserError
@@ -107,7 +108,12 @@ SerialEvaluator = Evaluator
 
 
 def _init_worker(spec: EvalSpec) -> None:
-    """Pool initializer: build the world before the first genome arrives."""
+    """Pool initializer: build the world before the first genome arrives.
+
+    Workers ignore SIGINT: a terminal's Ctrl-C reaches the whole process group, and the
+    parent alone turns it into one line and shuts the pool down.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.getLogger("swingbullet").setLevel(logging.ERROR)
     _context(spec)
 
