@@ -22,12 +22,23 @@ from .errors import UserError
 log = logging.getLogger(__name__)
 
 EPISODE_FILES = ("trajectory.csv", "summary.json", "angle.png", "energy.png", "animation.gif")
+# files that make a directory another command's run (evolve, train, sweep, pareto, reproduce)
+RUN_MARKERS = ("run.json", "stats.csv", "checkpoints", "learning.csv", "sweep.csv", "pareto.csv", "report.md")
+
+
+def refuse_foreign(out: str | Path, markers: tuple[str, ...], what: str) -> None:
+    """UserError if ``out`` holds any of ``markers`` (files of ``what``): one command's files never mix into another's."""
+    present = [f for f in markers if (Path(out) / f).exists()]
+    if present:
+        raise UserError(f"--out {out} holds {what} ({', '.join(present[:3])}): this command's files would mix "
+                        f"into it; give another directory")
 
 
 def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] = EPISODE_FILES) -> None:
     """Before any work: ``out`` must be writable and hold no results (unless ``overwrite``)."""
     out = Path(out)
     check_writable(out)
+    refuse_foreign(out, RUN_MARKERS, "another command's run")
     present = [f for f in files if (out / f).exists()]
     if present and not overwrite:
         raise UserError(f"--out {out} already holds results ({', '.join(present)}): add --overwrite to "

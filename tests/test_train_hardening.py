@@ -237,3 +237,24 @@ def test_a_checkpoint_the_run_never_recorded_is_ignored(checkpointed_run, tmp_pa
     (run / "run.json").write_text(json.dumps(doc))
     assert main(["train", "--out", str(run), "--resume", "--steps", "900"]) == 0
     assert _rows(run / "learning.csv") == _rows(checkpointed_run / "learning.csv")
+
+
+def test_commands_do_not_write_into_each_others_directories(tmp_path, capsys):
+    """simulate into an evolve run, evolve or train into simulate's results: refused, nothing changed."""
+    from tests.evolution_helpers import tiny_config
+    sim = tmp_path / "sim"
+    assert main(["simulate", "--model", "pendulum", "--duration", "1", "--out", str(sim)]) == 0
+    capsys.readouterr()
+    before = sorted(p.name for p in sim.iterdir())
+    cfg = tiny_config(tmp_path)
+    assert main(["evolve", "--config", str(cfg), "--workers", "1", "--generations", "1", "--out", str(sim)]) == 2
+    assert "holds another command's results (trajectory.csv" in _one_line(capsys)
+    assert main(["train", *QUICK, "--steps", "120", "--out", str(sim)]) == 2
+    assert "holds another command's results (trajectory.csv" in _one_line(capsys)
+    assert sorted(p.name for p in sim.iterdir()) == before
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "stats.csv").write_text("generation\n0\n")
+    assert main(["simulate", "--model", "pendulum", "--duration", "1", "--overwrite", "--out", str(run)]) == 2
+    assert "holds another command's run (stats.csv)" in _one_line(capsys)
+    assert sorted(p.name for p in run.iterdir()) == ["stats.csv"]

@@ -109,6 +109,9 @@ def _present(out: Path) -> list[str]:
 
 
 def _check_new(out: Path) -> None:
+    from ..outputs import EPISODE_FILES, refuse_foreign
+    refuse_foreign(out, EPISODE_FILES + ("learning.csv", "sweep.csv", "pareto.csv", "report.md"),
+                   "another command's results")
     present = _present(out)
     if present:
         raise UserError(f"--out {out} already holds a run ({', '.join(present)}): add --resume to continue it, "

@@ -398,6 +398,8 @@ def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None 
     assert cfg is not None
     cfg = check(cfg)
     if out.exists() and any(out.iterdir()):
+        from ..outputs import EPISODE_FILES, refuse_foreign
+        refuse_foreign(out, EPISODE_FILES + ("sweep.csv", "pareto.csv", "report.md"), "another command's results")
         clash = [f for f in RUN_FILES + ("stats.csv", "best.json") if (out / f).exists()]
         if clash and not is_rl_run(out):
             raise UserError(f"{out} already holds files of another run ({clash[0]}): give another --out")
