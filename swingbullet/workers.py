@@ -19,9 +19,9 @@ def max_local_workers() -> int:
     return PER_CORE * (os.cpu_count() or 1)
 
 
-def check_workers(n: int | None, flag: str = "--workers") -> int | None:
+def check_workers(n: int | None, flag: str = "--workers", cluster: bool = True) -> int | None:
     """``n`` unchanged when it is None (the default: every core) or 1..``max_local_workers()``;
-    else a UserError naming ``flag`` and the range."""
+    else a UserError naming ``flag`` and the range (and ``--cluster`` where the command has it)."""
     if n is None:
         return None
     top = max_local_workers()
@@ -29,7 +29,8 @@ def check_workers(n: int | None, flag: str = "--workers") -> int | None:
         raise UserError(f"{flag} must be at least 1, got {n!r}")
     if n > top:
         raise UserError(f"{flag} {n} is more than {PER_CORE} processes per core on this machine "
-                        f"({os.cpu_count() or 1} cores): give 1 to {top}, or --cluster ADDRESS to use more machines")
+                        f"({os.cpu_count() or 1} cores): give 1 to {top}"
+                        + (", or --cluster ADDRESS to use more machines" if cluster else ""))
     return n
 
 

@@ -94,7 +94,7 @@ def test_phase_obs_run_replays_its_evaluation(tmp_path):
     summ = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert doc["best"]["return"] != 0
     assert summ["fitness_replayed"]["total"] == pytest.approx(doc["best"]["return"], rel=1e-12)
-    assert main(["train", "--out", str(out), "--resume", "--phase-obs"]) == 2
+    assert main(["train", "--out", str(out), "--resume", "--theta0", "5"]) == 2  # the run started from 10 deg
 
 
 @pytest.mark.parametrize("argv,message", [

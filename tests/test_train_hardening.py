@@ -258,3 +258,21 @@ def test_commands_do_not_write_into_each_others_directories(tmp_path, capsys):
     assert main(["simulate", "--model", "pendulum", "--duration", "1", "--overwrite", "--out", str(run)]) == 2
     assert "holds another command's run (stats.csv)" in _one_line(capsys)
     assert sorted(p.name for p in run.iterdir()) == ["stats.csv"]
+
+
+def test_resume_accepts_the_flags_the_run_was_started_with(short_run, tmp_path, capsys):
+    run = _copy(short_run, tmp_path / "run")
+    assert main(["train", *QUICK, "--steps", "600", "--out", str(run), "--resume"]) == 0
+    capsys.readouterr()
+    assert main(["train", *QUICK, "--seed", "2", "--out", str(run), "--resume"]) == 2
+    err = _one_line(capsys)
+    assert "these differ from it: --seed (seed: 2, the run's: 1)" in err and "only --steps and --workers" in err
+
+
+def test_steps_and_workers_bounds_name_only_what_train_has(tmp_path, capsys):
+    assert main(["train", *QUICK, "--steps", str(10**13), "--out", str(tmp_path / "a")]) == 2
+    assert "--steps must be at most 1,000,000,000" in _one_line(capsys)
+    assert main(["train", *QUICK, "--workers", "1000", "--out", str(tmp_path / "b")]) == 2
+    err = _one_line(capsys)
+    assert "give 1 to" in err and "--cluster" not in err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

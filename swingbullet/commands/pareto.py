@@ -156,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
     values = parse_values(args.values, args.weight)
     rc = load_run_config(args.config)
     texts = {v: config_with(rc.text, str(args.config), args.weight, v) for v in values}
-    check_workers(args.workers)
+    check_workers(args.workers, cluster=False)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
     if args.eval_duration is not None and not args.eval_duration > 0:

@@ -60,32 +60,54 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+_FLAG_OF = {"algo": "--algo", "model": "--model", "fitness": "--fitness", "action_type": "--actions",
+            "action_repeat": "--action-repeat", "phase_obs": "--phase-obs", "episode_s": "--episode",
+            "theta0_deg": "--theta0", "seed": "--seed", "params": "--param"}
+
+
+def _with_flags(cfg, args: argparse.Namespace, run_size: bool):
+    """``cfg`` with the command line's settings applied (``run_size``: --steps and --workers too)."""
+    over = {k: v for k, v in (("algo", args.algo), ("model", args.model), ("fitness", args.fitness),
+                              ("action_type", args.actions), ("action_repeat", args.action_repeat),
+                              ("phase_obs", args.phase_obs), ("episode_s", args.episode),
+                              ("theta0_deg", args.theta0), ("seed", args.seed)) if v is not None}
+    if run_size:
+        over.update({k: v for k, v in (("steps", args.steps), ("workers", args.workers)) if v is not None})
+    params = dict(cfg.params)
+    params.update(parse_override(t) for t in args.param)
+    return replace(cfg, **over, params=params)
+
+
+def _check_resume_flags(args: argparse.Namespace) -> None:
+    """--resume accepts the flags the run was started with; a changed setting is refused, naming it."""
+    from ..rl.config import TrainConfig, load_config
+    from ..rl.rundir import read_run
+    given = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "phase_obs", "episode",
+                         "theta0", "seed") if getattr(args, n) is not None] + (["param"] if args.param else [])
+    if not given:
+        return
+    saved = TrainConfig.from_dict(read_run(args.out)["config"])
+    asked = _with_flags(load_config(args.config) if args.config is not None else saved, args, run_size=False)
+    differ = [f for f in saved.as_dict() if f not in ("steps", "workers")
+              and getattr(asked, f) != getattr(saved, f)]
+    if differ:
+        shown = ", ".join(f"{_FLAG_OF.get(f, '--config')} ({f}: {getattr(asked, f)!r}, the run's: "
+                          f"{getattr(saved, f)!r})" for f in differ[:3])
+        raise UserError(f"--resume continues {args.out} as it was started; these differ from it: {shown}. Drop "
+                        f"them (only --steps and --workers may change)")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..rl import require
     require()
     from ..rl.config import load_config
     from ..rl.training import train
-    check_workers(args.workers)
+    check_workers(args.workers, cluster=False)
     cfg = None
     if args.resume:
-        fixed = [n for n in ("algo", "model", "config", "fitness", "actions", "action_repeat", "phase_obs",
-                             "episode", "theta0", "seed")
-                 if getattr(args, n) is not None] + (["param"] if args.param else [])
-        if fixed:
-            flags = ", ".join("--" + f.replace("_", "-") for f in fixed)
-            raise UserError(f"--resume continues the run as it was configured; drop {flags} (only --steps and "
-                            f"--workers apply)")
+        _check_resume_flags(args)
     else:
-        cfg = load_config(args.config)
-        over = {k: v for k, v in (("algo", args.algo), ("model", args.model), ("fitness", args.fitness),
-                                  ("action_type", args.actions), ("action_repeat", args.action_repeat),
-                                  ("phase_obs", args.phase_obs),
-                                  ("episode_s", args.episode),
-                                  ("theta0_deg", args.theta0), ("steps", args.steps), ("seed", args.seed),
-                                  ("workers", args.workers)) if v is not None}
-        params = dict(cfg.params)
-        params.update(parse_override(t) for t in args.param)
-        cfg = replace(cfg, **over, params=params)
+        cfg = _with_flags(load_config(args.config), args, run_size=True)
     total = cfg.steps if cfg is not None else None
     with progress_bar(total or 0, f"train {cfg.algo if cfg else ''}".strip(), unit="step") as bar:
         if total is None:

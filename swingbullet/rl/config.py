@@ -108,6 +108,7 @@ def load_config(path: Path | None, base: TrainConfig | None = None) -> TrainConf
                    weights={**cfg.weights, **data.get("fitness", {})})
 
 
+MAX_STEPS = 10**9  # environment steps of one run: ~3 years of 0.1 s decisions
 _FLAGS = ("steps", "seed", "workers", "action_repeat")  # fields with a command-line flag of that name
 
 
@@ -137,7 +138,9 @@ def check(cfg: TrainConfig) -> TrainConfig:
             flag = "--" + name.replace("_", "-") if name in _FLAGS else name
             raise UserError(f"{flag} must be a whole number "
                             f"{'>= 0' if name == 'seed' else '>= 1'}, got {v!r}")
-    check_workers(cfg.workers)
+    check_workers(cfg.workers, cluster=False)
+    if cfg.steps > MAX_STEPS:
+        raise UserError(f"--steps must be at most {MAX_STEPS:,}, got {cfg.steps:,}")
     for name in ("episode_s", "theta0_deg", "theta0_noise_deg", "reward_scale"):
         v = getattr(cfg, name)
         if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
