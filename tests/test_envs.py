@@ -147,6 +147,10 @@ def test_bad_options_refused():
         _make("seated", action_type="discrete", params={"seated.arms": True})
     with pytest.raises(UserError, match="unknown parameter"):
         _make("standing", params={"standing.nope": 1})
+    for key, value in (("theta0_deg", math.inf), ("theta0_deg", 400), ("theta0_noise_deg", math.nan),
+                       ("theta0_noise_deg", -5)):
+        with pytest.raises(UserError, match=f"{key} must be"):
+            _make("pendulum", **{key: value})
 
 
 @pytest.mark.parametrize("preset", ["eq73", "effort"])

@@ -143,3 +143,12 @@ def test_the_table_between_runs_counts_every_finished_run_replayed_once(tmp_path
     assert sorted(replayed) == ["seed-1", "seed-2"]  # once each, not again for the final table
     assert "| 1 | " in tables[0] and "| 1 of 1 | 7 |" in tables[0]
     assert "| 2 of 2 | 7 |" in tables[-1]
+
+
+def test_a_running_sweep_is_named_in_use_first(done, capsys):
+    """The same sweep started again while it runs: 'in use' straight away, not 'add --resume'."""
+    from swingbullet.rundir import DirLock
+    with DirLock(done):  # as the running sweep holds it
+        assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(done)) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "in use by another swingbullet process" in err[0], err

@@ -60,6 +60,14 @@ from .reward import PrefixScore
 GENERIC_INTERVAL_S = 0.25  # s: evaluation interval of presets without a streaming form
 
 
+
+def _angle(name: str, value: Any) -> float:
+    """``value`` as a finite angle of at most 180 deg in magnitude; UserError naming ``name`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or abs(value) > 180:
+        raise UserError(f"{name} must be a number of degrees within +-180, got {value!r}")
+    return float(value)
+
 class SwingEnv(gym.Env):
     """One rider on one swing; see the module docstring for spaces and reward.
 
@@ -96,8 +104,10 @@ class SwingEnv(gym.Env):
         self.episode_s = float(episode_s if episode_s is not None else d_ep)
         if not self.episode_s > 0:
             raise UserError(f"episode_s must be positive, got {episode_s}")
-        self.theta0_deg = float(theta0_deg if theta0_deg is not None else d_th)
-        self.theta0_noise_deg = float(theta0_noise_deg)
+        self.theta0_deg = _angle("theta0_deg", theta0_deg if theta0_deg is not None else d_th)
+        self.theta0_noise_deg = _angle("theta0_noise_deg", theta0_noise_deg)
+        if self.theta0_noise_deg < 0:
+            raise UserError(f"theta0_noise_deg must be between 0 and 180 (deg), got {theta0_noise_deg!r}")
         self.action_type = action_type
         if isinstance(action_repeat, bool) or not isinstance(action_repeat, int) or action_repeat < 1:
             raise UserError(f"action_repeat must be a whole number >= 1 (control steps per action), "

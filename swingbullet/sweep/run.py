@@ -64,6 +64,7 @@ def check_out(plan: SweepPlan, resume: bool) -> None:
     check_writable(out)
     doc_path = out / "sweep.json"
     if doc_path.is_file():
+        DirLock(out, "--out").acquire().release()  # a sweep running there now: say so before any other advice
         try:
             old = json.loads(doc_path.read_text())
         except (OSError, ValueError) as exc:
