@@ -253,3 +253,21 @@ def test_ctrl_c_with_workers_is_one_line_and_resumable(cfg, tmp_path):
     r = run_cli(["evolve", "--config", str(cfg), "--workers", "1", "--generations", "3", "--out", str(out),
                  "--resume"])
     assert r.returncode == 0, r.stderr
+
+
+def test_resume_below_the_generations_done_or_without_its_checkpoints_is_refused(cfg, tmp_path, capsys):
+    import shutil
+    out = tmp_path / "run"
+    argv = ["--config", str(cfg), "--workers", "1", "--seed", "5", "--out", str(out)]
+    assert evolve(*argv, "--generations", "2") == 0
+    capsys.readouterr()
+    before = snapshot(out)
+    one_line_failure(capsys, ["evolve", *argv, "--generations", "1", "--resume"],
+                     match="--generations 1 is below the 2 generations")
+    assert snapshot(out) == before
+    shutil.rmtree(out / "checkpoints")
+    (out / "checkpoints").mkdir()
+    before = snapshot(out)
+    one_line_failure(capsys, ["evolve", *argv, "--generations", "3", "--resume"],
+                     match="that are not in checkpoints/: restore them")
+    assert snapshot(out) == before  # not silently restarted from generation 1

@@ -137,6 +137,13 @@ class _Start:
             rc = rc.with_overrides(generations=generations)
             self.seed = self.run.seed
             self.cp = ckpt.latest_checkpoint(out, self.run)
+            if self.cp is None and self.run.checkpoints:
+                raise UserError(f"--resume: {out}/run.json records checkpoints ({', '.join(sorted(self.run.checkpoints))}) "
+                                f"that are not in checkpoints/: restore them, or start a new run with another --out")
+            if self.cp is not None and rc.generations < self.cp.generation:
+                raise UserError(f"--generations {rc.generations} is below the {self.cp.generation} generations {out} "
+                                f"has already run: give a total of at least {self.cp.generation}, or start a new run "
+                                f"with another --out")
         else:
             if rc is None:
                 raise UserError("no run configuration given")
@@ -171,7 +178,7 @@ def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
     """Run (or, with ``opts.resume``, continue) an evolution; returns a summary.
 
     On resume the run's own config comes from its run.json (``rc`` is ignored)
-    and ``generations``, if given, extends or shortens the run. ``reporters``
+    and ``generations``, if given, extends the run (a total below the generations done is refused). ``reporters``
     are added after the default ones (stats, plots, best genome).
     """
     cb = cb or Callbacks()
