@@ -49,7 +49,9 @@ rider's ``eccentric`` ratio per joint (1: the symmetric cap; the concentric side
 keeps T_max, no Hill drop with speed, a stated simplification). The cap is set
 once per control step (1/60 s, about a muscle's activation time constant,
 10-40 ms: Zajac 1989, Crit. Rev. Biomed. Eng. 17, 359), so a torque that
-reverses within a step keeps it for that step.
+reverses within a step keeps it for that step. Measured (seated heuristic, issue 9): re-evaluated at every
+physics step, or smoothed over a band of the drive, the half-cycle amplitudes converge in the step no
+better; what does not converge at 480 Hz is the chain's pitch mode (see ``SeatedSimParams``).
 
 Source of the servo law: the velocity-constraint motor of Featherstone
 multibodies in Bullet (Coumans, Bullet Physics SDK, btMultiBodyJointMotor);

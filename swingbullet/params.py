@@ -109,10 +109,13 @@ class StandingSimParams(HumanoidSimParams):
 
 @dataclass(frozen=True)
 class SeatedSimParams(HumanoidSimParams):
-    """The seated rider's time stepping: 480 Hz, since its hip (300 N m cap) cannot hold the lean against the
-    swing's loads and the trunk strikes the hip's stop each half cycle; those impacts converge in the step
-    from 480 Hz (240 Hz: 5.7 % off the 4x rate over 12 s)."""
-    physics_hz: float = param(480.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+    """The seated rider's time stepping: 960 Hz. On its 2-link chain the seat and rider pitch about the chain's
+    hinge (a 1.9 Hz mode); the pumping excites it, its loads exceed the hip's 300 N m cap, and the trunk gives
+    way and strikes the hip's stop: events whose timing is first order in the step with a large constant.
+    Half-cycle amplitudes over 12 s of the heuristic, default rate vs 4x, worst as a share of the allowance
+    (2 % or 0.5 deg), from 13 start angles 2-35 deg: 0.48-2.76 at 480 Hz (0.49-2.33 without the braking
+    muscles, seated.eccentric_ratio = 1), 0.22-1.05 at 960 Hz (0.25 from the default 10 deg)."""
+    physics_hz: float = param(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
                               maximum=MAX_PHYSICS_HZ)
 
 

@@ -45,7 +45,7 @@ def test_modes_grow_with_links_and_rate_needed():
 
 
 @pytest.mark.parametrize("argv,match", [
-    (["--model", "seated", "--links", "16"], "at least 960"),
+    (["--model", "seated", "--links", "16", "--param", "sim.physics_hz=480"], "at least 960"),
     (["--model", "seated", "--links", "10", "--param", "sim.physics_hz=1200"], "tip over it"),
     (["--model", "standing", "--swing", "rod", "--links", "3"], "needs a chain"),
     (["--model", "standing", "--links", "4"], "swing.links"),

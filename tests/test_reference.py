@@ -14,7 +14,8 @@ row). Re-measured again on branch i9 when the standing rider's default became a 
 convergence and joint_stops rows; the chain's closed hand loop does not converge in the step) and its
 heuristic's falling test stopped needing |theta * theta_dot| > 0.01 rad^2/s (so it pumps from 5 deg);
 the standing chain run was added back, on ``--swing chain``. The seated rows re-measured on branch
-i12 (issue 12) when the seated muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2.
+i12 (issue 12) when the seated muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2,
+and on branch j9f (issue 9) when the seated rider's default rate became 960 Hz (the convergence row).
 A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
@@ -98,8 +99,8 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                            '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
                            '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
             'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
-                         '0,4,9.239312555950784,5.767571313126853,3.298869767457943,3,0.4532961897494432,2.060864275604958,4.47221640438823,6.68883825340359,7.984193162142213,8.737264798427356,0,9.363223369670742,6.031365076952545,-0.007740230864720608,-0.009546288222870614,-0.11617058285523571,-0.21263546543302161,-0.0,-0.04161201016979979,0.0,0.0,3.059938458477677,0.6755519972471248,0.0,335.0998602048738,1257.350935491553,0.0,1341.1259005427714\n'
-                         '1,8,9.239312555950784,5.02229577090117,3.1153032278326487,3,0.44503431852807596,1.8414970936195765,3.936191256256826,5.202418104562911,6.288522619207256,8.058996581253373,0,9.363223369670742,5.1563723035254885,-0.007740230864720608,-0.006332423856521815,-0.11617058285523571,-0.11644920392161377,-0.0,-0.011294904846181973,0.0,0.0,3.059938458477677,0.6755519972471248,0.0,335.0998602048738,1257.350935491553,0.0,1341.1259005427714\n',
+                         '0,4,9.679940402408194,6.119218283086671,3.4897691595666473,3,0.4534161301984828,2.1908543717518194,4.797011734081824,7.171758299870001,8.493964848874848,9.205550180994855,0,9.800917346450577,6.4051353430957025,-0.008458065174988337,-0.01069092323098812,-0.1125188788673938,-0.22258497895967883,-0.0,-0.052641157818364266,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n'
+                         '1,8,9.679940402408194,5.38136091968098,3.3127052121772915,3,0.44560353562143307,1.8259200594435638,3.896394845176759,5.699949870347146,7.184915944851367,8.681930619385463,0,9.800917346450577,5.523365021635421,-0.008458065174988337,-0.006635884658477515,-0.1125188788673938,-0.11672386935836038,-0.0,-0.018644347937602918,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n',
             'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
@@ -135,19 +136,19 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                                     'negative_work_J': -3595.50989997732,
                                     'positive_work_J': 3678.0433009746193,
                                     'pumps': 3},
-              'seated_arms': {'final_energy_J': 672.6891848202891,
+              'seated_arms': {'final_energy_J': 673.3818958613028,
                               'initial_energy_J': 607.185682984628,
                               'max_amplitude_deg': 9.943641436078646,
-                              'max_energy_balance_error_J': 1.6648104444838623,
-                              'negative_work_J': -202.63230978734214,
-                              'positive_work_J': 269.4788584350601,
+                              'max_energy_balance_error_J': 0.8663783232501316,
+                              'negative_work_J': -203.89667361621926,
+                              'positive_work_J': 270.7971183894305,
                               'pumps': 1},
-              'seated_heuristic': {'final_energy_J': 549.7252818517362,
+              'seated_heuristic': {'final_energy_J': 549.5414161975917,
                                    'initial_energy_J': 578.3317223959456,
-                                   'max_amplitude_deg': 10.986943793589917,
-                                   'max_energy_balance_error_J': 30.878614215029415,
-                                   'negative_work_J': -264.5225856699636,
-                                   'positive_work_J': 266.15346930634985,
+                                   'max_amplitude_deg': 10.965235469012821,
+                                   'max_energy_balance_error_J': 28.017851671542182,
+                                   'negative_work_J': -268.7433280887203,
+                                   'positive_work_J': 267.6476298115278,
                                    'pumps': 3},
               'standing_chain': {'final_energy_J': 1188.8843615805008,
                                  'initial_energy_J': 1164.49201247562,

@@ -11,7 +11,7 @@ from swingbullet.validation import CHECKS, run_check
 
 
 # Rows that failed at the former defaults (issue 9) and pass since the defaults converge in the physics
-# step (seated: 480 Hz; standing: a rod at 300 Hz, with the heuristic's falling test working at any
+# step (seated: 960 Hz; standing: a rod at 300 Hz, with the heuristic's falling test working at any
 # amplitude). Each must be present and pass.
 FORMERLY_FAILING = ("convergence.seated", "convergence.standing", "joint_stops.standing.target.held")
 # Rows known to fail at the defaults (issue 9, measured and explained there and in the README). Each must
