@@ -100,7 +100,7 @@ def _readme_speed(text: str) -> dict[tuple[str, str], str]:
 
 
 def _speed_label(bench_label: str) -> str:
-    return bench_label.replace(" kind=rod", ", rod").replace(" arms=true", ", arms")
+    return bench_label.replace(" kind=rod", ", rod").replace(" kind=chain", ", chain").replace(" arms=true", ", arms")
 
 
 def run_speed(out: Path, quick: bool, text: str) -> list[str]:

@@ -7,7 +7,7 @@ For each model and each ``sim.muscles`` setting it times, on the same world:
   episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
-the defaults (240 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
+the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz, seated rider 480 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
@@ -36,7 +36,7 @@ from swingbullet.world import SwingWorld
 CASES = [
     ("pendulum", {}),
     ("standing", {}),
-    ("standing", {"swing.kind": "rod"}),
+    ("standing", {"swing.kind": "chain"}),
     ("seated", {}),
     ("seated", {"seated.arms": "true"}),
 ]
