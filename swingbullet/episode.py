@@ -115,8 +115,10 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     last = n
     act, step, observe = controller.act, world.step, world.observation
     lo, hi = -1.0, 1.0
+    # per-step results collected in lists, written into the arrays once at the end (same values)
+    ts, acts, steps, targets, dworks = [], [], [], [], []
     for k in range(n + 1):
-        t[k] = world.time - t0
+        ts.append(world.time - t0)
         ob[k] = obs
         if energy:
             en[k] = world.energy()
@@ -128,24 +130,35 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
         try:  # zero cost unless raised (Python 3.11)
             a = np.minimum(np.maximum(np.asarray(act(obs), dtype=float), lo), hi)  # np.clip, faster
         except EpisodeStopped as exc:
-            status = f"stopped: {exc} at t = {t[k]:.2f} s"
+            status = f"stopped: {exc} at t = {ts[k]:.2f} s"
             log.info("episode %s", status)
             last = k
             break
-        action[k] = a
+        acts.append(a)
         try:
-            tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = step(a)
+            steps.append(step(a))
         except SimulationBlowup as exc:
             status = f"blowup: {exc}"
             log.warning("simulation stopped early: %s", exc)
             last = k
             break
         if damping:
-            dwork[k + 1] = world.last_damping_work
-        target[k + 1] = world.target
+            dworks.append(world.last_damping_work)
+        targets.append(world.target)
         obs = observe()
         if progress is not None:
             progress(1)
+    t[:len(ts)] = ts
+    if acts:
+        action[:len(acts)] = acts
+    if steps:
+        m = len(steps) + 1
+        for col, arr in enumerate((tau, work, tau_sq)):
+            arr[1:m] = [s[col] for s in steps]
+        fwork[1:m] = [s[3] for s in steps]
+        target[1:m] = targets
+        if dworks:
+            dwork[1:m] = dworks
     rec = build_recording(world, n, last, status, t, ob, en, com_r, target, tau, work, tau_sq, fwork, action, gap,
                           dwork)
     if energy and len(t) > 1:

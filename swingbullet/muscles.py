@@ -277,6 +277,8 @@ class ImplicitMuscles:
         n, dt = self._n, self._dt
         step_sim, get_work, last = self._step_sim, self._get_work_states, self._sub - 1
         servo_k, torque_k = self._servo_k, self._torque_k
+        if not torque_k and not self._fric and not self._viscous > 0:
+            return self._step_exact_servos()
         tau_sum, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
         fwork = 0.0
         set_torque, forces = (self._set_torque if self._torque else None), [direct[i] for i in torque_k]
@@ -310,3 +312,30 @@ class ImplicitMuscles:
         self.states = before
         sub = self._sub
         return [t / sub for t in tau_sum], work, tau_sq, fwork
+
+    def _step_exact_servos(self) -> tuple[list[float], list[float], list[float], float]:
+        """:meth:`_step_exact` when every driven joint is a servo and there is no friction (the defaults):
+        the physics steps first, then the sums per joint over them, in the same order (bit-identical)."""
+        step_sim, get_work, sub, dt = self._step_sim, self._get_work_states, self._sub, self._dt
+        half_dt = 0.5 * dt
+        seq = [self.states]
+        for _ in range(sub - 1):
+            step_sim()
+            seq.append(get_work())
+        step_sim()
+        self.states = after = self._get_states()
+        seq.append(after)
+        n = self._n
+        tau_mean, work, tau_sq = [0.0] * n, [0.0] * n, [0.0] * n
+        for k in self._servo_k:
+            ts = tq = wk = 0.0
+            v0 = seq[0][k][1]
+            for i in range(1, sub + 1):
+                s = seq[i][k]
+                t, v1 = s[3], s[1]
+                ts += t
+                tq += t * t * dt
+                wk += t * (v0 + v1) * half_dt
+                v0 = v1
+            tau_mean[k], work[k], tau_sq[k] = ts / sub, wk, tq
+        return tau_mean, work, tau_sq, 0.0

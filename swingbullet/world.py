@@ -88,6 +88,7 @@ class SwingWorld:
         self._grip_constraint = self._body.grip_constraint
         self._kin: PlanarKinematics | None = None
         self._kin_src, self._saved = None, None
+        self._postures: dict[str, dict[str, float]] = {}
         self._setup_joints()
         self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
         passive = [j for j in self._body.movable_joints() if j not in self._jidx]
@@ -173,8 +174,15 @@ class SwingWorld:
 
     # ------------------------------------------------------------- postures
     def posture(self, name: str) -> dict[str, float]:
-        """The rider's named posture (``rider.postures``) as joint positions, rad (m)."""
-        return self.rider.posture(self, name)
+        """The rider's named posture (``rider.postures``) as joint positions, rad (m).
+
+        Solved once per world and name (a posture depends only on the world's parameters and geometry;
+        the standing rider's loop-closing solve costs ~10 ms, which every :meth:`reset` paid).
+        """
+        cached = self._postures.get(name)
+        if cached is None:
+            cached = self._postures[name] = dict(self.rider.posture(self, name))
+        return dict(cached)
 
     def joint_range(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a body joint: its URDF limits, or the rider's configured range, rad (m)."""
@@ -244,10 +252,11 @@ class SwingWorld:
         friction work), in N m (N), J, N^2 m^2 s, J (:meth:`.PDMuscles.step`).
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
-        self._muscles.set_action(action)
-        tau, work, tau_sq, fwork = self._muscles.step()
+        m = self._muscles
+        m.set_action(action)
+        tau, work, tau_sq, fwork = m.step()
         self._step_count += self.substeps
-        for v in self._muscles.last_rates:
+        for v in m.last_rates:
             if not abs(v) < _STATE_LIMIT:  # also True for NaN
                 raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
@@ -301,7 +310,8 @@ class SwingWorld:
             return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
         if self._kin is not None:
             pos, vel = self._kin_points()
-            px, pz, vx, vz = pos[0, 0], pos[0, 1] - self.pivot_height, vel[0, 0], vel[0, 1]
+            (px, pz), (vx, vz) = pos[0].tolist(), vel[0].tolist()  # Python floats: the same arithmetic, faster
+            pz -= self.pivot_height
             return math.atan2(px, -pz), (-pz * vx + px * vz) / (px * px + pz * pz)
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
         m = self._mass
@@ -369,8 +379,8 @@ class SwingWorld:
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
         if self._kin is not None and self._grip_constraint is not None:
-            pts = self._kin_points()[0]
-            return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
+            (hx, hz), (gx, gz) = self._kin_points()[0][1:3].tolist()
+            return math.hypot(hx - gx, hz - gz)
         return self._body.hand_gap()
 
     @property

@@ -3,11 +3,15 @@
 
 For each model and each ``sim.muscles`` setting it times, on the same world:
   raw      bare stepSimulation() calls at the world's physics rate (no control, no read-outs): the ceiling;
+           each run starts from the same saved state, 10 deg out (``restore``, as evolution starts an
+           evaluation; raw does not time it);
   world    SwingWorld.step with a fixed action (muscles, work logging);
   episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
-the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz, seated rider 480 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
+the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz, seated rider 480 Hz). Ratios in the same
+run matter more than absolute numbers on a shared machine: a model's eight measurements (four runs, both
+muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest of each counts.
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
@@ -58,46 +62,75 @@ def _best(run, repeat: int) -> float:
     return min(out)
 
 
-def _raw(world: SwingWorld, seconds: float, repeat: int) -> float:
-    """Simulated s per CPU s of bare stepSimulation calls as the world's muscles make them."""
-    c = world.client
-    per_call = world.control_dt if world.params.sim.muscles == "bullet" and \
-        world.params.sim.work_rule == "control" else world.dt
-    n = int(round(seconds / per_call))
+def _best_interleaved(runs: dict, repeat: int) -> dict[str, float]:
+    """The least CPU time of each of ``runs`` over ``repeat`` rounds, each round calling every run once, s.
 
-    def run():
-        world.reset(math.radians(10))
-        for _ in range(n):
-            c.stepSimulation()
-    return seconds / _best(run, repeat)
+    Each run returns the CPU time it measured itself (so that set-up can be left out). Interleaved, so
+    that a change in the machine's load falls on every measurement of a model alike and the ratios
+    between them (episode / raw) stay meaningful on a shared machine."""
+    best = {k: math.inf for k in runs}
+    for _ in range(repeat):
+        for key, run in runs.items():
+            best[key] = min(best[key], run())
+    return best
 
 
-def bench(model: str, over: dict, muscles: str, seconds: float, repeat: int = 3) -> dict[str, float]:
-    """One model, one muscle setting: raw, world, episode, record (simulated s per wall s), evaluations/s."""
+def _runs(model: str, over: dict, muscles: str, seconds: float) -> tuple[SwingWorld, dict]:
+    """A world of one model and muscle setting, and its four timed runs (raw, world, episode, record), each
+    from the state 10 deg out, returned to with ``restore`` as evolution does (swingbullet.evolution)."""
     o = {**over, **MUSCLES[muscles]}
     if muscles == "python" and model != "pendulum":
         o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
     params = load_params(model, overrides=o)
     world = SwingWorld(params)
-    out: dict[str, float] = {"physics_hz": params.sim.physics_hz}
-    out["raw"] = _raw(world, seconds, repeat)
+    world.reset(math.radians(10))
+    world.save()
+    c = world.client
+    per_call = world.control_dt if muscles == "bullet" and params.sim.work_rule == "control" else world.dt
+    n_raw = int(round(seconds / per_call))
     a = world.start_action
     n_ctrl = int(seconds / world.control_dt)
+    ctrl = make_controller("heuristic", world)
 
-    def hold():
-        world.reset(math.radians(10))
+    def raw() -> float:  # bare stepSimulation calls as the world's muscles make them (the restore not timed)
+        world.restore()
+        t0 = time.process_time()
+        for _ in range(n_raw):
+            c.stepSimulation()
+        return time.process_time() - t0
+
+    def hold() -> float:
+        t0 = time.process_time()
+        world.restore()
         for _ in range(n_ctrl):
             world.step(a)
-    out["world"] = seconds / _best(hold, repeat)
-    ctrl = make_controller("heuristic", world)
-    for key, energy in (("episode", False), ("record", True)):
-        def episode():
-            world.reset(math.radians(10))
-            run_episode(world, ctrl, seconds, energy=energy)
-        out[key] = seconds / _best(episode, repeat)
-    world.close()
-    out["episode_over_raw"] = out["episode"] / out["raw"]
-    out["evaluations_per_s_10s"] = out["episode"] / 10.0  # 10 s episodes per wall second, one core
+        return time.process_time() - t0
+
+    def episode(energy: bool = False, duration: float = seconds) -> float:
+        t0 = time.process_time()
+        world.restore()
+        run_episode(world, ctrl, duration, energy=energy)
+        return time.process_time() - t0
+    episode(True, world.control_dt)  # once untimed: first-call costs (imports, caches) are not the episode's
+    return world, {"raw": raw, "world": hold, "episode": episode, "record": lambda: episode(True)}
+
+
+def bench_model(model: str, over: dict, seconds: float, repeat: int = 3) -> dict[str, dict[str, float]]:
+    """One model, both muscle settings, every run interleaved: per setting raw, world, episode, record
+    (simulated s per CPU s), episode / raw and 10 s evaluations per CPU s."""
+    worlds, runs = {}, {}
+    for m in MUSCLES:
+        worlds[m], r = _runs(model, over, m, seconds)
+        runs.update({(m, k): f for k, f in r.items()})
+    cpu = _best_interleaved(runs, repeat)
+    out = {}
+    for m, world in worlds.items():
+        row = {"physics_hz": world.params.sim.physics_hz}
+        row.update({k: seconds / v for (mm, k), v in cpu.items() if mm == m})
+        row["episode_over_raw"] = row["episode"] / row["raw"]
+        row["evaluations_per_s_10s"] = row["episode"] / 10.0  # 10 s episodes per CPU second, one core
+        out[m] = row
+        world.close()
     return out
 
 
@@ -155,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     doc: dict[str, dict] = {}
     for model, over in CASES:
         label = _label(model, over)
-        rows = {m: bench(model, over, m, args.seconds, args.repeat) for m in MUSCLES}
+        rows = bench_model(model, over, args.seconds, args.repeat)
         gain = rows["bullet"]["episode"] / rows["python"]["episode"]
         for m, r in rows.items():
             print(f"{label:<24} {m:<7} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
