@@ -85,11 +85,14 @@ def build_recording(world: SwingWorld, n: int, last: int, status: str, t, ob, en
 
 
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
-                progress: Callable[[int], None] | None = None, energy: bool = True) -> Recording:
+                progress: Callable[[int], None] | None = None, energy: bool = True,
+                com: bool | None = None) -> Recording:
     """Step ``world`` under ``controller`` for ``duration`` s from its current state.
 
     Records every control step. ``energy=False`` skips the (costly) energy and
-    COM read-outs, for evolution runs that only need angles and work. A blow-up
+    COM read-outs, for evolution runs that only need angles and work; ``com``
+    (default: as ``energy``) records the COM radius on its own (the standing
+    rider's effort needs it, not the energy). A blow-up
     (or the controller raising EpisodeStopped: ``q`` in the GUI) ends the episode early: the
     recording keeps every step up to it and its ``status`` says what happened.
     """
@@ -117,11 +120,13 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     lo, hi = -1.0, 1.0
     # per-step results collected in lists, written into the arrays once at the end (same values)
     ts, acts, steps, targets, dworks = [], [], [], [], []
+    com = energy if com is None else com
     for k in range(n + 1):
         ts.append(world.time - t0)
         ob[k] = obs
         if energy:
             en[k] = world.energy()
+        if com:
             com_r[k] = world.com_radius()
         if gap.size:
             gap[k] = world.hand_gap()

@@ -347,8 +347,9 @@ class SwingWorld:
         """Total mechanical energy: kinetic (translation + rotation) + gravitational (ground z = 0), J."""
         pos, vel, omega, orn = self.link_states()
         ke = 0.5 * float(self._mass @ np.einsum("ij,ij->i", vel, vel))
+        matrix = pb.getMatrixFromQuaternion  # needs no client (BulletClient would build a partial per call)
         for k in range(len(self._links)):
-            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
+            r = np.array(matrix(orn[k])).reshape(3, 3)
             w_local = r.T @ omega[k]
             ke += 0.5 * float(w_local @ (self._inertia[k] * w_local))
         pe = G * float(self._mass @ pos[:, 2])
@@ -371,7 +372,9 @@ class SwingWorld:
 
     def com_radius(self) -> float:
         """Distance from the pivot to the rider's (or bob's) centre of mass, m."""
-        pos = self.link_states()[0]
+        # positions only (the link velocities link_states also asks for are not needed here)
+        ls = self._client.getLinkStates(self.body, self._links, computeForwardKinematics=int(self._implicit))
+        pos = np.array([s[0] for s in ls])
         m = self._mass * self._rider_mask
         com = (m @ pos) / m.sum()
         return float(math.hypot(com[0], com[2] - self.pivot_height))

@@ -15,11 +15,15 @@ muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest o
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
+    python tools/bench.py --work-error [--seconds 20]
 
 ``--chains`` prints the cost of long chains instead: the seated heuristic, hands on the chain
 (``seated.arms = true``: without them the rider tips over the lowest hinge from 9 links), on 2-64 links,
 each at the least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU
 s and in CPU us per link and physics step.
+
+``--work-error`` prints how far ``sim.work_rule = control`` (Python once per control step) logs the
+muscles' work from the exact per-physics-step sum on the heuristic's episode, per joint.
 
 Not imported by the package.
 """
@@ -31,6 +35,8 @@ import json
 import math
 import sys
 import time
+
+import numpy as np
 
 from swingbullet.controllers import make_controller
 from swingbullet.episode import run_episode
@@ -165,16 +171,61 @@ def chains(seconds: float, repeat: int) -> dict[str, dict[str, float]]:
     return out
 
 
+WORK_CASES = [("standing", {}), ("seated", {}), ("seated", {"seated.arms": "true"})]
+
+
+def work_error(seconds: float) -> dict[str, dict]:
+    """``sim.work_rule = control`` (one stepSimulation per control step, work from its last torque) against
+    the default per-physics-step sum, on the heuristic's episode from 10 deg: per joint the net, positive
+    and negative work of each (J), and the largest swing-angle difference between the two runs (deg; the
+    motion is the same to rounding)."""
+    out = {}
+    for model, over in WORK_CASES:
+        recs = {}
+        for rule in ("physics", "control"):
+            world = SwingWorld(load_params(model, overrides={**over, "sim.work_rule": rule}))
+            world.reset(math.radians(10))
+            recs[rule] = run_episode(world, make_controller("heuristic", world), seconds, energy=False)
+            world.close()
+        label = _label(model, over)
+        dtheta = float(np.degrees(np.max(np.abs(recs["physics"].theta - recs["control"].theta))))
+        row = {"max_theta_difference_deg": dtheta, "joints": {}}
+        print(f"{label}: {seconds:g} s heuristic, swing angles differ by at most {dtheta:.2g} deg")
+        print(f"  {'joint':<9} {'net exact':>10} {'net control':>12} {'W+ exact':>9} {'W+ control':>11} "
+              f"{'W- exact':>9} {'W- control':>11}  (J)")
+        for k, name in enumerate(recs["physics"].joint_names):
+            vals = {}
+            for rule, rec in recs.items():
+                w = rec.work[:, k]
+                vals[rule] = (float(w.sum()), float(w[w > 0].sum()), float(w[w < 0].sum()))
+            row["joints"][name] = {"net": [vals["physics"][0], vals["control"][0]],
+                                   "positive": [vals["physics"][1], vals["control"][1]],
+                                   "negative": [vals["physics"][2], vals["control"][2]]}
+            e, c = vals["physics"], vals["control"]
+            print(f"  {name:<9} {e[0]:>10.1f} {c[0]:>12.1f} {e[1]:>9.1f} {c[1]:>11.1f} {e[2]:>9.1f} {c[2]:>11.1f}",
+                  flush=True)
+        out[label] = row
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs per measurement; the fastest counts")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
+    ap.add_argument("--work-error", action="store_true",
+                    help="instead: the work sim.work_rule=control logs against the default per-physics-step sum")
     args = ap.parse_args(argv)
     if not args.seconds > 0 or args.repeat < 1:
         sys.stderr.write("--seconds must be > 0 and --repeat at least 1\n")
         return 2
+    if args.work_error:
+        doc = work_error(args.seconds)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump({"seconds": args.seconds, "work_error": doc}, fh, indent=2)
+        return 0
     if args.chains:
         doc = chains(args.seconds, args.repeat)
         if args.json:

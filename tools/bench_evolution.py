@@ -93,14 +93,24 @@ def _cpu_rate(ev, tasks) -> float:
     return len(tasks) / (time.process_time() - t0)
 
 
-def per_core(models, n, episode) -> None:
-    print(f"{'model':10s} {'bullet ev/s/core':>17s} {'python ev/s/core':>17s} {'ratio':>6s}  ({episode:g} s episodes)")
+def per_core(models, n, episode, rounds: int = 3) -> None:
+    """Evaluations per CPU second on one core, both muscle settings; ``rounds`` rounds alternating the two
+    (a load change falls on both alike), the fastest round of each counts."""
+    print(f"{'model':10s} {'bullet ev/s/core':>17s} {'python ev/s/core':>17s} {'ratio':>6s}  ({episode:g} s episodes, "
+          f"{n} genomes, fastest of {rounds} alternating rounds)")
     for model in models:
-        rates = {}
+        evs = {}
         for m in MUSCLES:
             spec, tasks = _tasks(model, n, episode, _muscle_overrides(model, m))
-            with Evaluator(spec) as ev:
-                rates[m] = _cpu_rate(ev, tasks)
+            evs[m] = (Evaluator(spec), tasks)
+        rates = {m: 0.0 for m in MUSCLES}
+        try:
+            for _ in range(rounds):
+                for m, (ev, tasks) in evs.items():
+                    rates[m] = max(rates[m], _cpu_rate(ev, tasks))
+        finally:
+            for ev, _ in evs.values():
+                ev.close()
         print(f"{model:10s} {rates['bullet']:17.2f} {rates['python']:17.2f} {rates['bullet'] / rates['python']:6.2f}",
               flush=True)
 
@@ -152,12 +162,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--population", type=int, default=200)
     ap.add_argument("--seeds", type=int, default=9)
     ap.add_argument("--generations", type=int, default=30)
+    ap.add_argument("--rounds", type=int, default=3, help="--per-core: alternating rounds, the fastest counts")
     a = ap.parse_args(argv)
-    if a.genomes < 1 or a.population < 1 or not a.episode > 0:
-        sys.stderr.write("--genomes and --population must be at least 1 (a batch of evaluations), --episode > 0\n")
+    if a.genomes < 1 or a.population < 1 or a.rounds < 1 or not a.episode > 0:
+        sys.stderr.write("--genomes, --population and --rounds must be at least 1, --episode > 0\n")
         return 2
     if a.per_core:
-        per_core(a.models, a.genomes, a.episode)
+        per_core(a.models, a.genomes, a.episode, a.rounds)
     elif a.generation_time:
         generation_time(a.population, 20.0 if a.episode == 10.0 else a.episode)
     elif a.seed_experiment:

@@ -126,7 +126,7 @@ class _Context:
         from ..episode import run_episode
         self.world.restore()
         return run_episode(self.world, self.controller(payload, early_stop), self.spec.episode_s,
-                           energy=self.needs_com)
+                           energy=False, com=self.needs_com)  # the effort presets read the COM, not the energy
 
     def evaluate(self, payload: Any, full: bool = False) -> EvalResult:
         """The genome's fitness; ``full``: run the whole episode even where a shortcut applies."""

@@ -149,7 +149,7 @@ class Rider:
     pump_event: str = "high"  # the pump event whose angle past the bottom summary.json reports
     reference_controller: str = "heuristic"  # the rider ``replay`` compares a genome with
     swing_angle_from_com: bool = True  # theta: pivot-to-COM line of the whole swing (False: the pivot joint)
-    effort_needs_com: bool = True  # model_effort reads rec.com_radius / energy (record with energy=True)
+    effort_needs_com: bool = True  # model_effort reads rec.com_radius (record it: run_episode(com=True))
     controller_hints: dict[str, str] = {}  # controller name -> why this rider has none of that name
     torque_mode_min_hz: float = 0.0  # Hz: slowest physics rate at which sim.control_mode = torque holds the stops
     episode_defaults: EpisodeDefaults = EpisodeDefaults()

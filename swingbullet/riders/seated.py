@@ -74,6 +74,7 @@ class SeatedRider(SwingRider):
     start_posture = "upright"
     pump_event = "lean back"
     reference_controller = "heuristic"  # no length to switch: bang-bang does not apply
+    effort_needs_com = False  # eq. 61 (model_effort) reads t, theta and q: no COM or energy read-out
     controllers = {"heuristic": SeatedHeuristic}
     controller_hints = {"bangbang": "bangbang changes the rider's length; for the seated model use "
                                     "--controller heuristic"}
