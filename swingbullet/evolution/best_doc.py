@@ -7,7 +7,8 @@
 infinite number, an unknown algorithm, model or network kind, or a network too
 large to be one swingbullet evolved (:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`,
 :data:`MAX_WEIGHTS`), with one line naming the file and the field, before
-anything is built from it.
+anything is built from it. A NEAT document's ``config.text`` must parse as INI and hold
+the NEAT sections.
 """
 
 from __future__ import annotations
@@ -181,8 +182,25 @@ def validate_best(doc: Any, where: str) -> dict[str, Any]:
     else:
         _check_neat(c, net, n_in, n_out)
         cfg = c.obj(c.get(doc, "config", ""), "config")
-        c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT)
+        _check_config_text(c, c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT))
     return doc
+
+
+def _check_config_text(c: _Check, text: str) -> None:
+    """The run's INI text (a NEAT best.json rebuilds its network from it): parseable, with the NEAT sections."""
+    import configparser
+    from .neat_run import NEAT_SECTIONS
+    parser = configparser.ConfigParser(interpolation=None)
+    try:
+        parser.read_string(text)
+    except configparser.Error as exc:
+        first = " ".join(str(exc).split())[:200]
+        raise c.fail("config.text", f"is not INI text of a NEAT run ({first}); "
+                                    "use the best.json evolve wrote, or put the run's config file back in it")
+    missing = [s for s in NEAT_SECTIONS if not parser.has_section(s)]
+    if missing:
+        raise c.fail("config.text", f"lacks the section(s) {', '.join('[' + s + ']' for s in missing)} "
+                                    "a NEAT network is rebuilt from; use the best.json evolve wrote")
 
 
 def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, Any], n_obs: int,
