@@ -103,7 +103,9 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
     """
     from .controllers import make_controller
     from .world import SwingWorld
+    from .urdf_check import check_urdf
     p = _world_params(model, config, params, duration, theta0)
+    check_urdf(urdf)
     if controller == "keyboard" and not gui:
         raise UserError("the keyboard controller needs the GUI window: add --gui (API: gui=True)")
     todo = _clips(video, clips)
@@ -145,6 +147,8 @@ def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: f
     from .world import SwingWorld
     genome = run if isinstance(run, Genome) else load_genome(run.path if isinstance(run, Run) else run)
     p = _world_params(genome.doc["model"], None, params, duration, theta0, base=rp.genome_overrides(genome))
+    from .urdf_check import check_urdf
+    check_urdf(urdf)
     todo = _clips(video, clips)
     if gui:
         from ._display import check_display

@@ -35,6 +35,8 @@ MAX_PHYSICS_HZ = 20000.0  # Hz: 20x the humanoids' 960 Hz; beyond it a 30 s epis
 MAX_DURATION_S = 86400.0  # s: one simulated day
 MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (longer chains fail to load)
 MAX_SOLVER_ITERATIONS = 10000
+MAX_MASS_KG = 1.0e4  # kg: ten tonnes, a loaded truck on the swing; beyond it the physics overflows
+MAX_LENGTH_M = 100.0  # m: 40x a playground swing; beyond it the physics overflows
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from evolution_helpers import evolve, tiny_config
-from hardening_helpers import one_line_failure, snapshot
+from hardening_helpers import ROOT, one_line_failure, snapshot
 
 
 @pytest.fixture(scope="module")
@@ -53,3 +53,46 @@ def test_best_json_with_bad_config_text_is_refused(cmd, change, neat_run, tmp_pa
             "compare": ["compare", str(best), str(neat_run), "--duration", "1", "--out", str(out)]}[cmd]
     one_line_failure(capsys, argv, match="config.text")
     assert not out.exists()
+
+
+# --- finding 2: --urdf with impossible physics ---------------------------------------------------
+
+def _pendulum_urdf(tmp: Path, old: str, new: str) -> Path:
+    text = (ROOT / "urdf" / "pendulum.urdf").read_text()
+    assert old in text
+    path = tmp / "pm.urdf"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+URDF_CASES = [
+    ("negative-mass", '<mass value="70" />', '<mass value="-70" />', "mass"),
+    ("nan-mass", '<mass value="70" />', '<mass value="nan" />', "not finite"),
+    ("huge-mass", '<mass value="70" />', '<mass value="1e308" />', "mass"),
+    ("lower-above-upper", 'lower="2.5" upper="3.5"', 'lower="3.5" upper="2.5"', "lower 3.5 > upper 2.5"),
+    ("negative-inertia", 'ixx="1e-06"', 'ixx="-1"', "inertia ixx"),
+    ("inf-origin", '<origin xyz="0 0 -1.25"', '<origin xyz="0 0 inf"', "not finite"),
+]
+
+
+@pytest.mark.parametrize("old,new,match", [c[1:] for c in URDF_CASES], ids=[c[0] for c in URDF_CASES])
+def test_impossible_urdf_is_refused_before_anything_is_written(old, new, match, tmp_path, capsys):
+    urdf = _pendulum_urdf(tmp_path, old, new)
+    out = tmp_path / "u3"
+    one_line_failure(capsys, ["simulate", "--model", "pendulum", "--urdf", str(urdf), "--duration", "1",
+                              "--out", str(out)], match=match)
+    assert not out.exists()
+
+
+def test_impossible_urdf_refused_by_the_api(tmp_path):
+    import swingbullet as sb
+    from swingbullet.errors import UserError
+    urdf = _pendulum_urdf(tmp_path, '<mass value="70" />', '<mass value="-70" />')
+    with pytest.raises(UserError, match="mass"):
+        sb.simulate("pendulum", duration=0.5, urdf=urdf)
+
+
+def test_shipped_urdfs_pass_the_check():
+    from swingbullet.urdf_check import check_urdf
+    for path in sorted((ROOT / "urdf").glob("*.urdf")):
+        check_urdf(path)

@@ -13,6 +13,7 @@ from ..errors import UserError
 from ..outputs import check_results_dir, log_budget, results_dir, write_episode
 from ..params import load_params, parse_override
 from ..riders import RIDERS, get_rider, model_help, rider_names
+from ..urdf_check import check_urdf
 from .video_args import add_video_arguments, clips_from_args
 
 log = logging.getLogger(__name__)
@@ -86,22 +87,6 @@ def params_from_args(args: argparse.Namespace, model: str | None = None, base: d
         key, value = parse_override(text)
         overrides[key] = value
     return load_params(model, args.config, overrides)
-
-
-def check_urdf(path: str | None) -> None:
-    if path is None:
-        return
-    p = Path(path)
-    if not p.is_file():
-        raise UserError(f"URDF file {p} not found: give the path of a URDF file")
-    import xml.etree.ElementTree as ET
-    try:
-        root = ET.parse(p).getroot()
-    except ET.ParseError as exc:
-        raise UserError(f"URDF file {p} is not well-formed XML ({exc}): fix or regenerate it "
-                        f"with `swingbullet urdf`") from None
-    if root.tag != "robot":
-        raise UserError(f"URDF file {p} has no <robot> root element: it is not a URDF")
 
 
 def stopped_by_user(rec, out: Path) -> bool:
