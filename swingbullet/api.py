@@ -29,6 +29,9 @@ from .runs import Run, evolve, load_run  # noqa: F401  (the API's evolution half
 
 def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
     """{"swing.length": 2.2} -> {"swing.length": "2.2"} (values as the command line would give them)."""
+    if params is not None and not isinstance(params, Mapping):
+        raise UserError(f"params must be a mapping of dotted names to values (e.g. {{'swing.length': 2.2}}) "
+                        f"or a swingbullet.params.Params, not {type(params).__name__}")
     out = {}
     for k, v in (params or {}).items():
         out[str(k)] = str(v).lower() if isinstance(v, bool) else str(v)
@@ -55,9 +58,12 @@ def _world_params(model: str, config, params, duration: float | None, theta0: fl
 def _clips(video: str | Path | None, clips: Sequence[Any] | None) -> list:
     """The clips to write: ``clips`` (swingbullet.video.Clip, checked by the caller) or one from ``video``."""
     from .video import Clip, check_video_path
+    from .rundir import check_writable
     out = list(clips or [])
     if video is not None:
-        out.append(Clip(*check_video_path(video)))
+        path, fps = check_video_path(video)
+        check_writable(path.parent if str(path.parent) else Path("."), "video")  # as the command line, up front
+        out.append(Clip(path, fps))
     return out
 
 

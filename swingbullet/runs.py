@@ -67,9 +67,13 @@ def _number(v: str) -> Any:
 def load_run(path: str | Path) -> Run:
     """The run in directory ``path`` (best.json, run.json, stats.csv); UserError if it is not one."""
     from .inspection.source import load_genome
+    from .rl.rundir import is_rl_run
     path = Path(path)
+    if is_rl_run(path):
+        raise UserError(f"{path} is an RL run of `swingbullet train` (no best.json / stats.csv): load_run reads "
+                        f"runs of `swingbullet evolve`; replay its policy with sb.replay({str(path)!r})")
     genome = load_genome(path)
-    if genome.run_dir is None or not (path / "run.json").is_file():
+    if genome.run_dir is None or not (path / "run.json").is_file() or not (path / "stats.csv").is_file():
         raise UserError(f"{path} is not a run directory of `swingbullet evolve` (no run.json / stats.csv)")
     run = json.loads((path / "run.json").read_text())
     with open(path / "stats.csv", newline="") as fh:
@@ -137,6 +141,16 @@ def config_seed(rc) -> int | None:
 DEFAULT_SEED = 1
 
 
+def _check_whole(name: str, value: Any, least: int | None) -> None:
+    """Refuse a non-integer (or bool) count before anything runs: 1.5 generations would be written to run.json."""
+    if value is None:
+        return
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise UserError(f"{name} must be a whole number, got {value!r} ({type(value).__name__})")
+    if least is not None and value < least:
+        raise UserError(f"{name} must be at least {least}, got {value}")
+
+
 def evolve(out: str | Path, model: str | None = None, algo: str | None = None, config: str | Path | None = None,
            generations: int | None = None, population: int | None = None, episode: float | None = None,
            fitness: str | None = None, seed: int | None = None, workers: int | None = 1,
@@ -154,6 +168,9 @@ def evolve(out: str | Path, model: str | None = None, algo: str | None = None, c
     per generation. command: recorded in run.json (default the call).
     """
     from .evolution.runner import Callbacks, RunOptions, evolve as run_evolution
+    for name, value, least in (("generations", generations, 1), ("population", population, 2),
+                               ("workers", workers, 1), ("seed", seed, None)):
+        _check_whole(name, value, least)
     rc, recorded = (None, {}) if resume else new_run_config(config, algo, model, network, fitness, episode,
                                                             params, swing, population)
     if seed is None:

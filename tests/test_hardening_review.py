@@ -96,3 +96,58 @@ def test_shipped_urdfs_pass_the_check():
     from swingbullet.urdf_check import check_urdf
     for path in sorted((ROOT / "urdf").glob("*.urdf")):
         check_urdf(path)
+
+
+# --- finding 3: the Python API -------------------------------------------------------------------
+
+@pytest.mark.parametrize("kw,match", [
+    ({"generations": 1.5}, "generations must be a whole number, got"),
+    ({"generations": True}, "generations must be a whole number, got"),
+    ({"population": 4.0}, "population must be a whole number, got"),
+    ({"workers": 1.5}, "workers must be a whole number, got"),
+    ({"seed": 2.5}, "seed must be a whole number, got"),
+    ({"seed": False}, "seed must be a whole number, got"),
+    ({"generations": 0}, "generations must be at least 1"),
+], ids=["gen-1.5", "gen-bool", "pop-float", "workers-1.5", "seed-2.5", "seed-bool", "gen-0"])
+def test_api_evolve_refuses_non_integer_counts(kw, match, tmp_path):
+    import swingbullet as sb
+    from swingbullet.errors import UserError
+    args = {"model": "pendulum", "generations": 1, "population": 4, "workers": 1, **kw}
+    out = tmp_path / "run"
+    with pytest.raises(UserError, match=match):
+        sb.evolve(out=out, **args)
+    assert not out.exists()
+
+
+def test_api_load_run_of_an_rl_run_is_one_user_error(tmp_path):
+    import swingbullet as sb
+    from swingbullet.errors import UserError
+    from swingbullet.rl.rundir import RUN_FORMAT
+    run = tmp_path / "rl"
+    run.mkdir()
+    (run / "run.json").write_text(json.dumps({"format": RUN_FORMAT, "kind": "rl"}))
+    with pytest.raises(UserError, match="RL run"):
+        sb.load_run(run)
+
+
+def test_api_simulate_checks_the_video_path_up_front(tmp_path, monkeypatch):
+    import swingbullet as sb
+    import swingbullet.api as api
+    from swingbullet.errors import UserError
+
+    def no_episode(*a, **k):
+        raise AssertionError("simulated before the video path was checked")
+    monkeypatch.setattr(api, "_episode", no_episode)
+    with pytest.raises(UserError, match="video"):
+        sb.simulate("pendulum", duration=0.5, video="/proc/x.gif")
+    (tmp_path / "f").write_text("")
+    with pytest.raises(UserError, match="video"):
+        sb.simulate("pendulum", duration=0.5, video=tmp_path / "f" / "x.gif")
+
+
+@pytest.mark.parametrize("params", [[1, 2], "swing.length=2", 3])
+def test_api_simulate_params_not_a_mapping(params):
+    import swingbullet as sb
+    from swingbullet.errors import UserError
+    with pytest.raises(UserError, match="params must be a mapping"):
+        sb.simulate("pendulum", duration=0.5, params=params)
