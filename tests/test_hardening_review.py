@@ -151,3 +151,44 @@ def test_api_simulate_params_not_a_mapping(params):
     from swingbullet.errors import UserError
     with pytest.raises(UserError, match="params must be a mapping"):
         sb.simulate("pendulum", duration=0.5, params=params)
+
+
+# --- finding 4: NEAT config numbers --------------------------------------------------------------
+
+NEAT_CASES = [
+    ("rate-nan", {"weight_mutate_rate": "nan"}, "[DefaultGenome] weight_mutate_rate must be a finite number"),
+    ("rate-above-1", {"conn_add_prob": "1.5"}, "[DefaultGenome] conn_add_prob must be in [0, 1]"),
+    ("max-inf", {"weight_max_value": "inf"}, "[DefaultGenome] weight_max_value must be a finite number"),
+    ("stdev-1e308", {"bias_init_stdev": "1e308"}, "[DefaultGenome] bias_init_stdev = 1e+308 is beyond"),
+    ("stdev-negative", {"weight_init_stdev": "-1"}, "[DefaultGenome] weight_init_stdev must not be negative"),
+    ("threshold-negative", {"compatibility_threshold": "-1"},
+     "[DefaultSpeciesSet] compatibility_threshold must be positive"),
+    ("min-above-max", {"bias_min_value": "40"}, "[DefaultGenome] bias_min_value = 40 is above bias_max_value"),
+    ("survival-2", {"survival_threshold": "2"}, "[DefaultReproduction] survival_threshold must be in [0, 1]"),
+]
+
+
+@pytest.mark.parametrize("replace,match", [c[1:] for c in NEAT_CASES], ids=[c[0] for c in NEAT_CASES])
+def test_neat_config_numbers_are_checked(replace, match, tmp_path, capsys):
+    cfg = tiny_config(tmp_path, generations=1, **replace)
+    out = tmp_path / "run"
+    one_line_failure(capsys, ["evolve", "--config", str(cfg), "--workers", "1", "--out", str(out)], match=match)
+    assert not out.exists()
+
+
+def test_sweep_grid_nan_neat_rate_is_refused(tmp_path, capsys):
+    cfg = tiny_config(tmp_path, generations=1)
+    out = tmp_path / "sweep"
+    one_line_failure(capsys, ["sweep", "--config", str(cfg), "--grid", "DefaultGenome.weight_mutate_rate=nan,0.5",
+                              "--seeds", "1", "--workers", "1", "--out", str(out)],
+                     match="weight_mutate_rate must be a finite number")
+    assert not out.exists()
+
+
+def test_shipped_neat_configs_pass_the_number_checks():
+    from swingbullet.evolution.neat_run import load_neat_config
+    from swingbullet.evolution.run_config import config_dir, load_run_config
+    paths = sorted(p for p in config_dir().glob("neat_*.ini"))
+    assert paths
+    for path in paths:
+        load_neat_config(load_run_config(path).neat_text, where=str(path))

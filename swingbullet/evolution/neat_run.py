@@ -114,6 +114,8 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
     missing = [s for s in NEAT_SECTIONS if not parser.has_section(s)]
     if missing:
         raise UserError(f"{where}: missing section(s) {', '.join('[' + s + ']' for s in missing)}")
+    from .neat_checks import check_gene_bounds, check_neat_numbers
+    check_gene_bounds(parser["DefaultGenome"], where)
     fd, tmp = tempfile.mkstemp(suffix=".ini", prefix="swingbullet-neat-")
     try:
         with os.fdopen(fd, "w") as fh:
@@ -128,6 +130,7 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
         os.unlink(tmp)
     if not 2 <= config.pop_size <= MAX_POP:
         raise UserError(f"{where}: [NEAT] pop_size must be between 2 and {MAX_POP}, got {config.pop_size}")
+    check_neat_numbers(config, where)
     known = {p.name for p in config.genome_config._params}
     unknown = [k for k in parser["DefaultGenome"] if k not in known]
     if unknown:
