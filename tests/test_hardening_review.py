@@ -192,3 +192,18 @@ def test_shipped_neat_configs_pass_the_number_checks():
     assert paths
     for path in paths:
         load_neat_config(load_run_config(path).neat_text, where=str(path))
+
+
+# --- finding 5: GA hidden_layers bounded as best.json is -----------------------------------------
+
+@pytest.mark.parametrize("layers,match", [
+    ("100000", "hidden_layers must be at most 62 layers of 1 to 10000 nodes"),
+    (" ".join(["2"] * 70), "hidden_layers must be at most 62 layers"),
+    ("5000 5000", "give more than 10000000 weights"),
+], ids=["100000-nodes", "70-layers", "25M-weights"])
+def test_ga_hidden_layers_checked_up_front(layers, match, tmp_path, capsys):
+    cfg = tiny_config(tmp_path, "ga_pendulum.ini", generations=1)
+    cfg.write_text(cfg.read_text().replace("hidden_layers = 6", f"hidden_layers = {layers}"))
+    out = tmp_path / "run"
+    one_line_failure(capsys, ["evolve", "--config", str(cfg), "--workers", "1", "--out", str(out)], match=match)
+    assert not out.exists()

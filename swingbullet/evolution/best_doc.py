@@ -27,6 +27,7 @@ NEAT_KINDS = ("feedforward", "recurrent")
 MAX_NODES = 10_000  # hidden + output nodes of one NEAT genome
 MAX_CONNECTIONS = 200_000
 MAX_WEIGHTS = 10_000_000  # weights + biases of one MLP
+MAX_LAYERS = 64  # layer sizes of one MLP, input and output included
 MAX_IO = 1_000  # observation / action names
 MAX_TEXT = 1 << 20  # characters of the config text
 
@@ -235,7 +236,7 @@ def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, 
 def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
     c.str_(c.get(net, "kind", "network"), "network.kind", ("mlp",))
     sizes = [c.int_(s, f"network.sizes[{i}]", 1, MAX_NODES)
-             for i, s in enumerate(c.list_(c.get(net, "sizes", "network"), "network.sizes", 64))]
+             for i, s in enumerate(c.list_(c.get(net, "sizes", "network"), "network.sizes", MAX_LAYERS))]
     if len(sizes) < 2 or sizes[0] != n_in or sizes[-1] != n_out:
         raise c.fail("network.sizes", f"must run from the {n_in} inputs to the {n_out} outputs, got {sizes}")
     if sum(a * b + b for a, b in zip(sizes, sizes[1:])) > MAX_WEIGHTS:

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import UserError
+from .best_doc import MAX_LAYERS, MAX_NODES, MAX_WEIGHTS
 from .network import ACTIVATIONS, MLPSpec
 from .representation import Representation
 
@@ -50,6 +51,11 @@ _SEED_ALIASES = {
     "mutationRate": "mutation_rate", "selectionPercentile": "selection_percentile",
     "crossoverMethod": "crossover_method", "elitistEnabled": "elitist_enabled",
 }
+
+
+def _short(sizes: tuple[int, ...]) -> str:
+    """A layer list for a message, cut after 8 entries."""
+    return str(list(sizes)) if len(sizes) <= 8 else f"[{', '.join(map(str, sizes[:8]))}, ...] ({len(sizes)} layers)"
 
 
 @dataclass(frozen=True)
@@ -78,6 +84,13 @@ class GAConfig:
             raise UserError(f"[GA] population_size must be between 2 and 100000, got {self.population_size}")
         if any(h < 1 for h in self.hidden_layers):
             raise UserError(f"[GA] hidden_layers must be positive sizes, got {list(self.hidden_layers)}")
+        if len(self.hidden_layers) > MAX_LAYERS - 2 or any(h > MAX_NODES for h in self.hidden_layers):
+            raise UserError(f"[GA] hidden_layers must be at most {MAX_LAYERS - 2} layers of 1 to {MAX_NODES} "
+                            f"nodes (the bounds best.json is read with), got {_short(self.hidden_layers)}")
+        hh = self.hidden_layers
+        if sum(a * b + b for a, b in zip(hh, hh[1:])) > MAX_WEIGHTS:
+            raise UserError(f"[GA] hidden_layers {_short(hh)} give more than {MAX_WEIGHTS} weights "
+                            f"(the bound best.json is read with): use fewer or smaller layers")
         for name in ("mutation_rate", "random_share"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
