@@ -5,7 +5,10 @@ and a default. A rider (:mod:`swingbullet.riders`) names its sections: the
 shared ones here (``sim``, ``swing``) and its own, defined in its module with
 :func:`param`. ``load_params`` builds the parameter set of one rider from an
 optional TOML file and ``KEY=VALUE`` overrides, refusing unknown keys and
-impossible values with a :class:`~swingbullet.errors.UserError`.
+impossible values with a :class:`~swingbullet.errors.UserError`. Every mass is at most
+:data:`MAX_MASS_KG` (10 000 kg) and every length at most :data:`MAX_LENGTH_M` (100 m) in size
+unless its field says otherwise (the riders' inertias follow from these); a rider checks its
+own geometry on top (:meth:`~swingbullet.riders.base.Rider.check`).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (lon
 MAX_SOLVER_ITERATIONS = 10000
 MAX_MASS_KG = 1.0e4  # kg: ten tonnes, a loaded truck on the swing; beyond it the physics overflows
 MAX_LENGTH_M = 100.0  # m: 40x a playground swing; beyond it the physics overflows
+UNIT_MAXIMA = {"kg": MAX_MASS_KG, "m": MAX_LENGTH_M}  # every mass / length parameter without its own maximum
 
 
 @dataclass(frozen=True)
@@ -202,6 +206,10 @@ def check_field(f: dataclasses.Field, v: Any, name: str) -> None:
         raise UserError(f"parameter {name} must be at least {md['minimum']:g}{unit}, got {v:g}")
     if md.get("maximum") is not None and v > md["maximum"]:
         raise UserError(f"parameter {name} must be at most {md['maximum']:g}{unit}, got {v:g}")
+    top = UNIT_MAXIMA.get(md.get("unit", "-"))
+    if md.get("maximum") is None and top is not None and abs(v) > top:
+        raise UserError(f"parameter {name} must be at most {top:g}{unit} in size (masses up to {MAX_MASS_KG:g} kg, "
+                        f"lengths up to {MAX_LENGTH_M:g} m; beyond them the physics overflows), got {v:g}")
     if md.get("choices") and v not in md["choices"]:
         raise UserError(f"parameter {name} must be one of {', '.join(md['choices'])}, got {v!r}")
 

@@ -207,3 +207,25 @@ def test_ga_hidden_layers_checked_up_front(layers, match, tmp_path, capsys):
     out = tmp_path / "run"
     one_line_failure(capsys, ["evolve", "--config", str(cfg), "--workers", "1", "--out", str(out)], match=match)
     assert not out.exists()
+
+
+# --- finding 6: physical parameters have sane ranges ---------------------------------------------
+
+@pytest.mark.parametrize("model,param,match", [
+    ("pendulum", "pendulum.mass=1e308", "pendulum.mass must be at most 10000 kg"),
+    ("pendulum", "pendulum.l_squat=1e6", "pendulum.l_squat must be at most 100 m"),
+    ("pendulum", "pendulum.flywheel_radius=1e200", "pendulum.flywheel_radius must be at most 100 m"),
+    ("standing", "swing.rope_mass=1e20", "swing.rope_mass must be at most 10000 kg"),
+    ("seated", "seated.height=1e9", "seated.height must be at most 100 m"),
+], ids=["pendulum-mass", "pendulum-length", "flywheel-radius", "rope-mass", "seated-height"])
+def test_physical_parameters_have_sane_ranges(model, param, match, tmp_path, capsys):
+    out = tmp_path / "s"
+    one_line_failure(capsys, ["simulate", "--model", model, "--param", param, "--duration", "1", "--out", str(out)],
+                     match=match)
+    assert not out.exists()
+
+
+def test_parameters_at_the_range_limits_still_run(tmp_path):
+    import swingbullet as sb
+    rec = sb.simulate("pendulum", duration=1.0, params={"pendulum.mass": 1e4})
+    assert rec.summary()["max_amplitude_deg"] > 0
