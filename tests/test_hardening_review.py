@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from swingbullet.cli import main
+
 from evolution_helpers import evolve, tiny_config
 from hardening_helpers import ROOT, one_line_failure, snapshot
 
@@ -229,3 +231,35 @@ def test_parameters_at_the_range_limits_still_run(tmp_path):
     import swingbullet as sb
     rec = sb.simulate("pendulum", duration=1.0, params={"pendulum.mass": 1e4})
     assert rec.summary()["max_amplitude_deg"] > 0
+
+
+# --- finding 7: a cycle in a feedforward best.json ----------------------------------------------
+
+def _add_cycle(doc):
+    net = doc["network"]
+    assert net["kind"] == "feedforward"
+    out = net["output_keys"][0]
+    hidden = next(n["key"] for n in net["nodes"] if n["key"] not in net["output_keys"])
+    net["connections"] = [cn for cn in net["connections"] if (cn["in"], cn["out"]) != (out, hidden)]
+    net["connections"].append({"in": hidden, "out": out, "weight": 0.5, "enabled": True})
+    net["connections"].append({"in": out, "out": hidden, "weight": 0.5, "enabled": True})
+
+
+@pytest.mark.parametrize("cmd", ["inspect", "replay", "export"])
+def test_feedforward_best_json_with_a_cycle_is_refused(cmd, neat_run, tmp_path, capsys):
+    best = _best_with(neat_run, tmp_path, _add_cycle)
+    out = tmp_path / "X"
+    argv = {"inspect": ["inspect", str(best)],
+            "replay": ["replay", str(best), "--duration", "1", "--out", str(out)],
+            "export": ["export", str(best), "--format", "json", "--out", str(out)]}[cmd]
+    line = one_line_failure(capsys, argv, match="cycle")
+    assert " -> " in line
+    assert not out.exists()
+
+
+def test_a_disabled_back_connection_is_no_cycle(neat_run, tmp_path, capsys):
+    def disabled(doc):
+        _add_cycle(doc)
+        doc["network"]["connections"][-1]["enabled"] = False
+    best = _best_with(neat_run, tmp_path, disabled)
+    assert main(["inspect", str(best)]) == 0

@@ -4,7 +4,8 @@
 ``from_dict`` (the ``format`` tag :data:`BEST_FORMAT`; the fields are listed in
 :mod:`.genome_io`). A best.json comes from disk, so it is not trusted:
 ``from_dict`` runs :func:`validate_best`, which refuses a wrong type, a NaN or
-infinite number, an unknown algorithm, model or network kind, or a network too
+infinite number, an unknown algorithm, model or network kind, a cycle in a
+feedforward network, or a network too
 large to be one swingbullet evolved (:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`,
 :data:`MAX_WEIGHTS`), with one line naming the file and the field, before
 anything is built from it. A NEAT document's ``config.text`` must parse as INI and hold
@@ -257,7 +258,7 @@ def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
 
 
 def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
-    c.str_(c.get(net, "kind", "network"), "network.kind", NEAT_KINDS)
+    kind = c.str_(c.get(net, "kind", "network"), "network.kind", NEAT_KINDS)
     ins = [c.int_(k, f"network.input_keys[{i}]")
            for i, k in enumerate(c.list_(c.get(net, "input_keys", "network"), "network.input_keys", MAX_IO))]
     outs = [c.int_(k, f"network.output_keys[{i}]")
@@ -286,6 +287,37 @@ def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
         c.num(c.get(cn, "weight", f), f"{f}.weight")
         if not isinstance(c.get(cn, "enabled", f), bool):
             raise c.fail(f"{f}.enabled", "must be true or false")
+    if kind == "feedforward":
+        cycle = _cycle([(cn["in"], cn["out"]) for cn in conns if cn["enabled"]])
+        if cycle:
+            raise c.fail("network.connections", f"hold a cycle ({' -> '.join(map(str, cycle))}) in a feedforward "
+                                                "network (its nodes would be dropped silently): use the best.json "
+                                                "evolve wrote, or kind recurrent for a network with loops")
+
+
+def _cycle(edges: list[tuple[int, int]]) -> list[int]:
+    """One directed cycle of ``edges`` as node keys, first key repeated at the end; [] when there is none."""
+    succ: dict[int, list[int]] = {}
+    for a, b in edges:
+        succ.setdefault(a, []).append(b)
+    state: dict[int, int] = {}  # 1: on the current path, 2: done
+    for root in succ:
+        if state.get(root):
+            continue
+        path, stack = [root], [iter(succ.get(root, ()))]
+        state[root] = 1
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                state[path.pop()] = 2
+                stack.pop()
+            elif state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            elif not state.get(nxt):
+                state[nxt] = 1
+                path.append(nxt)
+                stack.append(iter(succ.get(nxt, ())))
+    return []
 
 
 __all__ = ["BEST_FORMAT", "BestDocument", "MAX_CONNECTIONS", "MAX_NODES", "MAX_WEIGHTS", "validate_best"]
