@@ -118,8 +118,8 @@ def _load_config(path: Path, population: int | None):
         return load_run_config(path)
     if population < 2:
         raise UserError(f"population must be at least 2, got {population}")
-    if not path.is_file():
-        raise UserError(f"config {path} not found")
+    from .evolution.run_config import check_config_file
+    check_config_file(path)
     text = re.sub(r"(?m)^(pop_size|population_size)\s*=.*$", rf"\1 = {population}", path.read_text())
     with tempfile.TemporaryDirectory() as tmp:
         tmp_cfg = Path(tmp) / path.name

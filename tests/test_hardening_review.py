@@ -263,3 +263,66 @@ def test_a_disabled_back_connection_is_no_cycle(neat_run, tmp_path, capsys):
         doc["network"]["connections"][-1]["enabled"] = False
     best = _best_with(neat_run, tmp_path, disabled)
     assert main(["inspect", str(best)]) == 0
+
+
+# --- finding 8: small slips ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("what,match", [
+    ("devnull", "is not a regular file"),
+    ("directory", "is a directory"),
+    ("empty", "is empty"),
+    ("missing", "not found"),
+])
+def test_evolve_config_says_what_the_path_is(what, match, tmp_path, capsys):
+    path = {"devnull": Path("/dev/null"), "directory": tmp_path, "empty": tmp_path / "e.ini",
+            "missing": tmp_path / "nosuch.ini"}[what]
+    if what == "empty":
+        path.write_text("")
+    out = tmp_path / "run"
+    one_line_failure(capsys, ["evolve", "--config", str(path), "--out", str(out)], match=match)
+    import swingbullet as sb
+    from swingbullet.errors import UserError
+    with pytest.raises(UserError, match=match):  # the API's population= path reads the file itself
+        sb.evolve(out=out, config=path, population=4, generations=1)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("only", ["", ",", "period_10,", " "])
+def test_validate_only_refuses_an_empty_name(only, monkeypatch, capsys):
+    from swingbullet.commands import validate
+
+    def no_run(*a, **k):
+        raise AssertionError("checks ran")
+    monkeypatch.setattr(validate, "run_checks", no_run)
+    one_line_failure(capsys, ["validate", "--quick", "--only", only], match="empty check name")
+
+
+def test_sweep_set_unknown_key_names_set(tmp_path, capsys):
+    cfg = tiny_config(tmp_path, "ga_pendulum.ini", generations=1)
+    out = tmp_path / "sweep"
+    one_line_failure(capsys, ["sweep", "--config", str(cfg), "--grid", "GA.crossover_method=uniform,average",
+                              "--set", "GA.nosuch=1", "--seeds", "1", "--out", str(out)],
+                     match="unknown --set key 'GA.nosuch'")
+    one_line_failure(capsys, ["sweep", "--config", str(cfg), "--grid", "GA.nosuch=1,2", "--seeds", "1",
+                              "--out", str(out)], match="unknown --grid key 'GA.nosuch'")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("values", ["0,1,", ",0,1", "0,,1"])
+def test_pareto_values_refuse_an_empty_item(values, tmp_path, capsys):
+    cfg = tiny_config(tmp_path, fitness="effort", generations=1)
+    out = tmp_path / "pareto"
+    one_line_failure(capsys, ["pareto", "--config", str(cfg), "--weight", "W_model", "--values", values,
+                              "--out", str(out)], match="empty item")
+    assert not out.exists()
+
+
+def test_validate_summary_counts_only_checked_rows(monkeypatch, capsys):
+    from swingbullet import validation
+    from swingbullet.validation.base import Check, CheckResult, row
+    two = Check("checked_and_info", "one checked row, one info row", lambda quick: CheckResult(
+        [row("checked", 1.0, 1.0, 0.1, "-"), row("info_only", 3.0, 1.0, None, "-")]))
+    monkeypatch.setitem(validation.CHECKS, "checked_and_info", two)
+    assert main(["validate", "--only", "checked_and_info"]) == 0
+    err = capsys.readouterr().err
+    assert "all 1 checked rows passed; 1 info rows" in err, err

@@ -80,8 +80,11 @@ def check_resumable(out: Path, manifest: dict) -> None:
 
 def parse_values(text: str, weight: str) -> list[float]:
     """The sweep values; UserError for fewer than 2, non-numbers, negatives or repeats."""
+    if any(not v.strip() for v in text.split(",")):
+        raise UserError(f"--values {text!r} has an empty item: give comma-separated numbers without a "
+                        f"trailing or doubled comma, e.g. 0,0.005,0.01")
     try:
-        vals = [float(v) for v in text.split(",") if v.strip()]
+        vals = [float(v) for v in text.split(",")]
     except ValueError:
         raise UserError(f"--values {text!r}: give comma-separated numbers, e.g. 0,0.005,0.01") from None
     if len(vals) < 2:

@@ -84,9 +84,10 @@ def run(args: argparse.Namespace) -> int:
     if args.list:
         sys.stdout.write("".join(f"{c.name:<24} {c.summary}\n" for c in CHECKS.values()))
         return 0
-    names = [n.strip() for n in args.only.split(",") if n.strip()] if args.only else None
-    if names is not None and not names:
-        raise UserError("--only needs at least one check name (see --list)")
+    names = [n.strip() for n in args.only.split(",")] if args.only is not None else None
+    if names is not None and (not names or "" in names):
+        raise UserError(f"--only {args.only!r} has an empty check name: give names separated by commas, "
+                        f"e.g. --only energy.pendulum (see --list)")
     checks = select(names)
     plots = Path(args.plots) if args.plots else None
     if plots is not None:
@@ -110,8 +111,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         write_json_atomic(args.json, {"quick": bool(args.quick), "passed": not failed,
                                       "rows": [r.as_dict() for r in rows]})
+    n_info = sum(1 for r in rows if r.tolerance is None and r.passed)  # measured, no tolerance: nothing checked
+    info = f"; {n_info} info rows (measured, not checked)" if n_info else ""
     if failed:
-        log.error("%d of %d rows failed: %s", len(failed), len(rows), ", ".join(failed))
+        log.error("%d of %d checked rows failed%s: %s", len(failed), len(rows) - n_info, info, ", ".join(failed))
         return 1
-    log.info("all %d rows passed", len(rows))
+    log.info("all %d checked rows passed%s", len(rows) - n_info, info)
     return 0

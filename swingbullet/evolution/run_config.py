@@ -97,11 +97,23 @@ def _validate(rc: RunConfig) -> None:
         raise UserError(f"{rc.path}: network must be one of {', '.join(NETWORKS)}, got {rc.network!r}")
 
 
+def check_config_file(path: Path) -> None:
+    """Refuse a config path that is missing, a directory, not a regular file (/dev/null) or empty; one line each."""
+    fix = f"give an evolution INI file (shipped configs: {config_dir()})"
+    if not path.exists():
+        raise UserError(f"config file {path} not found: {fix}")
+    if path.is_dir():
+        raise UserError(f"config file {path} is a directory, not a file: {fix}")
+    if not path.is_file():
+        raise UserError(f"config file {path} is not a regular file (a device or pipe): {fix}")
+    if path.stat().st_size == 0:
+        raise UserError(f"config file {path} is empty: {fix}")
+
+
 def load_run_config(path: str | Path) -> RunConfig:
     """Parse and validate one config file; raises UserError with one clear line."""
     path = Path(path)
-    if not path.is_file():
-        raise UserError(f"config file {path} not found (shipped configs: {config_dir()})")
+    check_config_file(path)
     if path.stat().st_size > MAX_CONFIG_BYTES:
         raise UserError(f"config file {path} is larger than {MAX_CONFIG_BYTES >> 10} KiB: not an evolution config")
     try:

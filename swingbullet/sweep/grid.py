@@ -73,17 +73,17 @@ def set_value(text: str, key: str, value: str) -> str:
     return "".join(lines)
 
 
-def check_key(text: str, key: str) -> None:
-    """Refuse a key whose section or name the config does not have."""
+def check_key(text: str, key: str, flag: str = "--grid") -> None:
+    """Refuse a key whose section or name the config does not have (``flag`` names the option in the message)."""
     section, name = key.split(".", 1)
     parser = configparser.ConfigParser(interpolation=None)
     parser.read_string(text)
     if not parser.has_section(section):
-        raise UserError(f"unknown grid key {key!r}: the config has no [{section}] section "
+        raise UserError(f"unknown {flag} key {key!r}: the config has no [{section}] section "
                         f"(it has {', '.join(parser.sections())})")
     if not parser.has_option(section, name) and name not in _KNOWN_FIELDS.get(section, ()):
         known = sorted(set(parser.options(section)) | _KNOWN_FIELDS.get(section, set()))
-        raise UserError(f"unknown grid key {key!r}: [{section}] has no key {name!r} (known: {', '.join(known)})")
+        raise UserError(f"unknown {flag} key {key!r}: [{section}] has no key {name!r} (known: {', '.join(known)})")
 
 
 def cells_of(grid: list[tuple[str, list[str]]]) -> list[Cell]:
@@ -136,8 +136,10 @@ def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[l
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:
         raise UserError(f"sweep: {', '.join(dup)} given more than once in --grid / --set")
-    for k in keys:
+    for k, _ in grid:
         check_key(text, k)
+    for k, _ in fixed:
+        check_key(text, k, "--set")
     cells = []
     for cell in cells_of(grid):
         ctext, rc = cell_config(text, fixed, cell, f"{base_path} + {cell.label}")
