@@ -71,7 +71,7 @@ def test_resume_skips_finished_and_finishes_a_killed_run(done, tmp_path, monkeyp
 def test_bad_input_one_line_exit_2_nothing_destroyed(done, tmp_path, capsys):
     before = sorted(p.name for p in done.iterdir())
     cases = [
-        (["--grid", "GA.crossover_methd=uniform,average"], "unknown grid key 'GA.crossover_methd'"),
+        (["--grid", "GA.crossover_methd=uniform,average"], "unknown --grid key 'GA.crossover_methd'"),
         (["--grid", "GAA.crossover_method=uniform"], "no [GAA] section"),
         (["--grid", "GA.crossover_method=uniform,mean"], "crossover_method must be one of"),
         (["--grid", "GA.population_size=many"], "population_size"),
