@@ -70,6 +70,17 @@ class BulletMuscles:
         self.set_action(action)
         self._m.reset(self._target)
 
+    def send(self) -> None:
+        """The first half of :meth:`step` (the servos aim at the last action), for a shared client's lockstep."""
+        self._m.send(self._target, self._direct)
+
+    def read_states(self) -> None:
+        self._m.read_states()
+
+    @property
+    def lockstep_ready(self) -> bool:
+        return self._m.lockstep_ready
+
     def step(self) -> tuple[list[float], list[float], list[float], float]:
         """One control step; returns (mean torque per joint, work per joint, integral of torque^2 dt,
         friction work) in N m (N), J, N^2 m^2 s, J, as float lists (:meth:`.ImplicitMuscles.step`)."""

@@ -238,16 +238,30 @@ class ImplicitMuscles:
         Returns (mean torque per joint, work per joint J, integral of torque^2 dt,
         friction work J), as ``SwingWorld.step``, as lists.
         """
+        self.send(target, direct)
+        if self.exact_work:
+            return self._step_exact(direct)
+        return self._step_control(direct)
+
+    def send(self, target: list[float], direct: list[float]) -> None:
+        """The first half of :meth:`step`: the reference advanced and the motors sent, no physics step."""
         n, T = self._n, self._T
         dr = self._advance_reference(target)
         ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
-        direct_l = direct
-        self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct_l)
+        self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct)
         self.ref = [ref[k] + dr[k] for k in range(n)]
-        if self.exact_work:
-            return self._step_exact(direct_l)
-        return self._step_control(direct_l)
+
+    def read_states(self) -> None:
+        """After the caller stepped the client ``substeps`` times (a shared client's lockstep): the states."""
+        self.states = self._get_states()
+
+    @property
+    def lockstep_ready(self) -> bool:
+        """True when :meth:`send`, ``substeps`` x stepSimulation and :meth:`read_states` move the body as
+        :meth:`step`: one physics step per stepSimulation, servo joints only, no friction motors."""
+        return (self.exact_work and not self._torque and not self._limp_j and not self._fric
+                and self._viscous == 0 and not self._any_ecc)
 
     def _step_control(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
         n, sub, dt, T = self._n, self._sub, self._dt, self._T

@@ -60,7 +60,10 @@ class SwingWorld:
     torque cap drives it there; in torque mode it is the fraction of the cap.
     """
 
-    def __init__(self, params: Params, gui: bool = False, urdf_path: str | Path | None = None) -> None:
+    def __init__(self, params: Params, gui: bool = False, urdf_path: str | Path | None = None,
+                 client: BulletClient | None = None) -> None:
+        """``client``: live in that (DIRECT) client beside other worlds (:mod:`.evolution.pendulum_batch`)
+        instead of a new one; such a world does not disconnect it on :meth:`close`."""
         self.params = params
         self.model = params.model
         self.rider: Rider = get_rider(params.model)
@@ -69,9 +72,11 @@ class SwingWorld:
         self.substeps = sim.substeps
         self.control_dt = self.dt * self.substeps
         self.geometry: ModelGeometry = self.rider.build(params)
-        self._client = connect(gui)
+        self._shared = client is not None
+        self._client = client if client is not None else connect(gui)
         c = self._client
-        c.resetSimulation()
+        if not self._shared:
+            c.resetSimulation()
         c.setGravity(0, 0, -G)
         c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=0, useSplitImpulse=0,
                                     numSolverIterations=sim.solver_iterations, deterministicOverlappingPairs=1)
@@ -83,6 +88,9 @@ class SwingWorld:
         self._joint_index, self._link_index = self._body.joint_index, self._body.link_index
         self._links, self._mass, self._inertia = self._body.links, self._body.mass, self._body.inertia
         self._rider_mask = self._body.rider_mask
+        if self._shared:  # broadphase pairs of overlapping bodies would merge their solver islands (measured:
+            for j in [-1] + self._links:  # ~1e-5 rad apart in 2 s); with no pairs each body's numbers are its own
+                c.setCollisionFilterGroupMask(self.body, j, 0, 0)
         self.rider_mass = float(self._mass[self._rider_mask].sum())
         self.total_mass = float(self._mass.sum())
         self._grip_constraint = self._body.grip_constraint
@@ -216,6 +224,8 @@ class SwingWorld:
         self._step_count = 0
 
     def close(self) -> None:
+        if self._shared:
+            return
         try:
             self._client.disconnect()
         except pb.error:
@@ -255,6 +265,28 @@ class SwingWorld:
             if not gap < _GRIP_BREAK:
                 raise SimulationBlowup(f"hand came off the rope at t = {self.time:.3f} s (gap {gap:.3f} m)")
         return np.array(tau), np.array(work), np.array(tau_sq), fwork
+
+    def send_action(self, action: np.ndarray) -> None:
+        """Lockstep in a shared client: the first half of :meth:`step` (the muscles aim at ``action``).
+        The caller then calls ``stepSimulation`` ``substeps`` times and :meth:`finish_step`; motion as
+        :meth:`step`'s, no work logged (implicit muscles, servo joints only: ``lockstep_ready``)."""
+        self._muscles.set_action(action)
+        self._muscles.send()
+
+    def finish_step(self) -> None:
+        """The second half: joint states read, time advanced; SimulationBlowup on non-finite rates."""
+        self._muscles.read_states()
+        self._step_count += self.substeps
+        for v in self._muscles.last_rates:
+            if not abs(v) < _STATE_LIMIT:
+                raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+
+    @property
+    def lockstep_ready(self) -> bool:
+        """True when :meth:`send_action` / :meth:`finish_step` give :meth:`step`'s motion: implicit
+        muscles with one physics step per ``stepSimulation``, servo joints only, no friction, no grip."""
+        return (self._implicit and self._muscles.lockstep_ready and self._grip_constraint is None
+                and not self._any_torque)
 
     # ---------------------------------------------------------- read-outs
     def joint_positions(self) -> np.ndarray:

@@ -46,6 +46,16 @@ class BatchNetworks:
         self._hidden = ACTIVATIONS[spec.hidden_activation]
         self._out = ACTIVATIONS[spec.output_activation]
 
+    def set_row(self, i: int, weights: np.ndarray) -> None:
+        """Row ``i`` becomes the network of ``weights`` (a slot refilled with the next genome)."""
+        w = np.asarray(weights, dtype=float)
+        k = 0
+        for wm, bv in self.layers:
+            a, b = wm.shape[1], wm.shape[2]
+            wm[i] = w[k:k + a * b].reshape(a, b)
+            bv[i] = w[k + a * b:k + a * b + b]
+            k += a * b + b
+
     def forward(self, x: np.ndarray) -> np.ndarray:
         """(K, n_out) outputs; row i is exactly ``MLP(spec, weights[i]).activate(x[i])``."""
         h = x
@@ -76,15 +86,22 @@ class BatchController:
         self.reset()
 
     def reset(self) -> None:
-        self._prev: np.ndarray | None = None
+        self._prev = np.zeros(self._k)
+        self._first = np.ones(self._k, dtype=bool)  # rows whose next step is their episode's first
         self._max = np.zeros(self._k)
         self._buf = np.zeros((self._k, 4))  # the seed inputs before scaling, filled in place each step
+
+    def reset_rows(self, rows: Sequence[int]) -> None:
+        """Rows ``rows`` start a new episode at their next :meth:`act` (a genome alone's ``reset``)."""
+        self._first[list(rows)] = True
+        self._max[list(rows)] = 0.0
 
     def _features(self, obs: np.ndarray) -> np.ndarray:
         if not self._seed:
             return (obs - self._centre) * self._scale
         theta = obs[:, 0]
-        prev = theta if self._prev is None else self._prev
+        prev = np.where(self._first, theta, self._prev)  # the first step's previous angle is its own
+        self._first[:] = False
         f = self._buf
         np.abs(theta, out=f[:, 0])
         np.subtract(theta, prev, out=f[:, 1])

@@ -68,6 +68,7 @@ class _Context:
         self.params = params
         self.world = self._new_world()
         self._worlds = [self.world]
+        self._shared = None  # .pendulum_batch.SharedClient, built on first use
         self.centre, self.scale = input_transform(self.world)
         rep = Representation(**spec.representation) if spec.representation else FULL
         self.inputs, self.outputs = io_blocks(rep, self.world, self.centre, self.scale)
@@ -98,6 +99,8 @@ class _Context:
     def close(self) -> None:
         for w in self._worlds:
             w.close()
+        if self._shared is not None:
+            self._shared.close()
 
     @property
     def batchable(self) -> bool:
@@ -153,9 +156,39 @@ class _Context:
                 w.reset()
         return run_lockstep(worlds, ctl, self.spec.episode_s, watchers)
 
+    @property
+    def shares_client(self) -> bool:
+        """GA genomes scored by a preset that reads only angles and actions, on a world whose muscles can be
+        stepped from outside: several to one client (.pendulum_batch)."""
+        from .pendulum_batch import LEAN_PRESETS
+        return self.batchable and self.spec.fitness in LEAN_PRESETS and self.world.lockstep_ready
+
+    def run_shared(self, payloads: list[Any], early_stop: bool = False) -> list[Any]:
+        """The episodes (Recordings without work and torque) of several GA genomes on one client's slots
+        (.pendulum_batch); ``early_stop``: idle ones may end early (.shortcut)."""
+        from .batch import BatchController, BatchNetworks
+        from .network import MLP
+        from .pendulum_batch import SharedClient, run_slots
+        slots = max(1, min(int(self.spec.batch), len(payloads)))
+        if self._shared is None or len(self._shared.worlds) != slots:
+            if self._shared is not None:
+                self._shared.close()
+            self._shared = SharedClient(self.params, slots)
+        nets = BatchNetworks(self.mlp, [payloads[0]] * slots)
+        ctl = BatchController(nets, self.inputs, self.outputs, slots)
+        watchers = [self._watcher(MLP(self.mlp, p)) if early_stop else None for p in payloads]
+        return run_slots(self._shared, ctl, lambda i, g: nets.set_row(i, payloads[g]), len(payloads),
+                         self.spec.episode_s, watchers)
+
     def evaluate_batch(self, payloads: list[Any]) -> list[EvalResult]:
-        """The fitness of several GA genomes stepped in lockstep (.batch), one world each."""
-        return [self.score(rec) for rec in self.run_batch(payloads, early_stop=self.early_stop)]
+        """The fitness of several GA genomes: several to one client where that applies (.pendulum_batch),
+        else stepped in lockstep one world each (.batch)."""
+        if self.shares_client:
+            recs = self.run_shared(payloads, early_stop=self.early_stop)
+        else:  # one world per genome: at most spec.batch of them at a time
+            b = max(1, int(self.spec.batch))
+            recs = [r for i in range(0, len(payloads), b) for r in self.run_batch(payloads[i:i + b], self.early_stop)]
+        return [self.score(rec) for rec in recs]
 
     def score(self, rec: Any) -> EvalResult:
         """The fitness of a recorded episode (one that ended early by .shortcut: exact fitness and terms)."""

@@ -71,6 +71,20 @@ def batch_size(spec: EvalSpec) -> int:
     return max(1, int(spec.batch)) if spec.algo == "ga" else 1
 
 
+JOBS_PER_WORKER = 2  # jobs per worker and generation when genomes share a client's slots (.pendulum_batch)
+
+
+def job_size(spec: EvalSpec, n_tasks: int, workers: int) -> int:
+    """Genomes per job: :func:`batch_size`, or, where genomes share one client's slots (.pendulum_batch,
+    whose slots take the next genome as one ends), a share of the generation: ``JOBS_PER_WORKER`` jobs
+    per worker. The numbers do not depend on it."""
+    from .pendulum_batch import LEAN_PRESETS
+    size = batch_size(spec)
+    if spec.algo != "ga" or spec.fitness not in LEAN_PRESETS:
+        return size
+    return max(size, math.ceil(n_tasks / (JOBS_PER_WORKER * max(1, workers))))
+
+
 def chunks(tasks: list[Task], size: int) -> list[list[Task]]:
     """``tasks`` in consecutive chunks of at most ``size``."""
     size = max(1, int(size))
@@ -86,7 +100,7 @@ class Evaluator:
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out = {}
-        for chunk in chunks(tasks, batch_size(self.spec)):
+        for chunk in chunks(tasks, job_size(self.spec, len(tasks), 1)):
             for k, r in evaluate_chunk(self.spec, chunk):
                 out[k] = r
             if progress:
@@ -135,7 +149,7 @@ class PoolEvaluator(Evaluator):
         out: dict[int, EvalResult] = {}
         if self.task is evaluate_task:  # chunks of genomes in lockstep (.batch)
             futures = {self._pool.submit(evaluate_chunk, self.spec, c): c
-                       for c in chunks(tasks, batch_size(self.spec))}
+                       for c in chunks(tasks, job_size(self.spec, len(tasks), self.workers))}
         else:  # an injected per-genome function: one genome per job
             futures = {self._pool.submit(_one, self.task, self.spec, k, p): [(k, p)] for k, p in tasks}
         suspects: list[Task] = []
@@ -228,8 +242,9 @@ class DaskEvaluator(Evaluator):
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
         # the spec is small: sent with each task (scattering it once per call confuses Dask's key reuse)
+        workers = max(1, len(self._client.scheduler_info().get("workers", {})))
         futs = {self._client.submit(evaluate_chunk, self.spec, c, pure=False): c
-                for c in chunks(tasks, batch_size(self.spec))}
+                for c in chunks(tasks, job_size(self.spec, len(tasks), workers))}
         out: dict[int, EvalResult] = {}
         for fut in as_completed(list(futs)):
             chunk = futs[fut]
