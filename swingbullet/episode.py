@@ -85,11 +85,14 @@ def build_recording(world: SwingWorld, n: int, last: int, status: str, t, ob, en
 
 
 def run_episode(world: SwingWorld, controller: Controller, duration: float,
-                progress: Callable[[int], None] | None = None, energy: bool = True) -> Recording:
+                progress: Callable[[int], None] | None = None, energy: bool = True,
+                com: bool | None = None) -> Recording:
     """Step ``world`` under ``controller`` for ``duration`` s from its current state.
 
     Records every control step. ``energy=False`` skips the (costly) energy and
-    COM read-outs, for evolution runs that only need angles and work. A blow-up
+    COM read-outs, for evolution runs that only need angles and work; ``com``
+    (default: as ``energy``) records the COM radius on its own (the standing
+    rider's effort needs it, not the energy). A blow-up
     (or the controller raising EpisodeStopped: ``q`` in the GUI) ends the episode early: the
     recording keeps every step up to it and its ``status`` says what happened.
     """
@@ -115,11 +118,15 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     last = n
     act, step, observe = controller.act, world.step, world.observation
     lo, hi = -1.0, 1.0
+    # per-step results collected in lists, written into the arrays once at the end (same values)
+    ts, acts, steps, targets, dworks = [], [], [], [], []
+    com = energy if com is None else com
     for k in range(n + 1):
-        t[k] = world.time - t0
+        ts.append(world.time - t0)
         ob[k] = obs
         if energy:
             en[k] = world.energy()
+        if com:
             com_r[k] = world.com_radius()
         if gap.size:
             gap[k] = world.hand_gap()
@@ -128,24 +135,35 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
         try:  # zero cost unless raised (Python 3.11)
             a = np.minimum(np.maximum(np.asarray(act(obs), dtype=float), lo), hi)  # np.clip, faster
         except EpisodeStopped as exc:
-            status = f"stopped: {exc} at t = {t[k]:.2f} s"
+            status = f"stopped: {exc} at t = {ts[k]:.2f} s"
             log.info("episode %s", status)
             last = k
             break
-        action[k] = a
+        acts.append(a)
         try:
-            tau[k + 1], work[k + 1], tau_sq[k + 1], fwork[k + 1] = step(a)
+            steps.append(step(a))
         except SimulationBlowup as exc:
             status = f"blowup: {exc}"
             log.warning("simulation stopped early: %s", exc)
             last = k
             break
         if damping:
-            dwork[k + 1] = world.last_damping_work
-        target[k + 1] = world.target
+            dworks.append(world.last_damping_work)
+        targets.append(world.target)
         obs = observe()
         if progress is not None:
             progress(1)
+    t[:len(ts)] = ts
+    if acts:
+        action[:len(acts)] = acts
+    if steps:
+        m = len(steps) + 1
+        for col, arr in enumerate((tau, work, tau_sq)):
+            arr[1:m] = [s[col] for s in steps]
+        fwork[1:m] = [s[3] for s in steps]
+        target[1:m] = targets
+        if dworks:
+            dwork[1:m] = dworks
     rec = build_recording(world, n, last, status, t, ob, en, com_r, target, tau, work, tau_sq, fwork, action, gap,
                           dwork)
     if energy and len(t) > 1:

@@ -96,6 +96,7 @@ class SwingWorld:
         self._grip_constraint = self._body.grip_constraint
         self._kin: PlanarKinematics | None = None
         self._kin_src, self._saved = None, None
+        self._postures: dict[str, dict[str, float]] = {}
         self._setup_joints()
         self.reset(0.0)  # hanging at rest: the chain's fastest mode, rad/s (a rate that cannot hold it is refused)
         passive = [j for j in self._body.movable_joints() if j not in self._jidx]
@@ -184,8 +185,15 @@ class SwingWorld:
 
     # ------------------------------------------------------------- postures
     def posture(self, name: str) -> dict[str, float]:
-        """The rider's named posture (``rider.postures``) as joint positions, rad (m)."""
-        return self.rider.posture(self, name)
+        """The rider's named posture (``rider.postures``) as joint positions, rad (m).
+
+        Solved once per world and name (a posture depends only on the world's parameters and geometry;
+        the standing rider's loop-closing solve costs ~10 ms, which every :meth:`reset` paid).
+        """
+        cached = self._postures.get(name)
+        if cached is None:
+            cached = self._postures[name] = dict(self.rider.posture(self, name))
+        return dict(cached)
 
     def joint_range(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a body joint: its URDF limits, or the rider's configured range, rad (m)."""
@@ -257,10 +265,11 @@ class SwingWorld:
         friction work), in N m (N), J, N^2 m^2 s, J (:meth:`.PDMuscles.step`).
         Raises SimulationBlowup on NaN or a loop coming apart.
         """
-        self._muscles.set_action(action)
-        tau, work, tau_sq, fwork = self._muscles.step()
+        m = self._muscles
+        m.set_action(action)
+        tau, work, tau_sq, fwork = m.step()
         self._step_count += self.substeps
-        for v in self._muscles.last_rates:
+        for v in m.last_rates:
             if not abs(v) < _STATE_LIMIT:  # also True for NaN
                 raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
         if self._grip_constraint is not None:
@@ -336,7 +345,8 @@ class SwingWorld:
             return math.atan2(math.sin(s[0]), math.cos(s[0])), float(s[1])  # wrapped to (-pi, pi]
         if self._kin is not None:
             pos, vel = self._kin_points()
-            px, pz, vx, vz = pos[0, 0], pos[0, 1] - self.pivot_height, vel[0, 0], vel[0, 1]
+            (px, pz), (vx, vz) = pos[0].tolist(), vel[0].tolist()  # Python floats: the same arithmetic, faster
+            pz -= self.pivot_height
             return math.atan2(px, -pz), (-pz * vx + px * vz) / (px * px + pz * pz)
         ls = c.getLinkStates(self.body, self._links, computeLinkVelocity=1)
         m = self._mass
@@ -372,8 +382,9 @@ class SwingWorld:
         """Total mechanical energy: kinetic (translation + rotation) + gravitational (ground z = 0), J."""
         pos, vel, omega, orn = self.link_states()
         ke = 0.5 * float(self._mass @ np.einsum("ij,ij->i", vel, vel))
+        matrix = pb.getMatrixFromQuaternion  # needs no client (BulletClient would build a partial per call)
         for k in range(len(self._links)):
-            r = np.array(self._client.getMatrixFromQuaternion(orn[k])).reshape(3, 3)
+            r = np.array(matrix(orn[k])).reshape(3, 3)
             w_local = r.T @ omega[k]
             ke += 0.5 * float(w_local @ (self._inertia[k] * w_local))
         pe = G * float(self._mass @ pos[:, 2])
@@ -396,7 +407,9 @@ class SwingWorld:
 
     def com_radius(self) -> float:
         """Distance from the pivot to the rider's (or bob's) centre of mass, m."""
-        pos = self.link_states()[0]
+        # positions only (the link velocities link_states also asks for are not needed here)
+        ls = self._client.getLinkStates(self.body, self._links, computeForwardKinematics=int(self._implicit))
+        pos = np.array([s[0] for s in ls])
         m = self._mass * self._rider_mask
         com = (m @ pos) / m.sum()
         return float(math.hypot(com[0], com[2] - self.pivot_height))
@@ -404,8 +417,8 @@ class SwingWorld:
     def hand_gap(self) -> float:
         """Distance between the hand and its grip point on the rope, m (0 without a grip)."""
         if self._kin is not None and self._grip_constraint is not None:
-            pts = self._kin_points()[0]
-            return float(math.hypot(pts[1, 0] - pts[2, 0], pts[1, 1] - pts[2, 1]))
+            (hx, hz), (gx, gz) = self._kin_points()[0][1:3].tolist()
+            return math.hypot(hx - gx, hz - gz)
         return self._body.hand_gap()
 
     @property
