@@ -6,6 +6,7 @@ import csv
 import math
 import json
 
+import numpy as np
 import pytest
 
 from swingbullet.cli import main
@@ -143,3 +144,34 @@ def test_the_table_between_runs_counts_every_finished_run_replayed_once(tmp_path
     assert sorted(replayed) == ["seed-1", "seed-2"]  # once each, not again for the final table
     assert "| 1 | " in tables[0] and "| 1 of 1 | 7 |" in tables[0]
     assert "| 2 of 2 | 7 |" in tables[-1]
+
+
+def _swing(amplitude_deg: float, changes: int):
+    """A Recording whose swing rises from 10 deg to ``amplitude_deg`` (held 1 s at each turning point) with
+    ``changes`` length changes: what eq. 71 reads (the angle, the control step, the actions)."""
+    from swingbullet.recording import Recording
+    dt = 1 / 60
+    peaks = np.linspace(10.0, amplitude_deg, 8)
+    theta = np.concatenate([np.full(60, math.radians(p) * (-1) ** k) for k, p in enumerate(peaks)])
+    n = len(theta)
+    action = np.ones((n, 1))
+    for k in range(changes):  # the sign flips ``changes`` times
+        action[(k + 1) * n // (changes + 2):, 0] *= -1
+    z1, zj = np.zeros(n), np.zeros((n, 1))
+    return Recording(np.arange(n) * dt, theta, z1, z1, z1, ("length",), ("m",), zj, zj, zj, zj, zj, zj, z1, action)
+
+
+def test_eq71_trades_amplitude_for_fewer_changes():
+    """The report's eq. 71, (theta_max - theta_0)^2 / sqrt(n), kept as published: 87.3 deg in 12 changes
+    scores above 90 deg in 14 (the study's seed 3), and the cap makes 90 deg in 11 the best a 20 s
+    pendulum episode reaches from 10 deg here (the exact map needs 10 from 10 deg: 6400/sqrt(10))."""
+    from swingbullet.evolution.fitness import FitnessWeights, eq71
+    w = FitnessWeights()
+    short = eq71(_swing(87.3, 12), w)
+    full = eq71(_swing(90.5, 14), w)  # capped at 90
+    assert short.info["pumps"] == 12 and full.info["pumps"] == 14
+    assert abs(short.info["theta_max_deg"] - 87.3) < 1e-9 and full.info["theta_max_deg"] == 90.0
+    assert short.total == pytest.approx(77.3 ** 2 / math.sqrt(12))
+    assert full.total == pytest.approx(6400 / math.sqrt(14))
+    assert short.total > full.total  # the quirk: fewer changes outweigh the last 2.7 deg
+    assert eq71(_swing(95.0, 11), w).total == pytest.approx(6400 / math.sqrt(11))  # capped at 90 deg

@@ -116,15 +116,20 @@ def per_core(models, n, episode, rounds: int = 3) -> None:
 
 
 def generation_time(population: int, episode: float) -> None:
-    for m in MUSCLES:
-        spec, tasks = _tasks("pendulum", population, episode, _muscle_overrides("pendulum", m))
+    """The seed experiment's generation, one core: the default muscles, the Python PD at 240 Hz and at 960 Hz
+    (issue 9's reference for the pendulum GA generation), and the default's speed-up over the last."""
+    cpu = {}
+    for label, over in (("bullet", MUSCLES["bullet"]), ("python", MUSCLES["python"]),
+                        ("python at 960 Hz", {**MUSCLES["python"], "sim.physics_hz": PYTHON_HUMANOID_HZ})):
+        spec, tasks = _tasks("pendulum", population, episode, over)
         with Evaluator(spec) as ev:
             ev.evaluate(tasks[:2])
             t0 = time.process_time()
             ev.evaluate(tasks)
-            cpu = time.process_time() - t0
-        print(f"sim.muscles = {m}: one generation of {population} x {episode:g} s pendulum episodes: {cpu:.2f} s "
-              f"CPU on one core (seed GA: 2.1-2.7 s)", flush=True)
+            cpu[label] = time.process_time() - t0
+        print(f"sim.muscles = {label}: one generation of {population} x {episode:g} s pendulum episodes: "
+              f"{cpu[label]:.2f} s CPU on one core (seed GA: 2.1-2.7 s)", flush=True)
+    print(f"bullet over python at 960 Hz: {cpu['python at 960 Hz'] / cpu['bullet']:.2f}x", flush=True)
 
 
 def seed_experiment(seeds: int, generations: int, workers: int) -> None:
