@@ -95,3 +95,39 @@ def test_effort_scale_scales_every_effort_weight():
         for name in EFFORT_WEIGHTS:
             assert getattr(w, name) == pytest.approx(scale * getattr(base, name))
         assert w.A == base.A and w.muscle_efficiency == base.muscle_efficiency
+
+
+@pytest.mark.parametrize("fitness,args,message", [
+    ("eq71", [], "scales the effort preset's weights, but"),
+    ("eq71", ["--weight", "W_work"], "--weight W_work has no effect"),
+    ("effort", ["--weight", "A"], "A only scales the effort preset's score"),
+    ("effort", ["--weight", "B"], "only through W_step, which is 0"),
+])
+def test_a_sweep_that_cannot_change_a_run_is_refused(tmp_path, capsys, fitness, args, message):
+    """Reviewer: an eq71 config took --values that changed nothing (both points identical)."""
+    cfg = tiny_config(tmp_path, fitness=fitness, generations=1)
+    out = tmp_path / "sweep"
+    one_line_failure(capsys, ["pareto", "--config", str(cfg), "--out", str(out), "--values", "0,1", *args],
+                     match=message)
+    assert not out.exists()
+
+
+def test_effort_scale_that_overflows_names_the_values(tmp_path, capsys):
+    """Reviewer: --values 1,1e308 named --weight W_switch, a flag nobody gave."""
+    cfg = tiny_config(tmp_path, "neat_standing_effort.ini", generations=1)
+    out = tmp_path / "sweep"
+    line = one_line_failure(capsys, ["pareto", "--config", str(cfg), "--out", str(out), "--values", "1,1e308"],
+                            match="--values: effort_scale = 1e+308 makes W_switch")
+    assert "--weight" not in line
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("duration,message", [("1e12", "--eval-duration 1e+12: parameter sim.duration must be at most"),
+                                              ("inf", "positive number of seconds")])
+def test_eval_episode_too_long_fails_before_any_run(tmp_path, capsys, duration, message):
+    """Reviewer: --eval-duration 1e12 failed after the first evolution; now before anything is written."""
+    cfg = tiny_config(tmp_path, fitness="effort", generations=1)
+    out = tmp_path / "sweep"
+    one_line_failure(capsys, ["pareto", "--config", str(cfg), "--out", str(out), "--values", "0,1",
+                              "--eval-duration", duration], match=message)
+    assert not out.exists()

@@ -101,10 +101,14 @@ def config_with(text: str, where: str, weight: str, value: float) -> str:
         base = parse_run_config(text, where).weights
         new = text
         for w in EFFORT_WEIGHTS:
-            new = config_with(new, where, w, getattr(base, w) * value)
+            scaled = getattr(base, w) * value
+            if not math.isfinite(scaled):
+                raise UserError(f"--values: {SCALE} = {value:g} makes {w} = {getattr(base, w):g} x {value:g}, "
+                                f"not a finite number: give smaller values")
+            new = config_with(new, where, w, scaled)
         return new
     from ..evolution.fitness import FitnessWeights
-    FitnessWeights.from_mapping({weight: value}, where=f"--weight {weight}")
+    FitnessWeights.from_mapping({weight: value}, where=f"--values (of {weight})")
     cp = configparser.ConfigParser(interpolation=None)
     cp.optionxform = str  # keep the keys' case (neat-python reads its own sections)
     cp.read_string(text, source=where)
@@ -119,6 +123,38 @@ def config_with(text: str, where: str, weight: str, value: float) -> str:
     new = buf.getvalue()
     parse_run_config(new, f"{where} with {weight} = {value}")
     return new
+
+
+def check_has_effect(rc, weight: str, where: str) -> None:
+    """UserError when sweeping ``weight`` cannot change any run of config ``rc`` (its preset ignores it)."""
+    from ..evolution.fitness import FitnessWeights, unused_weight
+    if weight == SCALE:
+        if rc.fitness != "effort":
+            raise UserError(f"--weight {SCALE} scales the effort preset's weights, but {where} uses the "
+                            f"{rc.fitness} preset, which has none: give a config with fitness = effort")
+        if all(getattr(rc.weights, w) == 0 for w in EFFORT_WEIGHTS):
+            raise UserError(f"--weight {SCALE}: every effort weight of {where} ({', '.join(EFFORT_WEIGHTS)}) is 0, "
+                            f"so scaling them changes nothing: sweep one of them with --weight")
+        return
+    FitnessWeights.from_mapping({weight: 0.0}, where=f"--weight {weight}")  # an unknown weight: refused here
+    why = unused_weight(rc.fitness, rc.weights, weight)
+    if why is not None:
+        raise UserError(f"--weight {weight} has no effect on {where}: {why}; sweep a weight the preset reads")
+
+
+def check_eval_episode(rc, duration: float | None) -> None:
+    """UserError, before any run, when the evaluation episode would not fit in memory (as evolve's own check)."""
+    if duration is None:
+        return
+    from ..episode import check_episode_size
+    from ..params import episode_overrides, load_params
+    from ..world import SwingWorld
+    try:
+        params = load_params(rc.model, overrides=episode_overrides(rc.param_overrides, duration, rc.theta0_deg))
+        with SwingWorld(params) as world:
+            check_episode_size(world, duration)
+    except UserError as exc:
+        raise UserError(f"--eval-duration {duration:g}: {exc}") from None
 
 
 def evaluate_best(run_dir: Path, duration: float | None):
@@ -155,12 +191,14 @@ def run(args: argparse.Namespace) -> int:
 
     values = parse_values(args.values, args.weight)
     rc = load_run_config(args.config)
+    check_has_effect(rc, args.weight, str(args.config))
     texts = {v: config_with(rc.text, str(args.config), args.weight, v) for v in values}
     check_workers(args.workers)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
-    if args.eval_duration is not None and not args.eval_duration > 0:
-        raise UserError(f"--eval-duration must be positive, got {args.eval_duration}")
+    if args.eval_duration is not None and not (math.isfinite(args.eval_duration) and args.eval_duration > 0):
+        raise UserError(f"--eval-duration must be a positive number of seconds, got {args.eval_duration}")
+    check_eval_episode(rc, args.eval_duration)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")

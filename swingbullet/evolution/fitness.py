@@ -233,6 +233,28 @@ PRESETS: dict[str, Callable[[Recording, FitnessWeights], FitnessResult]] = {
 }
 
 
+# The [fitness] weights each preset reads; a sweep of any other weight changes nothing.
+_AMPLITUDE = ("amplitude_cap_deg", "smooth_s")
+PRESET_WEIGHTS: dict[str, tuple[str, ...]] = {
+    "eq70": _AMPLITUDE, "eq71": _AMPLITUDE, "eq73": _AMPLITUDE + ("A", "B", "C"),
+    "eq74": _AMPLITUDE + ("A", "B", "C", "D"),
+    # A only scales the effort preset's score (selection and speciation see ranks and ratios): no effect
+    "effort": _AMPLITUDE + ("W_model", "W_work", "W_switch", "W_step", "E_half", "muscle_efficiency", "B", "C"),
+}
+
+
+def unused_weight(preset: str, weights: FitnessWeights, name: str) -> str | None:
+    """Why changing weight ``name`` cannot change a run under ``preset`` with ``weights``, or None if it can."""
+    used = PRESET_WEIGHTS.get(preset, ())
+    if name not in used:
+        if preset == "effort" and name == "A":
+            return "A only scales the effort preset's score, which changes no ranking"
+        return f"the {preset} preset reads only {', '.join(used)}"
+    if preset == "effort" and name in ("B", "C") and weights.W_step == 0:
+        return f"the effort preset reads {name} only through W_step, which is 0 in this config"
+    return None
+
+
 def get_preset(name: str) -> Callable[[Recording, FitnessWeights], FitnessResult]:
     """The preset ``name``; raises UserError listing the known ones."""
     try:
