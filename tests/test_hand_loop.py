@@ -100,3 +100,32 @@ def test_loop_needs_the_rod_and_the_implicit_muscles(over, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "arm_targets = loop" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+def _tool(name: str):
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_a_person_like_pumper_meets_the_standing_target_only_with_loop_targets():
+    """The bang-bang pump until 62 deg, then standing (tools/bangbang_until.py), 60 s from 5 deg at 480 Hz:
+    with the loop's references it meets every number of the standing target (measured: 68.1 deg, median 0
+    switches per half cycle, stand-up 2.8 +- 3.5 deg, 921 W); with free targets the same motion costs
+    2.6 kW (80 % of the joints' positive work passed between them)."""
+    from swingbullet.pump_metrics import pumping_metrics
+    tool = _tool("bangbang_until")
+    out = {}
+    for mode in ("free", "loop"):
+        rec = tool.run(62.0, overrides={"standing.arm_targets": mode, "sim.physics_hz": "480"})
+        assert rec.ok
+        out[mode] = (rec, pumping_metrics(rec))
+    rec, p = out["loop"]
+    assert math.degrees(float(np.abs(rec.theta).max())) >= 60.0
+    assert p["switches_per_half_cycle_median"] <= 2
+    assert abs(p["pump_angle"]["mean_deg"]) < 15.0 and p["pump_angle"]["sd_deg"] < 10.0
+    assert p["mean_metabolic_power_W"] < 1000.0
+    assert out["free"][1]["mean_metabolic_power_W"] > 2.0 * p["mean_metabolic_power_W"]
