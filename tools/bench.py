@@ -3,19 +3,27 @@
 
 For each model and each ``sim.muscles`` setting it times, on the same world:
   raw      bare stepSimulation() calls at the world's physics rate (no control, no read-outs): the ceiling;
+           each run starts from the same saved state, 10 deg out (``restore``, as evolution starts an
+           evaluation; raw does not time it);
   world    SwingWorld.step with a fixed action (muscles, work logging);
   episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
-the defaults (240 Hz). Ratios in the same run matter more than absolute numbers on a shared machine.
+the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz, seated rider 480 Hz). Ratios in the same
+run matter more than absolute numbers on a shared machine: a model's eight measurements (four runs, both
+muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest of each counts.
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
+    python tools/bench.py --work-error [--seconds 20]
 
 ``--chains`` prints the cost of long chains instead: the seated heuristic, hands on the chain
 (``seated.arms = true``: without them the rider tips over the lowest hinge from 9 links), on 2-64 links,
 each at the least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU
 s and in CPU us per link and physics step.
+
+``--work-error`` prints how far ``sim.work_rule = control`` (Python once per control step) logs the
+muscles' work from the exact per-physics-step sum on the heuristic's episode, per joint.
 
 Not imported by the package.
 """
@@ -28,6 +36,8 @@ import math
 import sys
 import time
 
+import numpy as np
+
 from swingbullet.controllers import make_controller
 from swingbullet.episode import run_episode
 from swingbullet.params import load_params
@@ -36,7 +46,7 @@ from swingbullet.world import SwingWorld
 CASES = [
     ("pendulum", {}),
     ("standing", {}),
-    ("standing", {"swing.kind": "rod"}),
+    ("standing", {"swing.kind": "chain"}),
     ("seated", {}),
     ("seated", {"seated.arms": "true"}),
 ]
@@ -58,46 +68,75 @@ def _best(run, repeat: int) -> float:
     return min(out)
 
 
-def _raw(world: SwingWorld, seconds: float, repeat: int) -> float:
-    """Simulated s per CPU s of bare stepSimulation calls as the world's muscles make them."""
-    c = world.client
-    per_call = world.control_dt if world.params.sim.muscles == "bullet" and \
-        world.params.sim.work_rule == "control" else world.dt
-    n = int(round(seconds / per_call))
+def _best_interleaved(runs: dict, repeat: int) -> dict[str, float]:
+    """The least CPU time of each of ``runs`` over ``repeat`` rounds, each round calling every run once, s.
 
-    def run():
-        world.reset(math.radians(10))
-        for _ in range(n):
-            c.stepSimulation()
-    return seconds / _best(run, repeat)
+    Each run returns the CPU time it measured itself (so that set-up can be left out). Interleaved, so
+    that a change in the machine's load falls on every measurement of a model alike and the ratios
+    between them (episode / raw) stay meaningful on a shared machine."""
+    best = {k: math.inf for k in runs}
+    for _ in range(repeat):
+        for key, run in runs.items():
+            best[key] = min(best[key], run())
+    return best
 
 
-def bench(model: str, over: dict, muscles: str, seconds: float, repeat: int = 3) -> dict[str, float]:
-    """One model, one muscle setting: raw, world, episode, record (simulated s per wall s), evaluations/s."""
+def _runs(model: str, over: dict, muscles: str, seconds: float) -> tuple[SwingWorld, dict]:
+    """A world of one model and muscle setting, and its four timed runs (raw, world, episode, record), each
+    from the state 10 deg out, returned to with ``restore`` as evolution does (swingbullet.evolution)."""
     o = {**over, **MUSCLES[muscles]}
     if muscles == "python" and model != "pendulum":
         o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
     params = load_params(model, overrides=o)
     world = SwingWorld(params)
-    out: dict[str, float] = {"physics_hz": params.sim.physics_hz}
-    out["raw"] = _raw(world, seconds, repeat)
+    world.reset(math.radians(10))
+    world.save()
+    c = world.client
+    per_call = world.control_dt if muscles == "bullet" and params.sim.work_rule == "control" else world.dt
+    n_raw = int(round(seconds / per_call))
     a = world.start_action
     n_ctrl = int(seconds / world.control_dt)
+    ctrl = make_controller("heuristic", world)
 
-    def hold():
-        world.reset(math.radians(10))
+    def raw() -> float:  # bare stepSimulation calls as the world's muscles make them (the restore not timed)
+        world.restore()
+        t0 = time.process_time()
+        for _ in range(n_raw):
+            c.stepSimulation()
+        return time.process_time() - t0
+
+    def hold() -> float:
+        t0 = time.process_time()
+        world.restore()
         for _ in range(n_ctrl):
             world.step(a)
-    out["world"] = seconds / _best(hold, repeat)
-    ctrl = make_controller("heuristic", world)
-    for key, energy in (("episode", False), ("record", True)):
-        def episode():
-            world.reset(math.radians(10))
-            run_episode(world, ctrl, seconds, energy=energy)
-        out[key] = seconds / _best(episode, repeat)
-    world.close()
-    out["episode_over_raw"] = out["episode"] / out["raw"]
-    out["evaluations_per_s_10s"] = out["episode"] / 10.0  # 10 s episodes per wall second, one core
+        return time.process_time() - t0
+
+    def episode(energy: bool = False, duration: float = seconds) -> float:
+        t0 = time.process_time()
+        world.restore()
+        run_episode(world, ctrl, duration, energy=energy)
+        return time.process_time() - t0
+    episode(True, world.control_dt)  # once untimed: first-call costs (imports, caches) are not the episode's
+    return world, {"raw": raw, "world": hold, "episode": episode, "record": lambda: episode(True)}
+
+
+def bench_model(model: str, over: dict, seconds: float, repeat: int = 3) -> dict[str, dict[str, float]]:
+    """One model, both muscle settings, every run interleaved: per setting raw, world, episode, record
+    (simulated s per CPU s), episode / raw and 10 s evaluations per CPU s."""
+    worlds, runs = {}, {}
+    for m in MUSCLES:
+        worlds[m], r = _runs(model, over, m, seconds)
+        runs.update({(m, k): f for k, f in r.items()})
+    cpu = _best_interleaved(runs, repeat)
+    out = {}
+    for m, world in worlds.items():
+        row = {"physics_hz": world.params.sim.physics_hz}
+        row.update({k: seconds / v for (mm, k), v in cpu.items() if mm == m})
+        row["episode_over_raw"] = row["episode"] / row["raw"]
+        row["evaluations_per_s_10s"] = row["episode"] / 10.0  # 10 s episodes per CPU second, one core
+        out[m] = row
+        world.close()
     return out
 
 
@@ -132,16 +171,61 @@ def chains(seconds: float, repeat: int) -> dict[str, dict[str, float]]:
     return out
 
 
+WORK_CASES = [("standing", {}), ("seated", {}), ("seated", {"seated.arms": "true"})]
+
+
+def work_error(seconds: float) -> dict[str, dict]:
+    """``sim.work_rule = control`` (one stepSimulation per control step, work from its last torque) against
+    the default per-physics-step sum, on the heuristic's episode from 10 deg: per joint the net, positive
+    and negative work of each (J), and the largest swing-angle difference between the two runs (deg; the
+    motion is the same to rounding)."""
+    out = {}
+    for model, over in WORK_CASES:
+        recs = {}
+        for rule in ("physics", "control"):
+            world = SwingWorld(load_params(model, overrides={**over, "sim.work_rule": rule}))
+            world.reset(math.radians(10))
+            recs[rule] = run_episode(world, make_controller("heuristic", world), seconds, energy=False)
+            world.close()
+        label = _label(model, over)
+        dtheta = float(np.degrees(np.max(np.abs(recs["physics"].theta - recs["control"].theta))))
+        row = {"max_theta_difference_deg": dtheta, "joints": {}}
+        print(f"{label}: {seconds:g} s heuristic, swing angles differ by at most {dtheta:.2g} deg")
+        print(f"  {'joint':<9} {'net exact':>10} {'net control':>12} {'W+ exact':>9} {'W+ control':>11} "
+              f"{'W- exact':>9} {'W- control':>11}  (J)")
+        for k, name in enumerate(recs["physics"].joint_names):
+            vals = {}
+            for rule, rec in recs.items():
+                w = rec.work[:, k]
+                vals[rule] = (float(w.sum()), float(w[w > 0].sum()), float(w[w < 0].sum()))
+            row["joints"][name] = {"net": [vals["physics"][0], vals["control"][0]],
+                                   "positive": [vals["physics"][1], vals["control"][1]],
+                                   "negative": [vals["physics"][2], vals["control"][2]]}
+            e, c = vals["physics"], vals["control"]
+            print(f"  {name:<9} {e[0]:>10.1f} {c[0]:>12.1f} {e[1]:>9.1f} {c[1]:>11.1f} {e[2]:>9.1f} {c[2]:>11.1f}",
+                  flush=True)
+        out[label] = row
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
     ap.add_argument("--repeat", type=int, default=3, help="runs per measurement; the fastest counts")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
+    ap.add_argument("--work-error", action="store_true",
+                    help="instead: the work sim.work_rule=control logs against the default per-physics-step sum")
     args = ap.parse_args(argv)
     if not args.seconds > 0 or args.repeat < 1:
         sys.stderr.write("--seconds must be > 0 and --repeat at least 1\n")
         return 2
+    if args.work_error:
+        doc = work_error(args.seconds)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump({"seconds": args.seconds, "work_error": doc}, fh, indent=2)
+        return 0
     if args.chains:
         doc = chains(args.seconds, args.repeat)
         if args.json:
@@ -155,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
     doc: dict[str, dict] = {}
     for model, over in CASES:
         label = _label(model, over)
-        rows = {m: bench(model, over, m, args.seconds, args.repeat) for m in MUSCLES}
+        rows = bench_model(model, over, args.seconds, args.repeat)
         gain = rows["bullet"]["episode"] / rows["python"]["episode"]
         for m, r in rows.items():
             print(f"{label:<24} {m:<7} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
