@@ -31,7 +31,7 @@ def param(default: Any, unit: str, doc: str, *, positive: bool = False,
         "choices": choices, "minimum": minimum, "maximum": maximum})
 
 
-MAX_PHYSICS_HZ = 20000.0  # Hz: 20x the humanoids' 960 Hz; beyond it a 30 s episode takes hours
+MAX_PHYSICS_HZ = 30000.0  # Hz: the 64-link chain's 4x convergence check needs 26640; a 30 s episode there takes hours
 MAX_DURATION_S = 86400.0  # s: one simulated day
 MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (longer chains fail to load)
 MAX_SOLVER_ITERATIONS = 10000

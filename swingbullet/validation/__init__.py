@@ -16,7 +16,7 @@
 - ``friction_viscous`` / ``friction_coulomb``: pivot friction decay vs the laws;
 - ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
   variable pendulum cannot;
-- ``convergence`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain``: the
+- ``convergence`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain(s)``: the
   simulation's own fidelity (time step, stops, long chains; :mod:`.fidelity_checks`).
 """
 
@@ -70,6 +70,8 @@ _CHECKS: list[Check] = [
     Check("long_chain", "a 16-link chain, hands on it, at the least rate the chain check allows: stable, "
           "step-corrected energy within 0.5 %, held-still amplitudes converged (rate vs 4x)",
           fc.check_long_chain),
+    Check("long_chains", "32- and 64-link chains, hands on them, as long_chain (the slowest check: minutes)",
+          fc.check_long_chains),
 ]
 
 CHECKS: dict[str, Check] = {c.name: c for c in _CHECKS}

@@ -16,6 +16,8 @@
   the chain check allows (:mod:`swingbullet.chain_modes`): 20 s of the heuristic
   without a blow-up, the passive energy balance of the ``energy_*`` checks (over
   60 s; quick: 10 s), and held still, the half-cycle amplitudes at the rate vs 4x.
+- ``long_chains``: the same for 32 and 64 links (quick: 32 links, 2 s pumping, 5 s
+  passive, 3 s held still). Cost grows as links x rate, about links^2.
 """
 
 from __future__ import annotations
@@ -51,6 +53,8 @@ STOP_VARIANTS = {"pendulum": {}, "standing": {}, "standing_chain": {"swing.kind"
                  "seated_arms": {"seated.arms": "true"}}
 MAX_PROBE_HZ = 12000.0  # Hz: the rate a long chain's modes are computed at (any rate the chain check allows)
 STOP_PUSH_S = 2.0  # s pushing to each side; the second half counts as pressed against the stop
+LONG_CHAIN_PUMP_S = 20.0  # s of the seated heuristic on a long chain
+LONG_CHAINS = (32, 64)  # links of the long_chains check (quick: the first, with short runs)
 
 
 def _peaks_deg(model: str, controller: str, hz: float, duration: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -175,6 +179,24 @@ def check_long_chain(quick: bool) -> CheckResult:
     pumping stays stable, the passive energy balance (as the ``energy_*`` checks) holds, and held still
     the half-cycle amplitudes converge in the step (as ``convergence``, the rate vs 4x)."""
     links, passive_s, conv_s = (8, 10.0, 6.0) if quick else (16, 60.0, CONVERGENCE_S)
+    return _long_chain(links, LONG_CHAIN_PUMP_S, passive_s, conv_s)
+
+
+def check_long_chains(quick: bool) -> CheckResult:
+    """``long_chain`` for the longest chains, 32 and 64 links (quick: 32 links, short runs)."""
+    if quick:
+        return _long_chain(LONG_CHAINS[0], 2.0, 5.0, 3.0)
+    rows, plots = [], []
+    for links in LONG_CHAINS:
+        res = _long_chain(links, LONG_CHAIN_PUMP_S, 60.0, CONVERGENCE_S)
+        rows += res.rows
+        plots += res.plots
+    return CheckResult(rows, plots)
+
+
+def _long_chain(links: int, pump_s: float, passive_s: float, conv_s: float) -> CheckResult:
+    """The ``long_chain`` rows for a chain of ``links`` links: ``pump_s`` s of the heuristic, the passive
+    balance over ``passive_s`` s, the held-still amplitudes over ``conv_s`` s at the rate and 4x."""
     base = {"swing.links": str(links), "seated.arms": "true"}
     probe = make_world("seated", **base, **{"sim.physics_hz": f"{MAX_PROBE_HZ:g}"})
     with probe:
@@ -182,7 +204,7 @@ def check_long_chain(quick: bool) -> CheckResult:
     hz = needed_rate(omega, probe.params.sim.control_hz)
     world = make_world("seated", **base, **{"sim.physics_hz": f"{hz:g}"})
     with world:
-        rec = record(world, make_controller("heuristic", world), 20.0)
+        rec = record(world, make_controller("heuristic", world), pump_s)
         e_swing = swing_energy(world, math.radians(ENERGY_THETA0_DEG))
         held, shadow, _ = shadow_energy_record(world, passive_s)
     peaks = []
@@ -199,7 +221,7 @@ def check_long_chain(quick: bool) -> CheckResult:
     mode = f"{links} links, hands on the chain, at {hz:g} Hz (fastest mode {omega / (2 * math.pi):.0f} Hz)"
     return CheckResult([
         row(f"long_chain.{links}", omega / hz, 0.0, MAX_OMEGA_DT, "-", kind="absolute", error=omega / hz,
-            notes=f"{mode}: 20 s of the seated heuristic without a blow-up, amplitude {amp:.1f} deg"),
+            notes=f"{mode}: {pump_s:g} s of the seated heuristic without a blow-up, amplitude {amp:.1f} deg"),
         row(f"long_chain.{links}.energy", bal, 0.0, SHADOW_ENERGY_TOL, "-", kind="share", error=bal,
             notes=f"{mode}, held still {passive_s:g} s from {ENERGY_THETA0_DEG:g} deg: E' - E'0 - muscle work (E' "
                   f"step-corrected), share of the swing energy {e_swing:.1f} J"),
