@@ -29,6 +29,9 @@ from .runs import Run, evolve, load_run  # noqa: F401  (the API's evolution half
 
 def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
     """{"swing.length": 2.2} -> {"swing.length": "2.2"} (values as the command line would give them)."""
+    if params is not None and not isinstance(params, Mapping):
+        raise UserError(f"params must be a mapping of dotted names to values (e.g. {{'swing.length': 2.2}}) "
+                        f"or a swingbullet.params.Params, not {type(params).__name__}")
     out = {}
     for k, v in (params or {}).items():
         out[str(k)] = str(v).lower() if isinstance(v, bool) else str(v)
@@ -55,9 +58,12 @@ def _world_params(model: str, config, params, duration: float | None, theta0: fl
 def _clips(video: str | Path | None, clips: Sequence[Any] | None) -> list:
     """The clips to write: ``clips`` (swingbullet.video.Clip, checked by the caller) or one from ``video``."""
     from .video import Clip, check_video_path
+    from .rundir import check_writable
     out = list(clips or [])
     if video is not None:
-        out.append(Clip(*check_video_path(video)))
+        path, fps = check_video_path(video)
+        check_writable(path.parent if str(path.parent) else Path("."), "video")  # as the command line, up front
+        out.append(Clip(path, fps))
     return out
 
 
@@ -103,7 +109,9 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
     """
     from .controllers import make_controller
     from .world import SwingWorld
+    from .urdf_check import check_urdf
     p = _world_params(model, config, params, duration, theta0)
+    check_urdf(urdf)
     if controller == "keyboard" and not gui:
         raise UserError("the keyboard controller needs the GUI window: add --gui (API: gui=True)")
     todo = _clips(video, clips)
@@ -145,6 +153,8 @@ def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: f
     from .world import SwingWorld
     genome = run if isinstance(run, Genome) else load_genome(run.path if isinstance(run, Run) else run)
     p = _world_params(genome.doc["model"], None, params, duration, theta0, base=rp.genome_overrides(genome))
+    from .urdf_check import check_urdf
+    check_urdf(urdf)
     todo = _clips(video, clips)
     if gui:
         from ._display import check_display

@@ -5,7 +5,10 @@ and a default. A rider (:mod:`swingbullet.riders`) names its sections: the
 shared ones here (``sim``, ``swing``) and its own, defined in its module with
 :func:`param`. ``load_params`` builds the parameter set of one rider from an
 optional TOML file and ``KEY=VALUE`` overrides, refusing unknown keys and
-impossible values with a :class:`~swingbullet.errors.UserError`.
+impossible values with a :class:`~swingbullet.errors.UserError`. Every mass is at most
+:data:`MAX_MASS_KG` (10 000 kg) and every length at most :data:`MAX_LENGTH_M` (100 m) in size
+unless its field says otherwise (the riders' inertias follow from these); a rider checks its
+own geometry on top (:meth:`~swingbullet.riders.base.Rider.check`).
 """
 
 from __future__ import annotations
@@ -35,6 +38,9 @@ MAX_PHYSICS_HZ = 20000.0  # Hz: 20x the humanoids' 960 Hz; beyond it a 30 s epis
 MAX_DURATION_S = 86400.0  # s: one simulated day
 MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (longer chains fail to load)
 MAX_SOLVER_ITERATIONS = 10000
+MAX_MASS_KG = 1.0e4  # kg: ten tonnes, a loaded truck on the swing; beyond it the physics overflows
+MAX_LENGTH_M = 100.0  # m: 40x a playground swing; beyond it the physics overflows
+UNIT_MAXIMA = {"kg": MAX_MASS_KG, "m": MAX_LENGTH_M}  # every mass / length parameter without its own maximum
 
 
 @dataclass(frozen=True)
@@ -109,10 +115,13 @@ class StandingSimParams(HumanoidSimParams):
 
 @dataclass(frozen=True)
 class SeatedSimParams(HumanoidSimParams):
-    """The seated rider's time stepping: 480 Hz, since its hip (300 N m cap) cannot hold the lean against the
-    swing's loads and the trunk strikes the hip's stop each half cycle; those impacts converge in the step
-    from 480 Hz (240 Hz: 5.7 % off the 4x rate over 12 s)."""
-    physics_hz: float = param(480.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+    """The seated rider's time stepping: 960 Hz. On its 2-link chain the seat and rider pitch about the chain's
+    hinge (a 1.9 Hz mode); the pumping excites it, its loads exceed the hip's 300 N m cap, and the trunk gives
+    way and strikes the hip's stop: events whose timing is first order in the step with a large constant.
+    Half-cycle amplitudes over 12 s of the heuristic, default rate vs 4x, worst as a share of the allowance
+    (2 % or 0.5 deg), from 13 start angles 2-35 deg: 0.48-2.76 at 480 Hz (0.49-2.33 without the braking
+    muscles, seated.eccentric_ratio = 1), 0.22-1.05 at 960 Hz (0.25 from the default 10 deg)."""
+    physics_hz: float = param(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
                               maximum=MAX_PHYSICS_HZ)
 
 
@@ -200,6 +209,10 @@ def check_field(f: dataclasses.Field, v: Any, name: str) -> None:
         raise UserError(f"parameter {name} must be at least {md['minimum']:g}{unit}, got {v:g}")
     if md.get("maximum") is not None and v > md["maximum"]:
         raise UserError(f"parameter {name} must be at most {md['maximum']:g}{unit}, got {v:g}")
+    top = UNIT_MAXIMA.get(md.get("unit", "-"))
+    if md.get("maximum") is None and top is not None and abs(v) > top:
+        raise UserError(f"parameter {name} must be at most {top:g}{unit} in size (masses up to {MAX_MASS_KG:g} kg, "
+                        f"lengths up to {MAX_LENGTH_M:g} m; beyond them the physics overflows), got {v:g}")
     if md.get("choices") and v not in md["choices"]:
         raise UserError(f"parameter {name} must be one of {', '.join(md['choices'])}, got {v!r}")
 

@@ -4,10 +4,12 @@
 ``from_dict`` (the ``format`` tag :data:`BEST_FORMAT`; the fields are listed in
 :mod:`.genome_io`). A best.json comes from disk, so it is not trusted:
 ``from_dict`` runs :func:`validate_best`, which refuses a wrong type, a NaN or
-infinite number, an unknown algorithm, model or network kind, or a network too
+infinite number, an unknown algorithm, model or network kind, a cycle in a
+feedforward network, or a network too
 large to be one swingbullet evolved (:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`,
 :data:`MAX_WEIGHTS`), with one line naming the file and the field, before
-anything is built from it.
+anything is built from it. A NEAT document's ``config.text`` must parse as INI and hold
+the NEAT sections.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ NEAT_KINDS = ("feedforward", "recurrent")
 MAX_NODES = 10_000  # hidden + output nodes of one NEAT genome
 MAX_CONNECTIONS = 200_000
 MAX_WEIGHTS = 10_000_000  # weights + biases of one MLP
+MAX_LAYERS = 64  # layer sizes of one MLP, input and output included
 MAX_IO = 1_000  # observation / action names
 MAX_TEXT = 1 << 20  # characters of the config text
 
@@ -181,8 +184,25 @@ def validate_best(doc: Any, where: str) -> dict[str, Any]:
     else:
         _check_neat(c, net, n_in, n_out)
         cfg = c.obj(c.get(doc, "config", ""), "config")
-        c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT)
+        _check_config_text(c, c.str_(c.get(cfg, "text", "config"), "config.text", limit=MAX_TEXT))
     return doc
+
+
+def _check_config_text(c: _Check, text: str) -> None:
+    """The run's INI text (a NEAT best.json rebuilds its network from it): parseable, with the NEAT sections."""
+    import configparser
+    from .neat_run import NEAT_SECTIONS
+    parser = configparser.ConfigParser(interpolation=None)
+    try:
+        parser.read_string(text)
+    except configparser.Error as exc:
+        first = " ".join(str(exc).split())[:200]
+        raise c.fail("config.text", f"is not INI text of a NEAT run ({first}); "
+                                    "use the best.json evolve wrote, or put the run's config file back in it")
+    missing = [s for s in NEAT_SECTIONS if not parser.has_section(s)]
+    if missing:
+        raise c.fail("config.text", f"lacks the section(s) {', '.join('[' + s + ']' for s in missing)} "
+                                    "a NEAT network is rebuilt from; use the best.json evolve wrote")
 
 
 def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, Any], n_obs: int,
@@ -217,7 +237,7 @@ def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, 
 def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
     c.str_(c.get(net, "kind", "network"), "network.kind", ("mlp",))
     sizes = [c.int_(s, f"network.sizes[{i}]", 1, MAX_NODES)
-             for i, s in enumerate(c.list_(c.get(net, "sizes", "network"), "network.sizes", 64))]
+             for i, s in enumerate(c.list_(c.get(net, "sizes", "network"), "network.sizes", MAX_LAYERS))]
     if len(sizes) < 2 or sizes[0] != n_in or sizes[-1] != n_out:
         raise c.fail("network.sizes", f"must run from the {n_in} inputs to the {n_out} outputs, got {sizes}")
     if sum(a * b + b for a, b in zip(sizes, sizes[1:])) > MAX_WEIGHTS:
@@ -238,7 +258,7 @@ def _check_mlp(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
 
 
 def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
-    c.str_(c.get(net, "kind", "network"), "network.kind", NEAT_KINDS)
+    kind = c.str_(c.get(net, "kind", "network"), "network.kind", NEAT_KINDS)
     ins = [c.int_(k, f"network.input_keys[{i}]")
            for i, k in enumerate(c.list_(c.get(net, "input_keys", "network"), "network.input_keys", MAX_IO))]
     outs = [c.int_(k, f"network.output_keys[{i}]")
@@ -267,6 +287,37 @@ def _check_neat(c: _Check, net: dict[str, Any], n_in: int, n_out: int) -> None:
         c.num(c.get(cn, "weight", f), f"{f}.weight")
         if not isinstance(c.get(cn, "enabled", f), bool):
             raise c.fail(f"{f}.enabled", "must be true or false")
+    if kind == "feedforward":
+        cycle = _cycle([(cn["in"], cn["out"]) for cn in conns if cn["enabled"]])
+        if cycle:
+            raise c.fail("network.connections", f"hold a cycle ({' -> '.join(map(str, cycle))}) in a feedforward "
+                                                "network (its nodes would be dropped silently): use the best.json "
+                                                "evolve wrote, or kind recurrent for a network with loops")
+
+
+def _cycle(edges: list[tuple[int, int]]) -> list[int]:
+    """One directed cycle of ``edges`` as node keys, first key repeated at the end; [] when there is none."""
+    succ: dict[int, list[int]] = {}
+    for a, b in edges:
+        succ.setdefault(a, []).append(b)
+    state: dict[int, int] = {}  # 1: on the current path, 2: done
+    for root in succ:
+        if state.get(root):
+            continue
+        path, stack = [root], [iter(succ.get(root, ()))]
+        state[root] = 1
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                state[path.pop()] = 2
+                stack.pop()
+            elif state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            elif not state.get(nxt):
+                state[nxt] = 1
+                path.append(nxt)
+                stack.append(iter(succ.get(nxt, ())))
+    return []
 
 
 __all__ = ["BEST_FORMAT", "BestDocument", "MAX_CONNECTIONS", "MAX_NODES", "MAX_WEIGHTS", "validate_best"]
