@@ -34,5 +34,13 @@ def evolve(*argv: str) -> int:
     return main(["evolve", *argv])
 
 
+def tiny_neat_run(base: Path, generations: int, seed: int = 3) -> Path:
+    """A finished tiny NEAT pendulum run in ``base/run`` (serial), for tests that read a run's files."""
+    out = base / "run"
+    assert evolve("--config", str(tiny_config(base, generations=generations)), "--workers", "1", "--seed",
+                  str(seed), "--out", str(out)) == 0
+    return out
+
+
 def stats(out: Path) -> str:
     return (out / "stats.csv").read_text()

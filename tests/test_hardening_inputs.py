@@ -17,17 +17,13 @@ import pytest
 
 from swingbullet.evolution.documents import sha256
 
-from evolution_helpers import evolve, tiny_config
+from evolution_helpers import evolve, tiny_config, tiny_neat_run
 from hardening_helpers import one_line_failure, run_cli, snapshot
 
 
 @pytest.fixture(scope="module")
 def neat_run(tmp_path_factory):
-    base = tmp_path_factory.mktemp("neatrun")
-    out = base / "run"
-    assert evolve("--config", str(tiny_config(base, generations=2)), "--workers", "1", "--seed", "3",
-                  "--out", str(out)) == 0
-    return out
+    return tiny_neat_run(tmp_path_factory.mktemp("neatrun"), generations=2)
 
 
 @pytest.fixture(scope="module")

@@ -6,24 +6,19 @@ Every test here failed on the code before its fix (a traceback, exit 0/1, or a s
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
 
 from swingbullet.cli import main
 
-from evolution_helpers import evolve, tiny_config
-from hardening_helpers import ROOT, one_line_failure, snapshot
+from evolution_helpers import tiny_config, tiny_neat_run
+from hardening_helpers import ROOT, one_line_failure
 
 
 @pytest.fixture(scope="module")
 def neat_run(tmp_path_factory):
-    base = tmp_path_factory.mktemp("neatrun")
-    out = base / "run"
-    assert evolve("--config", str(tiny_config(base, generations=1)), "--workers", "1", "--seed", "3",
-                  "--out", str(out)) == 0
-    return out
+    return tiny_neat_run(tmp_path_factory.mktemp("neatrun"), generations=1)
 
 
 def _best_with(neat_run: Path, tmp: Path, change) -> Path:
