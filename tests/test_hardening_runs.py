@@ -250,8 +250,9 @@ def test_ctrl_c_with_workers_is_one_line_and_resumable(cfg, tmp_path):
     assert p.wait(timeout=120) == 130
     assert "Traceback" not in rest and rest.strip().splitlines()[-1] == "swingbullet: interrupted", rest
     assert [line for line in rest.splitlines() if not line.startswith("generation ")] == ["swingbullet: interrupted"]
-    r = run_cli(["evolve", "--config", str(cfg), "--workers", "1", "--generations", "3", "--out", str(out),
-                 "--resume"])
+    done = max(int(p.stem.split("-")[1]) for p in (out / "checkpoints").glob("gen-*.pkl"))
+    r = run_cli(["evolve", "--config", str(cfg), "--workers", "1", "--generations", str(done + 1),
+                 "--out", str(out), "--resume"])  # one generation past where the interrupt left it
     assert r.returncode == 0, r.stderr
 
 
