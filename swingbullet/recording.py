@@ -197,8 +197,9 @@ def count_pumps(action: np.ndarray, threshold: float = 0.0) -> int:
     """Number of changes of the first action channel between its two halves.
 
     For the pendulum this is the report's n (eq. 70/71): the number of length
-    changes (stand <-> squat). For humanoids it counts posture switches of the
-    first actuated joint.
+    changes (stand <-> squat) between control steps. The move from the start
+    posture to the first action is not in it (:func:`count_length_moves` counts
+    it). For humanoids it counts posture switches of the first actuated joint.
     """
     if action.size == 0:
         return 0
@@ -208,3 +209,20 @@ def count_pumps(action: np.ndarray, threshold: float = 0.0) -> int:
     if state.size == 0:
         return 0
     return int(np.count_nonzero(np.diff(state)))
+
+
+def count_length_moves(action: np.ndarray, start_action: np.ndarray, threshold: float = 0.0) -> int:
+    """:func:`count_pumps` with the move from the start posture counted: every length change made.
+
+    ``start_action`` is the action of the posture the episode starts in (``SwingWorld.start_action``:
+    the pendulum starts standing at rest). A rider whose first action is the other posture has moved
+    once before any change :func:`count_pumps` sees. This is how the exact half-cycle map counts
+    (:func:`swingbullet.analytic.pumps_to_reach`: from rest, standing, the first act is the squat, so
+    10 length changes from 10 to 90 deg with 2.5 / 3.5 m), and how the sweep's table and ``inspect``
+    count the length changes to 90 deg. Eq. 70/71's n stays :func:`count_pumps` (the report's).
+    """
+    a = np.asarray(action, dtype=float)
+    if a.size == 0:
+        return 0
+    start = np.asarray(start_action, dtype=float).reshape(1, -1)[:, : a.shape[1]]
+    return count_pumps(np.vstack([start, a]), threshold)

@@ -184,3 +184,20 @@ def test_eq71_trades_amplitude_for_fewer_changes():
     assert full.total == pytest.approx(6400 / math.sqrt(14))
     assert short.total > full.total  # the quirk: fewer changes outweigh the last 2.7 deg
     assert eq71(_swing(95.0, 11), w).total == pytest.approx(6400 / math.sqrt(11))  # capped at 90 deg
+
+
+def test_length_changes_replayed_count_the_first_move(done, capsys):
+    """The table's and inspect's count: the replayed episode's length changes are eq. 71's n of best.json plus the
+    move from the start posture when the first action left it (swingbullet.inspection.reach)."""
+    from swingbullet.evolution.genome_io import read_best
+    from swingbullet.inspection.reach import run_length_changes
+    runs = sorted((done / "runs").glob("*/seed-*"))
+    for rd in runs:
+        got = run_length_changes(rd)
+        pumps = read_best(rd / "best.json").to_dict()["fitness"]["info"]["pumps"]
+        assert got.in_episode == pumps + (1 if got.first_move else 0)
+    assert main(["inspect", str(runs[0])]) == 0
+    out = capsys.readouterr().out
+    assert "changes in the replayed episode" in out and "the move from the start posture is not in it" in out
+    table = (done / "table.md").read_text()
+    assert "| per seed |" in table and "first one from the start posture" in table

@@ -22,7 +22,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description="Show the genome of a best.json, a run directory or (with --trust-pickle) "
                                    "a checkpoint: nodes and connections with named inputs and outputs, "
                                    "enabled/disabled and unused counts, activations, fitness and its terms, "
-                                   "model and config.")
+                                   "model and config. For a pendulum genome scored by eq. 70/71 its episode is "
+                                   "replayed once for its length changes, in the episode and until 90 deg, every "
+                                   "move counted, the first from the start posture (standing) included, as the "
+                                   "exact half-cycle map counts them (10 from 10 to 90 deg with 2.5 / 3.5 m).")
     p.add_argument("path", metavar="PATH", help="best.json, a run directory of `swingbullet evolve`, or a "
                                                 "checkpoint / best.pkl (with --trust-pickle)")
     p.add_argument("--draw", metavar="FILE", help="draw the network to FILE.png, .svg or .pdf (matplotlib)")
@@ -49,6 +52,10 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(json.dumps(info, indent=2, default=str) + "\n" if args.json else format_rl(info))
         return 0
     info = describe(genome, prune=args.prune)
+    if info["model"] == "pendulum" and info["fitness"]["preset"] in ("eq70", "eq71"):
+        from dataclasses import asdict
+        from ..inspection.reach import replay_length_changes
+        info["length_changes"] = asdict(replay_length_changes(genome.doc))  # one 20 s pendulum episode
     if args.draw:
         g = graph_of(genome.doc)
         drawn = draw_network(g.pruned() if args.prune else g, args.draw,

@@ -187,6 +187,16 @@ def format_table(info: dict[str, Any]) -> str:
     lines += [f"  term      {k} = {v:.6g}" for k, v in fit["terms"].items()]
     lines += [f"  info      {k} = {v:.6g}" if isinstance(v, (int, float)) else f"  info      {k} = {v}"
               for k, v in fit["info"].items()]
+    if fit["preset"] in ("eq70", "eq71") and "pumps" in fit["info"]:
+        lines.append("            (pumps: eq. 70/71's n, changes between control steps; the move from the "
+                     "start posture is not in it)")
+    lc = info.get("length_changes")
+    if lc:
+        reach = (f"{lc['to_target']:g} until {lc['target_deg']:g} deg" if lc["to_target"] == lc["to_target"]
+                 else f"never {lc['target_deg']:g} deg")
+        lines.append(f"length      {lc['in_episode']} changes in the replayed episode, {reach} (every move counted, "
+                     f"the first from the start posture {'included' if lc['first_move'] else 'not needed'}: "
+                     f"as the exact half-cycle map counts)")
     lines += [
         f"nodes       {c['nodes']}: {c['inputs']} inputs, {c['hidden']} hidden ({c['unused_hidden']} unused), "
         f"{c['outputs']} outputs; {c['unused_inputs']} inputs reach no output",

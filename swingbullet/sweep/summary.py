@@ -10,7 +10,9 @@
   Elitist Selection / Random Individuals / Both, one column per value of the
   other keys). A second table gives, per cell, the seeds that reached 90 deg,
   the median number of length changes until the best genome first reached
-  90 deg (its episode replayed) and the fitness on the report's angle scale (``seed_scale_fitness``).
+  90 deg (its episode replayed; the move from the start posture counted, as the
+  exact half-cycle map's 10 from 10 deg counts: :mod:`swingbullet.inspection.reach`),
+  each seed's count, and the fitness on the report's angle scale (``seed_scale_fitness``).
 - ``sweep.png``: mean best fitness so far per generation with sd/sqrt(n) error
   bars, one line per cell.
 
@@ -32,10 +34,9 @@ from typing import Any
 
 import numpy as np
 
+from ..inspection.reach import TARGET_DEG  # deg: the amplitude the report's runs aimed at (pi/2)
 from ..rundir import write_atomic
 from .run import SweepPlan
-
-TARGET_DEG = 90.0  # deg: the amplitude the report's runs aimed at (pi/2)
 
 
 def seed_angle_deg(theta_deg: float) -> float:
@@ -94,24 +95,11 @@ def collect(plan: SweepPlan, preset: str) -> list[dict[str, Any]]:
 
 
 def pumps_to_target(run_dir: Path, target_deg: float = TARGET_DEG) -> float:
-    """Length changes until the run's best genome first reaches ``target_deg`` (its episode replayed); NaN if never."""
-    from ..episode import run_episode
-    from ..evolution.genome_io import controller_from_best, read_best
-    from ..params import load_params
-    from ..recording import count_pumps
-    from ..world import SwingWorld
-    path = run_dir / "best.json"
-    if not path.is_file():
-        return math.nan
-    doc = read_best(path)
-    overrides = dict(doc.param_overrides, **{"sim.duration": doc.episode_s})
-    with SwingWorld(load_params(doc.model, overrides=overrides)) as world:
-        world.reset(math.radians(doc.theta0_deg))
-        rec = run_episode(world, controller_from_best(doc), doc.episode_s, energy=False)
-    hit = np.nonzero(np.abs(np.degrees(rec.theta)) >= target_deg)[0]
-    if hit.size == 0:
-        return math.nan
-    return float(count_pumps(rec.action[: hit[0] + 1]))
+    """Length changes until the run's best genome first reaches ``target_deg`` (its episode replayed),
+    the move from the start posture counted (:mod:`swingbullet.inspection.reach`); NaN if never."""
+    from ..inspection.reach import run_length_changes
+    got = run_length_changes(run_dir, target_deg)
+    return math.nan if got is None else got.to_target
 
 
 def _final(rows: list[dict[str, Any]], generations: int) -> dict[tuple[str, int], dict[str, Any]]:
@@ -158,16 +146,21 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
                 cells.append(_mean_se(per_cell[match[0]]) + f" (n={len(per_cell[match[0]])})" if match else "-")
             out.append(f"| {label} | " + " | ".join(cells) + " |")
         out.append("")
-    out += ["| cell | n | best so far | same genome, report's scale | reached 90 deg | median length changes to 90 deg |",
-            "| --- | --- | --- | --- | --- | --- |"]
+    out += ["| cell | n | best so far | same genome, report's scale | reached 90 deg | "
+            "median length changes to 90 deg | per seed |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
     for c, _, _ in plan.cells:
         seeds = [s for s in plan.seeds if (c.name, s) in last]
         ss = [last[(c.name, s)]["seed_scale_best_so_far"] for s in seeds]
         hits = [reach.get((c.name, s), math.nan) for s in seeds]
         hit = [h for h in hits if math.isfinite(h)]
         med = f"{float(np.median(hit)):g}" if hit else "-"
+        each = ", ".join(f"{s}: {h:g}" if math.isfinite(h) else f"{s}: -" for s, h in zip(seeds, hits))
         out.append(f"| {c.label} | {len(seeds)} | {_mean_se(per_cell[c.name])} | {_mean_se(ss)} | "
-                   f"{len(hit)} of {len(seeds)} | {med} |")
+                   f"{len(hit)} of {len(seeds)} | {med} | {each} |")
+    out += ["", "Length changes count every move of the length, the first one from the start posture "
+                "(standing) included, as the exact half-cycle map counts them (from 10 deg at rest with "
+                "2.5 / 3.5 m: 10 to 90 deg); \"-\": the best genome never reached 90 deg."]
     return "\n".join(out) + "\n"
 
 
