@@ -61,7 +61,7 @@ def test_ga_config_sizes_and_refusals():
     assert GAConfig(hidden_layers=(3,), **SEED_BINARY).mlp(4, 1).sizes == (4, 3, 2)
     assert GAConfig(hidden_layers=(3,), inputs="seed", output="binary").mlp(12, 5).sizes == (4, 3, 1)
     assert GAConfig(hidden_layers=(3,)).mlp(12, 5).sizes == (12, 3, 5)
-    with pytest.raises(UserError, match=r"\[GA\] inputs must be one of full \| seed, got 'sed'"):
+    with pytest.raises(UserError, match=r"\[GA\] inputs must be one of full \| seed \| rising, got 'sed'"):
         GAConfig(inputs="sed")
     with pytest.raises(UserError, match="output must be one of"):
         GAConfig(output="bang")
@@ -182,7 +182,7 @@ def test_neat_with_the_seed_representation_runs_and_replays(tmp_path):
 
 @pytest.mark.parametrize("replace, match", [
     ({"inputs": "seed", "output": "binary", "binary_read": "argmax"}, "num_outputs = 2"),
-    ({"inputs": "sign_free"}, "[Representation] inputs must be one of full | seed"),
+    ({"inputs": "sign_free"}, "[Representation] inputs must be one of full | seed | rising"),
     ({"binary_read": "sign\nshape = round"}, "unknown key 'shape' in [Representation]"),
 ])
 def test_neat_representation_bad_input_is_one_line(replace, match, tmp_path, capsys):

@@ -208,8 +208,8 @@ def _check_config_text(c: _Check, text: str) -> None:
 def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, Any], n_obs: int,
                           n_act: int) -> tuple[int, int]:
     """The GA representation fields (evolution/representation.py); returns the network's input / output counts."""
-    from .representation import SEED_INPUT_NAMES, SEED_SCALES
-    enc = c.str_(inputs.get("encoding", "full"), "inputs.encoding", ("full", "seed"))
+    from .representation import INPUTS, RISING_INPUT_NAMES, SEED_INPUT_NAMES, SEED_SCALES
+    enc = c.str_(inputs.get("encoding", "full"), "inputs.encoding", INPUTS)
     dec = c.str_(outputs.get("decoding", "continuous"), "outputs.decoding",
                  ("continuous", "binary_sign", "binary_argmax"))
     n_in, n_out = n_obs, n_act
@@ -218,6 +218,8 @@ def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, 
         if not c.num(c.get(inputs, "control_dt", "inputs"), "inputs.control_dt") > 0:
             raise c.fail("inputs.control_dt", "must be positive")
         n_in = len(SEED_INPUT_NAMES)
+    elif enc == "rising":
+        n_in = len(RISING_INPUT_NAMES)
     if dec != "continuous":
         postures = c.obj(c.get(outputs, "postures", "outputs"), "outputs.postures")
         acts = c.list_(c.get(postures, "actions", "outputs.postures"), "outputs.postures.actions", 2)

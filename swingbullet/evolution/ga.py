@@ -2,7 +2,7 @@
 
 A population of weight vectors of one fixed MLP (:mod:`.network`); what the
 network sees and what its outputs mean is the ``[GA]`` representation
-(``inputs = full | seed``, ``output = continuous | binary``,
+(``inputs = full | seed | rising``, ``output = continuous | binary``,
 :mod:`.representation`). Each generation:
 
 - the best ``selection_percentile`` of the population form the parent pool;
@@ -74,7 +74,7 @@ class GAConfig:
     elite_count: int = 1  # how many (with elitist_enabled)
     random_enabled: bool = True  # insert random newcomers
     random_share: float = 0.25  # share of the population that are newcomers
-    inputs: str = "full"  # full | seed (representation.py)
+    inputs: str = "full"  # full | seed | rising (representation.py)
     seed_scale: str = "unit"  # seed inputs: radians | unit
     output: str = "continuous"  # continuous | binary
     binary_read: str = "sign"  # binary output: sign (one output) | argmax (two, the report's)

@@ -8,7 +8,8 @@ best.json is a :class:`~.best_doc.BestDocument` (``to_dict`` / ``from_dict``). I
 - ``episode_s``, ``theta0_deg``, ``param_overrides``, ``params`` (every world parameter);
 - ``inputs``: ``names`` (the observation the controller reads), ``centre``, ``scale``,
   ``encoding`` ("full": network input = (obs - centre) * scale; "seed": the report's four
-  sign-free inputs, with ``seed_scale`` and ``control_dt``, see :mod:`.representation`),
+  sign-free inputs, with ``seed_scale`` and ``control_dt``; "rising": whether |theta| grows,
+  |theta|, |theta_dot| and the max |theta| so far, see :mod:`.representation`),
   ``network_names`` (the network's inputs);
   ``outputs``: ``names`` (actions), ``decoding`` ("continuous": outputs clipped to [-1, 1];
   "binary_sign" / "binary_argmax": ``postures`` names and actions chosen by the outputs),

@@ -12,6 +12,14 @@ Inputs (``inputs``):
   with ``seed_scale = unit`` the angles are divided by pi/2 and the step
   change by pi * dt (dt the control step, so it reads |theta_dot| / pi), all of
   order one. At the first step of an episode theta_prev = theta.
+- ``rising``: what a rider feels of the swing's phase, four inputs:
+  ``rising`` (+1 while |theta| grows, theta * theta_dot > 0, i.e. moving away
+  from the bottom; -1 otherwise), ``|theta|`` / (pi/2), ``|theta_dot|`` / pi
+  and the running maximum of ``|theta|`` over the episode / (pi/2). The
+  exact-map optimum of the standing pumper is a function of ``rising`` alone:
+  stand at the bottom and stay up while moving out, squat at the extremes
+  (Wirkus, Rand & Ruina 1998, College Math. J. 29, 266); the maximum lets a
+  rider stop pumping once high enough.
 
 Outputs (``output``):
 
@@ -37,11 +45,12 @@ import numpy as np
 
 from ..errors import UserError
 
-INPUTS = ("full", "seed")
+INPUTS = ("full", "seed", "rising")
 SEED_SCALES = ("radians", "unit")
 OUTPUTS = ("continuous", "binary")
 BINARY_READS = ("sign", "argmax")
 SEED_INPUT_NAMES = ("abs_theta", "abs_dtheta_step", "abs_theta_prev", "max_abs_theta")
+RISING_INPUT_NAMES = ("rising", "abs_theta", "abs_theta_dot", "max_abs_theta")
 _ANGLE_UNIT = math.pi / 2  # rad: an angle of 90 deg reads 1 with seed_scale = unit
 _RATE_UNIT = math.pi  # rad/s: a step change of pi * dt reads 1 with seed_scale = unit
 
@@ -61,7 +70,9 @@ class Representation:
                 raise UserError(f"[GA] {name} must be one of {' | '.join(allowed)}, got {getattr(self, name)!r}")
 
     def n_inputs(self, n_observations: int) -> int:
-        return len(SEED_INPUT_NAMES) if self.inputs == "seed" else n_observations
+        if self.inputs == "seed":
+            return len(SEED_INPUT_NAMES)
+        return len(RISING_INPUT_NAMES) if self.inputs == "rising" else n_observations
 
     def n_outputs(self, n_actions: int) -> int:
         if self.output == "continuous":
@@ -92,6 +103,8 @@ def io_blocks(rep: Representation, world: Any, centre: np.ndarray, scale: np.nda
     if rep.inputs == "seed":
         inputs.update(network_names=list(SEED_INPUT_NAMES), seed_scale=rep.seed_scale,
                       control_dt=float(world.control_dt))
+    elif rep.inputs == "rising":
+        inputs["network_names"] = list(RISING_INPUT_NAMES)
     else:
         inputs["network_names"] = list(world.observation_names)
     outputs: dict[str, Any] = {"names": list(world.action_names), "decoding": rep.decoding}
@@ -135,6 +148,29 @@ class SeedFeatures:
         return np.array([abs(theta), abs(theta - prev), abs(prev), self._max]) * self._scale
 
 
+class RisingFeatures:
+    """The ``rising`` inputs from the observation (theta = obs[0], rad; theta_dot = obs[1], rad/s); keeps the max."""
+
+    memoryless = False
+
+    def __init__(self) -> None:
+        self._scale = np.array([1.0, 1 / _ANGLE_UNIT, 1 / _RATE_UNIT, 1 / _ANGLE_UNIT])
+        self.reset()
+
+    @property
+    def scale(self) -> np.ndarray:
+        """The four inputs' scales (rising: 1; the angles' and rate's raw values, rad and rad/s, times this)."""
+        return self._scale.copy()
+
+    def reset(self) -> None:
+        self._max = 0.0
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        theta, rate = float(obs[0]), float(obs[1])
+        self._max = max(self._max, abs(theta))
+        return np.array([1.0 if theta * rate > 0.0 else -1.0, abs(theta), abs(rate), self._max]) * self._scale
+
+
 class ScaledObservation:
     """(obs - centre) * scale: the full, memoryless input encoding."""
 
@@ -151,10 +187,13 @@ class ScaledObservation:
         return (np.asarray(obs, dtype=float) - self._centre) * self._scale
 
 
-def encoder_from(inputs: dict[str, Any]) -> SeedFeatures | ScaledObservation:
+def encoder_from(inputs: dict[str, Any]) -> SeedFeatures | RisingFeatures | ScaledObservation:
     """The input encoder a best.json ``inputs`` block describes (no ``encoding``: full)."""
-    if inputs.get("encoding", "full") == "seed":
+    enc = inputs.get("encoding", "full")
+    if enc == "seed":
         return SeedFeatures(inputs.get("seed_scale", "unit"), float(inputs["control_dt"]))
+    if enc == "rising":
+        return RisingFeatures()
     return ScaledObservation(inputs["centre"], inputs["scale"])
 
 
@@ -166,7 +205,7 @@ class RepresentedController:
     (high, low) chosen by the outputs).
     """
 
-    def __init__(self, net: Any, encoder: SeedFeatures | ScaledObservation, n_actions: int,
+    def __init__(self, net: Any, encoder: SeedFeatures | RisingFeatures | ScaledObservation, n_actions: int,
                  decoding: str = "continuous", postures: Sequence[Sequence[float]] | None = None,
                  reset_fn: Callable[[], None] | None = None, list_input: bool = False) -> None:
         self._net = net

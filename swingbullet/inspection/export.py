@@ -45,7 +45,9 @@ _MLP_GAIN = {"sigmoid": 5.0, "tanh": 2.5, "relu": 1.0, "identity": 1.0}  # neat-
 
 _INPUT_RULES = {"full": "input = (observation - centre) * scale",
                 "seed": "input = (|theta|, |theta - theta_prev|, |theta_prev|, max |theta| so far) from theta = "
-                        "observation[0] in rad, times (2/pi, 1/(pi control_dt), 2/pi, 2/pi) if seed_scale = unit"}
+                        "observation[0] in rad, times (2/pi, 1/(pi control_dt), 2/pi, 2/pi) if seed_scale = unit",
+                "rising": "input = (+1 if theta * theta_dot > 0 else -1, |theta| 2/pi, |theta_dot| / pi, "
+                          "max |theta| so far 2/pi) from theta, theta_dot = observation[0], observation[1] (rad, rad/s)"}
 _OUTPUT_RULES = {"continuous": "action = clip(output, -1, 1)",
                  "binary_sign": "action = postures.actions[0] if output[0] > 0 else postures.actions[1]",
                  "binary_argmax": "action = postures.actions[0] if output[0] >= output[1] else postures.actions[1]"}
