@@ -182,12 +182,15 @@ def test_blowup_is_marked_not_fatal():
 def test_shipped_configs_match_their_models():
     from swingbullet.evolution.neat_run import check_io, load_neat_config
     from swingbullet.evolution.run_config import config_dir
+    from swingbullet.evolution.representation import FULL
     for path in sorted(config_dir().glob("*.ini")):
         rc = load_run_config(path)
         if rc.algo == "neat":
+            rep = rc.neat_representation or FULL  # the network's inputs / outputs ([Representation])
             world = SwingWorld(load_params(rc.model, overrides=dict(rc.param_overrides)))
-            check_io(load_neat_config(rc.neat_text, str(path)), len(world.observation_names),
-                     len(world.action_names), rc.model, str(path), world.observation_names, world.action_names)
+            check_io(load_neat_config(rc.neat_text, str(path)), rep.n_inputs(len(world.observation_names)),
+                     rep.n_outputs(len(world.action_names)), rc.model, str(path), world.observation_names,
+                     world.action_names)
             world.close()
 
 
