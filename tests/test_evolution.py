@@ -15,7 +15,7 @@ from swingbullet.errors import UserError
 from swingbullet.evolution.evaluate import EvalResult, EvalSpec, PoolEvaluator, evaluate_task, worst_fitness
 from swingbullet.evolution.fitness import evaluate as score
 from swingbullet.evolution.ga import GAConfig, GeneticAlgorithm
-from swingbullet.evolution.genome_io import controller_from_best, read_best
+from swingbullet.evolution.genome_io import controller_from_best, network_from_best, read_best
 from swingbullet.evolution.run_config import load_run_config
 from swingbullet.evolution.runner import spec_for
 from swingbullet.params import load_params
@@ -113,8 +113,12 @@ def test_unknown_ga_and_run_keys_are_refused(tmp_path, capsys):
 
 
 def test_io_mismatch_states_the_right_numbers(tmp_path, capsys):
-    cfg = tiny_config(tmp_path, num_inputs="3")
+    cfg = tiny_config(tmp_path, num_inputs="3")  # the shipped representation: seed inputs, sign output
     _fails(capsys, "--config", str(cfg), "--out", str(tmp_path / "o"),
+           match="needs num_inputs = 4 (abs_theta, abs_dtheta_step, abs_theta_prev, max_abs_theta) and "
+                 "num_outputs = 1 (stand_if_positive)")
+    cfg = tiny_config(tmp_path, num_inputs="3", inputs="full", output="continuous")
+    _fails(capsys, "--config", str(cfg), "--out", str(tmp_path / "o2"),
            match="needs num_inputs = 4 (theta, theta_dot, length_q, length_qd) and num_outputs = 1 (length)")
 
 
@@ -211,14 +215,12 @@ def test_best_json_network_is_bit_identical(neat_run):
     config = load_neat_config(split_neat_text(parser))
     doc.network = json.loads(json.dumps(neat_network_dict(genome, config, doc.network["kind"])))
     original = make_network(genome, config, doc.network["kind"])
-    rebuilt = controller_from_best(doc)
+    rebuilt = network_from_best(doc)  # what controller_from_best drives, whatever the representation
     rng = np.random.default_rng(3)
     n_in = len(doc.inputs["names"])
-    centre, scale = np.array(doc.inputs["centre"]), np.array(doc.inputs["scale"])
     for _ in range(200):
-        obs = rng.normal(0.0, 2.0, n_in)
-        expected = np.clip(np.array(original.activate(((obs - centre) * scale).tolist())), -1, 1)
-        assert np.array_equal(rebuilt.act(obs), expected)
+        x = rng.normal(0.0, 2.0, n_in).tolist()
+        assert np.array_equal(np.array(rebuilt.activate(x)), np.array(original.activate(x)))
 
 
 def test_cluster_without_dask_is_one_line(tmp_path, monkeypatch, capsys):

@@ -35,10 +35,12 @@ def runs(tmp_path_factory):
     """A tiny NEAT run and a tiny GA run on the pendulum (a few seconds each)."""
     tmp = tmp_path_factory.mktemp("runs")
     out = {}
-    for algo, name in (("neat", "neat_pendulum.ini"), ("ga", "ga_pendulum.ini")):
+    for algo, name, rep in (("neat", "neat_pendulum.ini", {}), ("ga", "ga_pendulum.ini", {}),
+                            ("neat_full", "neat_pendulum.ini", {"inputs": "full", "output": "continuous"})):
         out[algo] = tmp / algo
-        assert evolve("--config", str(tiny_config(tmp, name=name, generations=2)), "--workers", "1",
-                      "--out", str(out[algo])) == 0
+        (tmp / f"cfg_{algo}").mkdir()
+        cfg = tiny_config(tmp / f"cfg_{algo}", name=name, generations=2, **rep)
+        assert evolve("--config", str(cfg), "--workers", "1", "--out", str(out[algo])) == 0
     return out
 
 
@@ -49,8 +51,9 @@ def _write(path, doc):
 
 @pytest.fixture(scope="module")
 def bangbang_genome(runs, tmp_path_factory):
-    """best.json of a hand-built NEAT network: action = stand-ward when theta * theta_dot > 0, else squat."""
-    doc = json.loads((runs["neat"] / "best.json").read_text())
+    """best.json of a hand-built NEAT network: action = stand-ward when theta * theta_dot > 0, else squat
+    (on the full inputs: theta and theta_dot with their signs)."""
+    doc = json.loads((runs["neat_full"] / "best.json").read_text())
     with SwingWorld(load_params("pendulum")) as world:
         stand = float(world.action_for(world.posture("stand"))[0])
     doc["network"]["nodes"] = [
@@ -81,14 +84,16 @@ def test_inspect_table_and_json(runs, capsys):
     assert main(["inspect", str(runs["neat"])]) == 0
     text = capsys.readouterr().out
     doc = json.loads((runs["neat"] / "best.json").read_text())
-    for word in ("theta_dot", "length_q", "pendulum", "eq71", "generation", str(doc["fitness"]["total"])):
+    for word in ("abs_theta", "max_abs_theta", "pendulum", "eq71", "generation", str(doc["fitness"]["total"]),
+                 "changes in the replayed episode"):  # the shipped representation: the report's inputs
         assert word in text
     assert main(["inspect", str(runs["neat"] / "best.json"), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["counts"]["nodes"] == len(doc["network"]["nodes"]) + 4
     assert info["counts"]["connections"] == len(doc["network"]["connections"])
     assert info["fitness"]["terms"] == doc["fitness"]["terms"] and info["model"] == "pendulum"
-    assert [n["name"] for n in info["nodes"] if n["kind"] == "output"] == ["length"]
+    assert [n["name"] for n in info["nodes"] if n["kind"] == "output"] == ["stand_if_positive"]
+    assert info["length_changes"]["in_episode"] == doc["fitness"]["info"]["pumps"] + info["length_changes"]["first_move"]
 
 
 def test_inspect_counts_and_prunes_unused(pruned_genome, capsys):

@@ -15,7 +15,10 @@ convergence and joint_stops rows; the chain's closed hand loop does not converge
 heuristic's falling test stopped needing |theta * theta_dot| > 0.01 rad^2/s (so it pumps from 5 deg);
 the standing chain run was added back, on ``--swing chain``. The seated rows re-measured on branch
 i12 (issue 12) when the seated muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2,
-and on branch j9f (issue 9) when the seated rider's default rate became 960 Hz (the convergence row).
+and on branch j9f (issue 9) when the seated rider's default rate became 960 Hz (the convergence row). On branch
+s11 (issue 11) neat_pendulum.ini's representation became the report's inputs with a sign output: the
+``neat_pendulum`` run states the former full / continuous one (its numbers unchanged), ``neat_pendulum_seed``
+is the shipped config, measured at s11.
 A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
@@ -58,7 +61,9 @@ SIMULATIONS = {
 
 # name -> (shipped config, tiny_config keywords, evolve arguments)
 EVOLUTIONS = {
-    "neat_pendulum": ("neat_pendulum.ini", {"generations": 2}, []),
+    # neat_pendulum.ini's representation before it became seed inputs / sign output (the numbers measured then)
+    "neat_pendulum": ("neat_pendulum.ini", {"generations": 2, "inputs": "full", "output": "continuous"}, []),
+    "neat_pendulum_seed": ("neat_pendulum.ini", {"generations": 2}, []),  # the shipped one (issue 11)
     "ga_pendulum": ("ga_pendulum.ini", {"generations": 2}, []),
     "neat_standing": ("neat_standing.ini", {"generations": 1, "pop": 4, "episode": 1.0}, []),
     "ga_seated": ("ga_seated.ini", {"generations": 2, "pop": 4, "episode": 1.5}, []),
@@ -101,6 +106,7 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
             'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
                          '0,4,9.679940402408194,6.119218283086671,3.4897691595666473,3,0.4534161301984828,2.1908543717518194,4.797011734081824,7.171758299870001,8.493964848874848,9.205550180994855,0,9.800917346450577,6.4051353430957025,-0.008458065174988337,-0.01069092323098812,-0.1125188788673938,-0.22258497895967883,-0.0,-0.052641157818364266,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n'
                          '1,8,9.679940402408194,5.38136091968098,3.3127052121772915,3,0.44560353562143307,1.8259200594435638,3.896394845176759,5.699949870347146,7.184915944851367,8.681930619385463,0,9.800917346450577,5.523365021635421,-0.008458065174988337,-0.006635884658477515,-0.1125188788673938,-0.11672386935836038,-0.0,-0.018644347937602918,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n',
+            'neat_pendulum_seed': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n0,8,0.0,-7.790349116194944e-06,2.061132638782365e-05,1,-6.232279292955955e-05,-1.8696837878867862e-05,0.0,0.0,0.0,0.0,0,0.0,-7.790349116194944e-06,9.989650401936947,10.0,0.0,1,1:8\n1,16,0.0,0.0,0.0,8,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0,1,1:8\n',
             'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
