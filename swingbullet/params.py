@@ -56,6 +56,9 @@ class SimParams:
                               minimum=-180.0, maximum=180.0)
     solver_iterations: int = param(100, "-", "constraint solver iterations per step", positive=True,
                                    maximum=MAX_SOLVER_ITERATIONS)
+    solver_residual: float = param(1e-7, "-", "the constraint solver stops iterating once its least-squares "
+                                   "residual (squared velocity error, (m/s)^2 or (rad/s)^2) is below this "
+                                   "(PyBullet's default 1e-7)", positive=True)
     control_mode: str = param("target", "-", "target: actions are joint targets for a PD law; torque: actions are torques",
                               choices=("target", "torque"))
     ragdoll: bool = param(False, "-", "report ragdollEnabled: all body motors off (limbs go limp)")
@@ -108,9 +111,20 @@ class StandingSwingParams(SwingParams):
 class StandingSimParams(HumanoidSimParams):
     """The standing rider's time stepping: 300 Hz, since PyBullet's joint stops act only once a joint is past
     them: with the hands on the rope the loop presses the shoulder against its stop, and each re-impact runs
-    in by about the closing speed x the physics step (0.28 deg at 240 Hz, 0.14 at 300; limit 0.25)."""
+    in by about the closing speed x the physics step (0.28 deg at 240 Hz, 0.14 at 300; limit 0.25).
+
+    25 constraint-solver iterations per step (the other riders: 100). The closed hand loop keeps Bullet's
+    sequential-impulse solver (Coumans, Bullet Physics SDK, btSequentialImpulseConstraintSolver: it stops
+    early once its least-squares residual is below ``solver_residual``) iterating to the cap at every
+    step; the seated rider's solver stops early, so its cap does not matter. Measured (issue 9): 25
+    iterations step the standing rider 1.18x as fast as 100 (``tools/bench.py``), and over 12 s of the
+    heuristic from 2-30 deg its half-cycle amplitudes differ from 1000 iterations by 0.02-0.32 of the
+    convergence allowance (``swingbullet validate --only solver``); at 10-12 iterations the joint-stop
+    row under full torque fails (4 deg past the stop)."""
     physics_hz: float = param(300.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
                               maximum=MAX_PHYSICS_HZ)
+    solver_iterations: int = param(25, "-", "constraint solver iterations per step (the hand loop uses them all)",
+                                   positive=True, maximum=MAX_SOLVER_ITERATIONS)
 
 
 @dataclass(frozen=True)

@@ -79,7 +79,8 @@ class SwingWorld:
             c.resetSimulation()
         c.setGravity(0, 0, -G)
         c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=0, useSplitImpulse=0,
-                                    numSolverIterations=sim.solver_iterations, deterministicOverlappingPairs=1)
+                                    numSolverIterations=sim.solver_iterations, deterministicOverlappingPairs=1,
+                                    solverResidualThreshold=sim.solver_residual)
         self.pivot_height = self.rider.pivot_height(params)
         path = Path(urdf_path) if urdf_path is not None else urdf_file(self.geometry.urdf, self.model)
         self.urdf_path = path

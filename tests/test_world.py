@@ -183,3 +183,21 @@ def test_work_matches_energy_without_stops():
         de = world.energy() - e0
     assert work != 0.0
     assert de == pytest.approx(work, rel=0.02, abs=0.5)
+
+
+def _standing_theta(**over: str) -> np.ndarray:
+    with SwingWorld(load_params("standing", overrides=over)) as w:
+        w.reset(math.radians(10))
+        return run_episode(w, make_controller("heuristic", w), 1.0, energy=False).theta
+
+
+def test_solver_settings_defaults_and_reach_the_solver():
+    """The standing rider's hand loop runs 25 solver iterations, the others 100; PyBullet's residual 1e-7 is the
+    default (stated explicitly, the same motion) and a looser residual changes the motion (it reaches Bullet)."""
+    assert load_params("standing").sim.solver_iterations == 25
+    assert load_params("seated").sim.solver_iterations == 100 == load_params("pendulum").sim.solver_iterations
+    assert load_params("standing").sim.solver_residual == 1e-7
+    base = _standing_theta()
+    assert np.array_equal(base, _standing_theta(**{"sim.solver_residual": "1e-7"}))
+    assert not np.array_equal(base, _standing_theta(**{"sim.solver_residual": "1e-2"}))
+    assert not np.array_equal(base, _standing_theta(**{"sim.solver_iterations": "100"}))

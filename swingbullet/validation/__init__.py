@@ -16,8 +16,8 @@
 - ``friction_viscous`` / ``friction_coulomb``: pivot friction decay vs the laws;
 - ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
   variable pendulum cannot;
-- ``convergence`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain(s)``: the
-  simulation's own fidelity (time step, stops, long chains; :mod:`.fidelity_checks`).
+- ``convergence`` / ``solver`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain(s)``: the
+  simulation's own fidelity (time step, solver, stops, long chains; :mod:`.fidelity_checks`).
 """
 
 from __future__ import annotations
@@ -63,6 +63,8 @@ _CHECKS: list[Check] = [
     Check("pendulum_rest", "variable pendulum at exactly 0 stays at 0", pc.check_pendulum_rest),
     Check("convergence", "every built-in rider's half-cycle amplitudes over 12 s, default rate vs 4x (2 % or 0.5 deg)",
           fc.check_convergence),
+    Check("solver", "every built-in rider's half-cycle amplitudes over 12 s, default solver iterations vs 1000 "
+          "(2 % or 0.5 deg)", fc.check_solver),
     Check("convergence_genome", "an evolved pendulum GA genome's fitness, default rate vs 4x (5 %)",
           fc.check_convergence_genome),
     Check("joint_stops", "joints pushed into their stops: 3 deg past at most, 0.25 deg once pressed (3 / 1 cm)",

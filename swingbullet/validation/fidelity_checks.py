@@ -5,6 +5,9 @@
   start; the turning-point amplitude of every half cycle over 12 s must agree
   within 2 % or 0.5 deg (the issue's tolerance). The same actions are decided
   at the same 60 Hz control steps, so what differs is the integration.
+- ``solver``: the same half-cycle amplitudes at the default constraint-solver
+  iterations vs 1000 iterations to a residual of 1e-9 (same rate), same tolerance:
+  the solver's early stop changes the motion no more than the step may.
 - ``convergence_genome``: a GA genome evolved on the pendulum (a few quick
   generations, fixed seed) replayed at 4x the rate: fitness within 5 %.
 - ``joint_stops``: every actuated joint pushed to both ends of its range for 2 s
@@ -34,7 +37,7 @@ from ..params import load_params
 from ..recording import half_cycle_peaks
 from ..riders import get_rider
 from ..world import SwingWorld
-from .base import CheckResult, Curve, Plot, deg, make_world, record, row, swing_energy
+from .base import CheckResult, Curve, Plot, Row, deg, make_world, record, row, swing_energy
 from .energy_checks import ENERGY_THETA0_DEG, ENERGY_TOL, SHADOW_ENERGY_TOL, shadow_energy_record
 
 CONVERGENCE_REL = 0.02  # relative, per half-cycle amplitude (issue)
@@ -44,6 +47,8 @@ CONVERGENCE_CAP_DEG = 150.0  # deg: half cycles above this are not compared: nea
 # ill-conditioned (d theta = dE / (M g d sin theta): at 173 deg 8x as sensitive to energy as at 90 deg)
 CONVERGENCE_S = 12.0  # s of simulated pumping (quick: 6)
 CONVERGENCE_CASES = {"pendulum": "bangbang", "standing": "heuristic", "seated": "heuristic"}
+SOLVER_STRICT_ITERATIONS = 1000  # the ``solver`` check's reference: this many constraint-solver iterations
+SOLVER_STRICT_RESIDUAL = 1e-9  # and this least-squares residual (PyBullet's default 1e-7)
 GENOME_TOL = 0.05  # relative fitness change at 4x the rate (issue)
 STOP_TOL_DEG = 3.0  # deg past a stop at impact under full torque (issue)
 STOP_HOLD_TOL_DEG = 0.25  # deg past a stop once pressed against it (issue)
@@ -57,11 +62,27 @@ LONG_CHAIN_PUMP_S = 20.0  # s of the seated heuristic on a long chain
 LONG_CHAINS = (32, 64)  # links of the long_chains check (quick: the first, with short runs)
 
 
-def _peaks_deg(model: str, controller: str, hz: float, duration: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    world = make_world(model, **{"sim.physics_hz": f"{hz:g}"})
+def _peaks_deg(model: str, controller: str, duration: float, **over: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    world = make_world(model, **over)
     with world:
         rec = record(world, make_controller(controller, world), duration)
     return np.abs(deg(half_cycle_peaks(rec.theta))), rec.t, deg(rec.theta)
+
+
+def _amplitude_row(name: str, coarse: np.ndarray, fine: np.ndarray, what: str) -> Row:
+    """The worst half-cycle amplitude difference of ``coarse`` from ``fine`` (deg) as a share of max(0.5 deg,
+    2 % of ``fine``), up to the first half cycle above the cap; inf if they count different half cycles."""
+    n = n_all = min(len(coarse), len(fine))
+    above = np.maximum(coarse[:n], fine[:n]) > CONVERGENCE_CAP_DEG
+    n = int(np.argmax(above)) if np.any(above) else n
+    allow = np.maximum(CONVERGENCE_ABS_DEG, CONVERGENCE_REL * fine[:n])
+    share = np.abs(coarse[:n] - fine[:n]) / allow
+    k = int(np.argmax(share)) if n else 0
+    worst = float(share[k]) if n and (len(coarse) == len(fine) or n < n_all) else math.inf
+    capped = f" (then over {CONVERGENCE_CAP_DEG:g} deg: not compared)" if n < n_all else ""
+    return row(name, worst, 0.0, 1.0, "-", kind="share", error=worst,
+               notes=f"{what}, {n} half cycles{capped}; worst: half cycle {k + 1}, {coarse[k]:.2f} vs "
+                     f"{fine[k]:.2f} deg (share of max(0.5 deg, 2 %))" if n else "no half cycles")
 
 
 def check_convergence(quick: bool) -> CheckResult:
@@ -70,23 +91,30 @@ def check_convergence(quick: bool) -> CheckResult:
     rows, plots = [], []
     for model, controller in CONVERGENCE_CASES.items():
         hz = load_params(model).sim.physics_hz
-        coarse, t0, th0 = _peaks_deg(model, controller, hz, duration)
-        fine, t1, th1 = _peaks_deg(model, controller, CONVERGENCE_FACTOR * hz, duration)
-        n = min(len(coarse), len(fine))
-        n_all = n
-        n = int(np.argmax(np.maximum(coarse[:n], fine[:n]) > CONVERGENCE_CAP_DEG)) if \
-            np.any(np.maximum(coarse[:n], fine[:n]) > CONVERGENCE_CAP_DEG) else n
-        allow = np.maximum(CONVERGENCE_ABS_DEG, CONVERGENCE_REL * fine[:n])
-        share = np.abs(coarse[:n] - fine[:n]) / allow
-        k = int(np.argmax(share)) if n else 0
-        worst = float(share[k]) if n and (len(coarse) == len(fine) or n < n_all) else math.inf
-        capped = f" (then over {CONVERGENCE_CAP_DEG:g} deg: not compared)" if n < n_all else ""
-        rows.append(row(f"convergence.{model}", worst, 0.0, 1.0, "-", kind="share", error=worst,
-                        notes=f"{controller}, {duration:g} s, {n} half cycles{capped} at {hz:g} vs "
-                              f"{CONVERGENCE_FACTOR * hz:g} Hz; worst: half cycle {k + 1}, {coarse[k]:.2f} vs {fine[k]:.2f} deg (share of "
-                              f"max(0.5 deg, 2 %))" if n else "no half cycles"))
+        coarse, t0, th0 = _peaks_deg(model, controller, duration, **{"sim.physics_hz": f"{hz:g}"})
+        fine, t1, th1 = _peaks_deg(model, controller, duration, **{"sim.physics_hz": f"{CONVERGENCE_FACTOR * hz:g}"})
+        rows.append(_amplitude_row(f"convergence.{model}", coarse, fine,
+                                   f"{controller}, {duration:g} s at {hz:g} vs {CONVERGENCE_FACTOR * hz:g} Hz"))
         plots.append(Plot(f"convergence.{model}: swing angle", "time (s)", "deg", [
             Curve(f"{hz:g} Hz", t0, th0), Curve(f"{CONVERGENCE_FACTOR * hz:g} Hz", t1, th1, reference=True)]))
+    return CheckResult(rows, plots)
+
+
+def check_solver(quick: bool) -> CheckResult:
+    """Half-cycle amplitudes at the default solver iterations vs a strict solver (same rate), every rider."""
+    duration = CONVERGENCE_S / 2 if quick else CONVERGENCE_S
+    rows, plots = [], []
+    strict = {"sim.solver_iterations": f"{SOLVER_STRICT_ITERATIONS}", "sim.solver_residual": f"{SOLVER_STRICT_RESIDUAL:g}"}
+    for model, controller in CONVERGENCE_CASES.items():
+        its = load_params(model).sim.solver_iterations
+        coarse, t0, th0 = _peaks_deg(model, controller, duration)
+        fine, t1, th1 = _peaks_deg(model, controller, duration, **strict)
+        rows.append(_amplitude_row(f"solver.{model}", coarse, fine,
+                                   f"{controller}, {duration:g} s, {its} vs {SOLVER_STRICT_ITERATIONS} solver "
+                                   f"iterations (residual {SOLVER_STRICT_RESIDUAL:g})"))
+        plots.append(Plot(f"solver.{model}: swing angle", "time (s)", "deg", [
+            Curve(f"{its} iterations", t0, th0),
+            Curve(f"{SOLVER_STRICT_ITERATIONS} iterations", t1, th1, reference=True)]))
     return CheckResult(rows, plots)
 
 
