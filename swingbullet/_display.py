@@ -8,8 +8,14 @@ import sys
 from .errors import UserError
 
 
-def check_display() -> None:
-    """UserError naming the alternatives when no display is available for a PyBullet window."""
+NO_DISPLAY_FIX = ("run without --gui and add --gif for an animation, or start under a virtual display "
+                  "(xvfb-run swingbullet ...)")
+
+
+def check_display(what: str = "--gui", fix: str = NO_DISPLAY_FIX) -> None:
+    """UserError naming the alternatives when no display is available for a PyBullet window.
+
+    ``what``: the option that asked for the window; ``fix``: what to do instead.
+    """
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise UserError("--gui needs a display, and there is none (DISPLAY is not set): run without --gui and "
-                        "add --gif for an animation, or start under a virtual display (xvfb-run swingbullet ...)")
+        raise UserError(f"{what} needs a display, and there is none (DISPLAY is not set): {fix}")

@@ -214,3 +214,50 @@ def test_phase_observation():
         _make("standing", phase_obs="yes")
     env.close()
     raw.close()
+
+
+def test_human_render_without_a_display_is_one_user_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(UserError, match=r"render_mode='human' needs a display.*rgb_array"):
+        gymnasium.make(ENV_IDS["pendulum"], episode_s=1.0, render_mode="human")
+
+
+HUMAN_SCRIPT = """
+import json, sys, time
+import numpy as np
+import gymnasium
+import swingbullet.envs
+from swingbullet.envs import ENV_IDS
+env = gymnasium.make(ENV_IDS["seated"], episode_s=1.0, render_mode=sys.argv[1])
+obs, _ = env.reset(seed=3)
+start, rows, done = time.monotonic(), [obs.tolist()], False
+while not done:
+    obs, r, term, trunc, _ = env.step(np.full(env.action_space.shape, 0.7, dtype=np.float32))
+    rows.append(obs.tolist())
+    done = term or trunc
+env.close()
+open(sys.argv[2], "w").write(json.dumps({"wall": time.monotonic() - start, "obs": rows}))
+"""
+
+
+def test_human_render_opens_the_window_and_keeps_the_physics(tmp_path):
+    """render_mode='human' runs in PyBullet's window (under Xvfb), paced to real time, with the same
+    observations as the headless env."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from xvfb_helpers import INSTALL_HINT, missing_tools, virtual_display
+    assert not missing_tools(("Xvfb",)), INSTALL_HINT
+    runs = {}
+    with virtual_display() as display:
+        for mode in ("human", "rgb_array"):
+            env = dict(os.environ, DISPLAY=display)
+            result = tmp_path / f"{mode}.json"  # PyBullet's window writes its own lines to stdout
+            out = subprocess.run([sys.executable, "-c", HUMAN_SCRIPT, mode, str(result)], env=env,
+                                 capture_output=True, text=True, timeout=300)
+            assert out.returncode == 0, out.stderr[-2000:]
+            runs[mode] = json.loads(result.read_text())
+    assert np.array_equal(np.array(runs["human"]["obs"]), np.array(runs["rgb_array"]["obs"]))
+    assert runs["human"]["wall"] >= 0.95  # a 1 s episode shown in real time takes at least 1 s

@@ -282,6 +282,19 @@ def test_evolve_config_says_what_the_path_is(what, match, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("what,match", [
+    ("devnull", "is not a regular file"),
+    ("directory", "is a directory"),
+    ("missing", "not found"),
+])
+def test_simulate_config_says_what_the_path_is(what, match, tmp_path, capsys):
+    path = {"devnull": Path("/dev/null"), "directory": tmp_path, "missing": tmp_path / "nosuch.toml"}[what]
+    out = tmp_path / "sim"
+    one_line_failure(capsys, ["simulate", "--model", "pendulum", "--config", str(path), "--duration", "1",
+                              "--out", str(out)], match=match)
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("only", ["", ",", "period_10,", " "])
 def test_validate_only_refuses_an_empty_name(only, monkeypatch, capsys):
     from swingbullet.commands import validate

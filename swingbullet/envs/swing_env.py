@@ -42,6 +42,7 @@ last step may hold the action for fewer than ``k`` control steps.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import gymnasium as gym
@@ -86,10 +87,11 @@ class SwingEnv(gym.Env):
             form (default: 0.25 s worth); ignored for streaming presets (every step).
         action_repeat: control steps each env action is held for (frame skip; 1: every step).
         phase_obs: append the swing's phase (``phase_cos``, ``phase_sin``) to the observation.
-        render_mode: None | "rgb_array" (320x240 TinyRenderer frames, the GIF camera).
+        render_mode: None | "rgb_array" (320x240 TinyRenderer frames, the GIF camera) | "human"
+            (PyBullet's window, the ``--gui`` side view, paced to real time; needs a display).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 15}
 
     def __init__(self, model: str = "seated", params: dict[str, Any] | None = None, config: str | None = None,
                  episode_s: float | None = None, theta0_deg: float | None = None, theta0_noise_deg: float = 0.0,
@@ -114,14 +116,22 @@ class SwingEnv(gym.Env):
                             f"got {action_repeat!r}")
         self.action_repeat = action_repeat
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UserError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+            raise UserError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        if render_mode == "human":
+            from .._display import check_display
+            check_display("render_mode='human'", "use render_mode='rgb_array' for frames, or run under a virtual "
+                          "display (xvfb-run python ...)")
         self.render_mode = render_mode
         overrides = dict(params or {})
         overrides.setdefault("sim.duration", self.episode_s)
         self.params = load_params(model, config=config, overrides=overrides)
         self.weights = FitnessWeights(**(weights or {}))
-        self.world = SwingWorld(self.params)
+        self.world = SwingWorld(self.params, gui=render_mode == "human")
         w = self.world
+        self._wall0 = None  # human mode: monotonic clock (s) at the episode's first step
+        if render_mode == "human":
+            from ..gui import setup_window
+            setup_window(w, f"{model} / gymnasium", keyboard=False)
         self.world.reset(math.radians(self.theta0_deg))
         self.world.save()
         self.max_steps = int(round(self.episode_s / w.control_dt))  # control steps
@@ -231,6 +241,8 @@ class SwingEnv(gym.Env):
         self._terms = dict(res.terms) if res is not None else {}
         self._fitness = res.total if res is not None else 0.0
         self._return = 0.0
+        if self.render_mode == "human":
+            self.render()
         return self._clip(obs), self._info(self._fitness, {})
 
     def step(self, action: Any):
@@ -249,6 +261,8 @@ class SwingEnv(gym.Env):
         step_terms = {k: v - prev_terms.get(k, 0.0) for k, v in self._terms.items()}
         obs = self.world.observation()
         truncated = not terminated and self._k == self.max_steps
+        if self.render_mode == "human":
+            self.render()
         return self._clip(obs), reward, terminated, truncated, self._info(self._fitness, step_terms)
 
     def _control_step(self, action: Any):
@@ -278,6 +292,14 @@ class SwingEnv(gym.Env):
         return self._obs(obs)
 
     def render(self):
+        if self.render_mode == "human":  # the window shows the world live: only keep to real time
+            now = time.monotonic()
+            if self._wall0 is None or self._k == 0:
+                self._wall0 = now - self._k * self.world.control_dt
+            ahead = self._k * self.world.control_dt - (now - self._wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            return None
         if self.render_mode != "rgb_array":
             return None
         from ..render import GifRecorder
