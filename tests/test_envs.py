@@ -28,7 +28,7 @@ def test_check_env_clean(model, action_type):
     env = gymnasium.make(ENV_IDS[model], episode_s=1.0, action_type=action_type, render_mode="rgb_array")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_env(env.unwrapped)
+        check_env(env.unwrapped, skip_render_check=True)  # it would open every render mode; "human" needs a display
     assert [str(w.message) for w in caught] == []
     env.reset(seed=0)
     frame = env.render()
@@ -207,7 +207,7 @@ def test_phase_observation():
         other = _make(model, episode_s=1.0, phase_obs=True)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            check_env(other)
+            check_env(other, skip_render_check=True)
         assert [str(w.message) for w in caught] == [], model
         other.close()
     with pytest.raises(UserError, match="phase_obs must be true or false"):
