@@ -324,3 +324,20 @@ def test_train_writes_nothing_in_the_temp_dir(tmp_path, monkeypatch, algo):
     assert main(["train", "--out", str(out), "--resume", "--steps", "360"]) == 0
     assert json.loads((out / "run.json").read_text())["steps_done"] == 360
     assert sorted(p.name for p in tmp.iterdir()) == []
+
+
+def test_short_ppo_run_records_its_rollout_and_can_be_extended(tmp_path, capsys):
+    """PPO trains whole rollouts: --steps 256 with 1024-step rollouts trains 1024 steps, says so, and run.json
+    records 1024; the finished run has a checkpoint, so --resume --steps 2048 continues from it, not from 0."""
+    run = tmp_path / "run"
+    assert main(["train", "--algo", "ppo", "--model", "pendulum", "--episode", "1", "--steps", "256",
+                 "--out", str(run)]) == 0
+    assert "whole rollouts of 1024 steps: 256 more steps asked for, 1024 will be trained" in capsys.readouterr().err
+    doc = json.loads((run / "run.json").read_text())
+    assert doc["steps_done"] == doc["last"]["steps"] == 1024
+    assert [p.name for p in (run / "checkpoints").glob("step_*.json")] == ["step_0000001024.json"]
+    assert main(["train", "--out", str(run), "--resume", "--steps", "2048"]) == 0
+    err = capsys.readouterr().err
+    assert "no checkpoint yet" not in err and "fell mid-episode" in err  # 1024 is not a whole number of episodes
+    assert json.loads((run / "run.json").read_text())["steps_done"] == 2048
+    assert main(["train", "--out", str(run), "--resume", "--steps", "1500"]) == 2  # below the 2048 trained

@@ -235,7 +235,8 @@ class Trainer:
         self._write_run(complete=False)
 
     # ----------------------------------------------------------------- run
-    def _write_run(self, complete: bool, last: dict[str, Any] | None = None) -> None:
+    def _write_run(self, complete: bool, last: dict[str, Any] | None = None, steps_done: int | None = None) -> None:
+        """run.json; ``steps_done``: steps trained (default: the newest checkpoint's)."""
         import stable_baselines3
         import torch
         from .. import __version__
@@ -248,7 +249,7 @@ class Trainer:
                "control_dt_s": env.world.control_dt, "action_repeat": env.action_repeat,
                "decision_dt_s": env.world.control_dt * env.action_repeat,
                "parameters": env.params.as_dict(), "weights": env.weights.__dict__,
-               "steps_done": self.last_ckpt if not complete else self.cfg.steps, "episodes": self.episodes,
+               "steps_done": self.last_ckpt if steps_done is None else steps_done, "episodes": self.episodes,
                "best": self.best if math.isfinite(self.best["return"]) else None, "last": last,
                "complete": complete, "wall_s": self.wall(), "checkpoints": dict(sorted(self.ckpt_hashes.items())),
                "versions": {"swingbullet": __version__, "stable_baselines3": stable_baselines3.__version__,
@@ -277,18 +278,33 @@ class Trainer:
             model = self._restore(venv, load, build_new) if resume else self._build(build_new)
             remaining = cfg.steps - model.num_timesteps
             if remaining > 0:
+                self._warn_rollout_rounding(remaining)
                 model.learn(total_timesteps=remaining, callback=_RunCallback.make(self),
                             reset_num_timesteps=not resume)
+            if model.num_timesteps > self.last_ckpt and (self._boundary or self.last_ckpt == 0):
+                # so --resume --steps MORE extends a finished run: exactly from an episode boundary; from
+                # mid-episode (warned on resume) only when the run has no checkpoint at all
+                self.checkpoint(model, model.num_timesteps, boundary=self._boundary)
             last = self.evaluate(model, model.num_timesteps)
             self._save(model, self.out / "last.zip")
             last = {"steps": model.num_timesteps, **{k: v for k, v in last.items() if k != "terms"}}
-            self._write_run(complete=True, last=last)
+            self._write_run(complete=True, last=last, steps_done=model.num_timesteps)
             from .plots import plot_learning
             plot_learning(self.out)
         finally:
             venv.close()
             self.eval_env.close()
         return {"best": self.best, "last": last, "episodes": self.episodes, "out": str(self.out)}
+
+    def _warn_rollout_rounding(self, remaining: int) -> None:
+        """PPO collects whole rollouts: say so when the steps asked for end inside one."""
+        if self.cfg.algo != "ppo":
+            return
+        rollout = max(8, int(self.cfg.hyperparameters()["n_steps"]) // self.cfg.workers) * self.cfg.workers
+        if remaining % rollout:
+            trained = -(-remaining // rollout) * rollout
+            log.warning("PPO trains whole rollouts of %d steps: %d more steps asked for, %d will be trained "
+                        "(run.json records the steps trained)", rollout, remaining, trained)
 
     def _check_rollouts(self) -> None:
         """Warn when PPO's rollouts do not end episodes: its checkpoints then fall mid-episode."""
