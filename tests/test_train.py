@@ -59,13 +59,14 @@ def test_dqn_resume_continues_exactly(dqn_run, tmp_path):
 
 def test_ppo_resume_continues_exactly(tmp_path):
     """PPO rollouts of a whole number of episodes (n_steps 240, 120-step episodes): every rollout starts an
-    episode, so the checkpoint (step 1200) is at a boundary and the resumed run gives the uninterrupted rows."""
+    episode, so the finished run's last checkpoint (step 1440) is at a boundary and the run extended from it
+    gives the uninterrupted run's rows."""
     cfg = tmp_path / "ppo.toml"
     cfg.write_text("[algo]\nn_steps = 240\nbatch_size = 60\n")
     run, ref = tmp_path / "run", tmp_path / "ref"
     assert main(["train", "--algo", "ppo", "--config", str(cfg), *QUICK[:-1], "1440", "--out", str(run)]) == 0
     state = json.loads(sorted((run / "checkpoints").glob("step_*.json"))[-1].read_text())
-    assert state["steps"] == 1200 and state["boundary"]
+    assert state["steps"] == 1440 and state["boundary"]
     assert main(["train", "--out", str(run), "--resume", "--steps", "2400"]) == 0
     assert main(["train", "--algo", "ppo", "--config", str(cfg), *QUICK[:-1], "2400", "--out", str(ref)]) == 0
     drop = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731

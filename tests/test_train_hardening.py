@@ -27,10 +27,10 @@ def _one_line(capsys) -> str:
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    """A finished run too short for a checkpoint (checkpoints come every 10 episodes)."""
+    """A finished run shorter than the checkpoint interval (10 episodes): its one checkpoint is its last step."""
     out = tmp_path_factory.mktemp("rl") / "short"
     assert main(["train", *QUICK, "--steps", "600", "--out", str(out)]) == 0
-    assert not list(out.glob("checkpoints/step_*.json"))
+    assert [p.name for p in out.glob("checkpoints/step_*.json")] == ["step_0000000600.json"]
     return out
 
 
@@ -41,14 +41,21 @@ def test_resume_below_the_steps_done_is_refused(short_run, capsys):
     assert ((short_run / "learning.csv").read_bytes(), (short_run / "run.json").read_bytes()) == before
 
 
-def test_run_without_a_checkpoint_resumes_from_the_start(short_run, tmp_path):
-    """Extending a run that never checkpointed gives the uninterrupted longer run (as evolve restarts)."""
+@pytest.mark.parametrize("with_checkpoint", [False, True])
+def test_extended_run_is_the_uninterrupted_longer_run(short_run, tmp_path, with_checkpoint, capsys):
+    """Extending a finished run gives the uninterrupted longer run: from its last checkpoint, or, without
+    one (killed before its first), from the start (as evolve restarts)."""
+    import shutil
     ext = tmp_path / "ext"
-    ext.mkdir()
-    for f in short_run.iterdir():
-        if f.is_file():
-            (ext / f.name).write_bytes(f.read_bytes())
+    if with_checkpoint:
+        shutil.copytree(short_run, ext)
+    else:
+        ext.mkdir()
+        for f in short_run.iterdir():
+            if f.is_file():
+                (ext / f.name).write_bytes(f.read_bytes())
     assert main(["train", "--out", str(ext), "--resume", "--steps", "900"]) == 0
+    assert ("no checkpoint yet" in capsys.readouterr().err) != with_checkpoint
     ref = tmp_path / "ref"
     assert main(["train", *QUICK, "--steps", "900", "--out", str(ref)]) == 0
     assert _rows(ext / "learning.csv") == _rows(ref / "learning.csv")

@@ -358,6 +358,8 @@ class Trainer:
         _set_rng_state(state["rng"])
         model.action_space.np_random.bit_generator.state = state["action_space_rng"]
         self.episodes, self.best = state["episodes"], state["best"]
+        if self.best.get("return") is None:  # no evaluation before the checkpoint: -inf was written as null
+            self.best = {"return": -math.inf}
         self.last_eval = state["last_eval"]
         self.last_ckpt = state["steps"]
         self.wall_offset = state["wall_s"]
