@@ -201,3 +201,17 @@ def test_length_changes_replayed_count_the_first_move(done, capsys):
     assert "changes in the replayed episode" in out and "the move from the start posture is not in it" in out
     table = (done / "table.md").read_text()
     assert "| per seed |" in table and "first one from the start posture" in table
+
+
+def test_cost_csv_records_each_run(done):
+    """cost.csv: one row per run with its wall and CPU seconds (this process and its reaped workers)."""
+    from swingbullet.sweep.run import COST_COLUMNS, cost_summary
+    rows = list(csv.DictReader(open(done / "cost.csv")))
+    assert tuple(rows[0]) == COST_COLUMNS and len(rows) == 8
+    assert {(r["cell"], r["seed"]) for r in rows} == {(p.parent.name, p.name.split("-")[1])
+                                                     for p in (done / "runs").glob("*/seed-*")}
+    for r in rows:
+        assert float(r["wall_s"]) > 0 and float(r["cpu_s"]) >= float(r["cpu_s_main"]) > 0
+        assert r["resumed"] == "no" and r["where"] == "local"
+    total = cost_summary(done / "cost.csv")
+    assert total["runs"] == 8 and total["cpu_s"] == pytest.approx(sum(float(r["cpu_s"]) for r in rows), abs=0.5)

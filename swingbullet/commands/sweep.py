@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -126,5 +127,11 @@ def run(args: argparse.Namespace) -> int:
     summary = write_summary(plan, preset, reach)
     log.info("sweep: %d runs run, %d already finished; %s", counts["done"], counts["skipped"],
              f"table {plan.out / 'table.md'}")
+    from ..sweep.run import cost_summary
+    cost = cost_summary(plan.out / "cost.csv")
+    if cost["runs"]:
+        log.info("cost.csv: %d runs (or resumed parts) took %.0f CPU s (%.0f CPU s per core on %d cores) and "
+                 "%.0f s of wall time", cost["runs"], cost["cpu_s"], cost["cpu_s"] / (os.cpu_count() or 1),
+                 os.cpu_count() or 1, cost["wall_s"])
     sys.stdout.write(summary["table"])
     return 0

@@ -5,6 +5,8 @@ Layout of ``DIR``::
     sweep.json                      what the sweep is (config text, grid, fixed overrides, seeds, generations)
     runs/<cell>/seed-<seed>/        one evolve run directory per cell and seed (inspect / replay / compare it)
     sweep.csv, table.md, sweep.png  the summary (:mod:`.summary`), rewritten after every run
+    cost.csv                        what each run cost: wall and CPU seconds (:func:`run_cost`), one row per run
+                                    (or resumed part of one) this machine ran
 
 A finished run (its last checkpoint is for generation ``generations``) is
 skipped; a run killed part-way resumes from its last checkpoint (the runner's
@@ -15,6 +17,8 @@ from __future__ import annotations
 
 import json
 import logging
+import os
+import resource
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -120,8 +124,51 @@ def run_sweep(plan: SweepPlan, workers: int | None, cluster: str | None, resume:
                 opts = RunOptions(out=rd, seed=seed, workers=workers, cluster=cluster, resume=again,
                                   command=plan.command + [f"# cell {cell.label}, seed {seed}"])
                 log.info("sweep run %d/%d: %s, seed %d%s", k, total, cell.label, seed, " (resumed)" if again else "")
+                before = run_cost()
                 evolve(None if again else rc, opts, generations=plan.generations)
+                _log_cost(plan.out / "cost.csv", cell.name, seed, again, before, run_cost(), cluster is not None)
                 done += 1
                 if after_run:
                     after_run()
     return {"done": done, "skipped": skipped}
+
+
+COST_COLUMNS = ("cell", "seed", "resumed", "wall_s", "cpu_s", "cpu_s_main", "where")
+
+
+def run_cost() -> tuple[float, float, float]:
+    """(wall s, CPU s of this process and its reaped children, CPU s of this process alone) so far.
+
+    A run's process-pool workers are reaped when its evaluator closes at the run's end, so the difference
+    across one run is its whole CPU time, workers included (``--workers K``). Dask workers are other
+    processes: on a cluster only this process's share is counted (``where`` says so).
+    """
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    mine = own.ru_utime + own.ru_stime
+    return time.monotonic(), mine + kids.ru_utime + kids.ru_stime, mine
+
+
+def _log_cost(path: Path, cell: str, seed: int, resumed: bool, before: tuple[float, float, float],
+              after: tuple[float, float, float], cluster: bool) -> None:
+    """Append one run's row to cost.csv (appended with a flush, not rewritten: it is a log, not a result)."""
+    new = not path.is_file()
+    row = [cell, str(seed), "yes" if resumed else "no", f"{after[0] - before[0]:.1f}", f"{after[1] - before[1]:.1f}",
+           f"{after[2] - before[2]:.1f}", "cluster (this process only)" if cluster else "local"]
+    with open(path, "a") as fh:
+        if new:
+            fh.write(",".join(COST_COLUMNS) + "\n")
+        fh.write(",".join(row) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def cost_summary(path: Path) -> dict[str, float]:
+    """Totals of cost.csv: runs (rows), wall_s, cpu_s (empty totals if there is none yet)."""
+    import csv
+    if not path.is_file():
+        return {"runs": 0, "wall_s": 0.0, "cpu_s": 0.0}
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return {"runs": len(rows), "wall_s": sum(float(r["wall_s"]) for r in rows),
+            "cpu_s": sum(float(r["cpu_s"]) for r in rows)}
