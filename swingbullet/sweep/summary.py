@@ -169,24 +169,29 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(10.5, 5))
     n_cells = len(plan.cells)
+    last = _final(rows, plan.generations)
     for i, (c, _, _) in enumerate(plan.cells):
+        done = {s for (name, s) in last if name == c.name}  # finished runs only, once there are any
         by_gen: dict[int, list[float]] = {}
         for r in rows:
-            if r["cell"] == c.name:
+            if r["cell"] == c.name and (not done or r["seed"] in done):
                 by_gen.setdefault(r["generation"], []).append(r["best_so_far"])
         if not by_gen:
             continue
+        n_seeds = len(done) if done else len({r["seed"] for r in rows if r["cell"] == c.name})
         g = sorted(by_gen)
         m = np.array([np.mean(by_gen[k]) for k in g])
         se = np.array([np.std(by_gen[k], ddof=1) / math.sqrt(len(by_gen[k])) if len(by_gen[k]) > 1 else 0.0
                        for k in g])
         dodge = 0.25 * (i - (n_cells - 1) / 2) / max(n_cells, 1)  # generations apart, so equal cells stay visible
-        ax.errorbar(np.array(g) + 1 + dodge, m, yerr=se, capsize=2, marker="o", ms=3, label=c.label)
+        ax.errorbar(np.array(g) + 1 + dodge, m, yerr=se, capsize=2, marker="o", ms=3,
+                    label=f"{c.label} (n={n_seeds}{'' if done else ', unfinished'})")
     from matplotlib.ticker import MaxNLocator
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (1 = the random start)")
     ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
-    ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, {len(plan.seeds)} seed{'s' if len(plan.seeds) != 1 else ''} per cell")
+    ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, seeds {plan.seeds[0]}-{plan.seeds[-1]}: each cell's "
+                 f"finished runs (n in the legend)")
     # beside the axes, so the cells' lines (which converge toward the same ceiling) are never covered
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="cell")
     fig.tight_layout()
