@@ -111,7 +111,7 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
     from .world import SwingWorld
     from .urdf_check import check_urdf
     p = _world_params(model, config, params, duration, theta0)
-    check_urdf(urdf)
+    check_urdf(urdf, p)
     if controller == "keyboard" and not gui:
         raise UserError("the keyboard controller needs the GUI window: add --gui (API: gui=True)")
     todo = _clips(video, clips)
@@ -154,7 +154,7 @@ def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: f
     genome = run if isinstance(run, Genome) else load_genome(run.path if isinstance(run, Run) else run)
     p = _world_params(genome.doc["model"], None, params, duration, theta0, base=rp.genome_overrides(genome))
     from .urdf_check import check_urdf
-    check_urdf(urdf)
+    check_urdf(urdf, p)
     todo = _clips(video, clips)
     if gui:
         from ._display import check_display

@@ -101,8 +101,12 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(message)s", stream=sys.stderr, force=True)
+    real_stdout = sys.stdout
+    sys.stdout = _NamedStdout(real_stdout)
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # what is still buffered fails here (a full disk), not unreported at exit
+        return code
     except BrokenPipeError:
         if _stdout_closed():  # e.g. `swingbullet params | head -1`: the reader left; end quietly, as cat does
             return 141  # 128 + SIGPIPE, the shell's code for a pipe closed by its reader
@@ -118,6 +122,35 @@ def main(argv: list[str] | None = None) -> int:
         message, code = describe_error(exc)
         print(f"swingbullet: error: {message}", file=sys.stderr)
         return code
+    finally:
+        sys.stdout = real_stdout
+
+
+class _NamedStdout:
+    """``sys.stdout`` while a command runs: a failed write names standard output (``> /dev/full``)."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+
+    def _named(self, exc: OSError) -> OSError:
+        if not exc.filename:
+            exc.filename = "standard output"
+        return exc
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise self._named(exc)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except OSError as exc:
+            raise self._named(exc)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
 
 
 def _stdout_closed() -> bool:
@@ -135,8 +168,13 @@ def _stdout_closed() -> bool:
     return True
 
 
+_LONGEST_WORD = 200  # characters of one word of an error message; a longer one (a 100 KB --param value) is cut
+
+
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    """``text`` on one line, each overlong word cut to its start and its length."""
+    return " ".join(w if len(w) <= _LONGEST_WORD else f"{w[:60]}...({len(w)} characters)"
+                    for w in str(text).split())
 
 
 def describe_error(exc: BaseException) -> tuple[str, int]:

@@ -18,6 +18,13 @@ log = logging.getLogger(__name__)
 
 _FLOAT_BYTES = 8
 _MEMORY_FRACTION = 0.5  # an episode may record into at most this share of the machine's memory
+_BODY_M = 2.0  # m: more than a rider's height, so a COM this far beyond twice the swing's reach is a runaway
+
+
+def runaway_radius(world: SwingWorld) -> float:
+    """COM radius beyond which an episode is a blow-up, m: twice the swing's reach plus a body height
+    (a joint that ran past any stop, e.g. a --urdf length limit of 1e30 m, carries the bob away)."""
+    return 2.0 * world.rider.reach(world.params) + _BODY_M
 
 
 def recording_bytes(n_steps: int, n_joints: int) -> int:
@@ -92,8 +99,8 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     Records every control step. ``energy=False`` skips the (costly) energy and
     COM read-outs, for evolution runs that only need angles and work; ``com``
     (default: as ``energy``) records the COM radius on its own (the standing
-    rider's effort needs it, not the energy). A blow-up
-    (or the controller raising EpisodeStopped: ``q`` in the GUI) ends the episode early: the
+    rider's effort needs it, not the energy). A blow-up (non-finite rates, the hand loop coming apart,
+    a recorded COM beyond :func:`runaway_radius`) (or the controller raising EpisodeStopped: ``q`` in the GUI) ends the episode early: the
     recording keeps every step up to it and its ``status`` says what happened.
     """
     n = check_episode_size(world, duration)
@@ -121,6 +128,7 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
     # per-step results collected in lists, written into the arrays once at the end (same values)
     ts, acts, steps, targets, dworks = [], [], [], [], []
     com = energy if com is None else com
+    far = runaway_radius(world)
     for k in range(n + 1):
         ts.append(world.time - t0)
         ob[k] = obs
@@ -128,6 +136,12 @@ def run_episode(world: SwingWorld, controller: Controller, duration: float,
             en[k] = world.energy()
         if com:
             com_r[k] = world.com_radius()
+            if not com_r[k] <= far:  # also True for NaN
+                status = f"blowup: centre of mass {com_r[k]:.3g} m from the pivot at t = {ts[k]:.3f} s " \
+                         f"(the swing reaches {world.rider.reach(world.params):g} m)"
+                log.warning("simulation stopped early: %s", status[len("blowup: "):])
+                last = k
+                break
         if gap.size:
             gap[k] = world.hand_gap()
         if k == n:

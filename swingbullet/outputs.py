@@ -16,29 +16,43 @@ from .energy_budget import energy_budget
 from .inspection.phase_amplitude import phase_vs_amplitude
 from .pump_metrics import posture_switches, pumping_metrics
 from .recording import Recording, summary
-from .rundir import check_writable, finite_or_null, remove_temporaries, write_json_atomic, write_with
+from .rundir import DirLock, check_writable, finite_or_null, remove_temporaries, write_json_atomic, write_with
 from .errors import UserError
 
 log = logging.getLogger(__name__)
 
 EPISODE_FILES = ("trajectory.csv", "summary.json", "angle.png", "energy.png", "animation.gif")
+REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png", "pump_phase_amplitude.png")
+COMPARE_FILES = ("compare.csv", "compare.json", "amplitude.png", "fitness.png")
+MODEL_FILES = ("trajectory.csv", "summary.json", "angle_velocity.png", "energy.png", "drive_overlay.png", "power.png")
+# the results each command writes (its --out); one command's files never mix into another's
+RESULT_FILES = {"simulate": EPISODE_FILES, "replay": EPISODE_FILES + REPLAY_FILES, "compare": COMPARE_FILES,
+                "model": MODEL_FILES}
 # files that make a directory another command's run (evolve, train, sweep, pareto, reproduce)
 RUN_MARKERS = ("run.json", "stats.csv", "checkpoints", "learning.csv", "sweep.csv", "pareto.csv", "report.md")
 
 
-def refuse_foreign(out: str | Path, markers: tuple[str, ...], what: str) -> None:
+def refuse_foreign(out: str | Path, markers: tuple[str, ...], what: str, flag: str = "--out") -> None:
     """UserError if ``out`` holds any of ``markers`` (files of ``what``): one command's files never mix into another's."""
     present = [f for f in markers if (Path(out) / f).exists()]
     if present:
-        raise UserError(f"--out {out} holds {what} ({', '.join(present[:3])}): this command's files would mix "
+        raise UserError(f"{flag} {out} holds {what} ({', '.join(present[:3])}): this command's files would mix "
                         f"into it; give another directory")
 
 
+def foreign_results(files: tuple[str, ...]) -> tuple[str, ...]:
+    """The files of :data:`RESULT_FILES` that a command writing ``files`` does not write (another's results)."""
+    mine = set(files)
+    return tuple(dict.fromkeys(f for fs in RESULT_FILES.values() for f in fs if f not in mine))
+
+
 def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] = EPISODE_FILES) -> None:
-    """Before any work: ``out`` must be writable and hold no results (unless ``overwrite``)."""
+    """Before any work: ``out`` must be writable, hold no other command's files, and none of ``files``
+    (unless ``overwrite``)."""
     out = Path(out)
     check_writable(out)
     refuse_foreign(out, RUN_MARKERS, "another command's run")
+    refuse_foreign(out, foreign_results(files), "another command's results")
     present = [f for f in files if (out / f).exists()]
     if present and not overwrite:
         raise UserError(f"--out {out} already holds results ({', '.join(present)}): add --overwrite to "
@@ -46,13 +60,18 @@ def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] =
 
 
 @contextmanager
-def results_dir(out: str | Path) -> Iterator[Path]:
-    """Create ``out`` for writing; on failure remove what this left behind (the whole dir if it made it)."""
+def results_dir(out: str | Path, lock: bool = False) -> Iterator[Path]:
+    """Create ``out`` for writing; on failure remove what this left behind (the whole dir if it made it).
+
+    ``lock``: hold ``out``'s :class:`~swingbullet.rundir.DirLock` (evolve's) while inside, so a second
+    process writing there gets one "in use" line (UserError) before it runs anything.
+    """
     out = Path(out)
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
-    remove_temporaries(out, recursive=False)
+    held = DirLock(out).acquire() if lock else None  # refused: the other process owns out; leave it alone
     try:
+        remove_temporaries(out, recursive=False)
         yield out
     except BaseException:
         if created:
@@ -60,6 +79,9 @@ def results_dir(out: str | Path) -> Iterator[Path]:
         else:
             remove_temporaries(out, recursive=False)
         raise
+    finally:
+        if held is not None:
+            held.release()
 
 
 def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None = None,
@@ -133,4 +155,5 @@ def log_budget(summ: dict[str, Any]) -> None:
                  pva["kind"], pva["slope_deg_per_deg"], len(pva["points"]))
 
 
-__all__ = ["EPISODE_FILES", "check_results_dir", "log_budget", "results_dir", "write_episode", "write_json_atomic"]
+__all__ = ["COMPARE_FILES", "EPISODE_FILES", "MODEL_FILES", "REPLAY_FILES", "RESULT_FILES", "check_results_dir",
+           "foreign_results", "refuse_foreign", "log_budget", "results_dir", "write_episode", "write_json_atomic"]

@@ -45,8 +45,10 @@ def write_atomic(path: str | Path, data: bytes | str) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and not exc.filename:  # a full disk: name the file being written
+            exc.filename = str(path)
         raise
 
 
@@ -59,8 +61,10 @@ def write_with(path: str | Path, writer) -> None:
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and not exc.filename:  # a full disk: name the file being written
+            exc.filename = str(path)
         raise
 
 
@@ -130,6 +134,9 @@ def check_writable(path: str | Path, flag: str = "--out") -> None:
     existing ancestor when it does not exist yet, and removes it again.
     """
     p = Path(path)
+    if p.is_symlink() and not p.exists():
+        raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist: give an existing "
+                        f"directory or a new name, or remove the link")
     if p.exists() and not p.is_dir():
         raise UserError(f"{flag} {p} is a file, not a directory: give a directory")
     probe_dir = p

@@ -3,7 +3,10 @@
 The same rules as the parameters (:mod:`swingbullet.params`): every number finite,
 masses in [0, :data:`~swingbullet.params.MAX_MASS_KG`] kg (0 is PyBullet's fixed
 base), inertia diagonals in [0, :data:`MAX_INERTIA`] kg m^2, and a joint's
-``<limit lower upper>`` in order. Each failure is one
+``<limit lower upper>`` in order and in range (a prismatic joint within
++-:data:`~swingbullet.params.MAX_LENGTH_M` m, a revolute one within
++-:data:`MAX_ANGLE_RAD`). Given the parameters, every joint of the model's own URDF
+that the file has must have the same type (a fixed length joint cannot pump). Each failure is one
 :class:`~swingbullet.errors.UserError` line naming the file, the link or joint and
 the value.
 """
@@ -13,20 +16,36 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import UserError
 from .params import MAX_LENGTH_M, MAX_MASS_KG
 
+if TYPE_CHECKING:
+    from .params import Params
+
 MAX_INERTIA = MAX_MASS_KG * MAX_LENGTH_M ** 2  # kg m^2: the heaviest mass at the longest length
+MAX_ANGLE_RAD = 2 * math.pi  # rad: a revolute joint's stops lie within one turn either way
+MAX_URDF_BYTES = 16 << 20  # a swingbullet URDF is a few KiB
 
 
-def check_urdf(path: str | Path | None) -> None:
-    """Refuse a missing, malformed or physically impossible URDF file; UserError with one line."""
+def check_urdf(path: str | Path | None, params: "Params | None" = None) -> None:
+    """Refuse a missing, malformed or physically impossible URDF file; UserError with one line.
+
+    ``params``: the parameters of the world it replaces; its joints must have the model's joint types.
+    """
     if path is None:
         return
     p = Path(path)
+    fix_path = "give the path of a URDF file (`swingbullet urdf` writes one)"
+    if not p.exists():
+        raise UserError(f"URDF file {p} not found: {fix_path}")
+    if p.is_dir():
+        raise UserError(f"URDF file {p} is a directory: {fix_path}")
     if not p.is_file():
-        raise UserError(f"URDF file {p} not found: give the path of a URDF file")
+        raise UserError(f"URDF file {p} is not a regular file (a device, pipe or socket): {fix_path}")
+    if p.stat().st_size > MAX_URDF_BYTES:
+        raise UserError(f"URDF file {p} is larger than {MAX_URDF_BYTES >> 20} MiB, not a swingbullet model: {fix_path}")
     try:
         root = ET.parse(p).getroot()
     except ET.ParseError as exc:
@@ -57,11 +76,31 @@ def check_urdf(path: str | Path | None) -> None:
                     raise UserError(f"URDF file {p}: link {name} has inertia {key} = {raw!r}; it must be in "
                                     f"[0, {MAX_INERTIA:g}] kg m^2; {fix}")
     for joint in root.iter("joint"):
+        kind = joint.get("type", "")
+        top, unit = (MAX_LENGTH_M, "m") if kind == "prismatic" else (MAX_ANGLE_RAD, "rad")
         for limit in joint.iter("limit"):
             lo, hi = limit.get("lower"), limit.get("upper")
             if lo is not None and hi is not None and _numeric(lo) and _numeric(hi) and float(lo) > float(hi):
                 raise UserError(f"URDF file {p}: joint {joint.get('name', '?')} has limit lower {lo} > "
                                 f"upper {hi}; {fix}")
+            for raw in (lo, hi):
+                if kind in ("prismatic", "revolute") and raw is not None and _numeric(raw) and abs(float(raw)) > top:
+                    raise UserError(f"URDF file {p}: {kind} joint {joint.get('name', '?')} has limit {raw}; its "
+                                    f"limits must be within +-{top:g} {unit}; {fix}")
+    if params is not None:
+        _check_joint_types(p, root, params, fix)
+
+
+def _check_joint_types(p: Path, root: ET.Element, params: "Params", fix: str) -> None:
+    """Every joint of the model's own URDF (built from ``params``) that the file has: the same type."""
+    from .riders import get_rider
+    model = ET.fromstring(get_rider(params.model).build(params).urdf)
+    theirs = {j.get("name"): j.get("type") for j in root.iter("joint")}
+    for joint in model.iter("joint"):
+        name, need = joint.get("name"), joint.get("type")
+        if name in theirs and theirs[name] != need:
+            raise UserError(f"URDF file {p}: joint {name} is {theirs[name]!r}, but the {params.model} model needs "
+                            f"a {need} joint there (it drives or swings on it); {fix}")
 
 
 def _numeric(text: str) -> bool:

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UserError
+from ..outputs import COMPARE_FILES
 from .inspect import add_trust_argument
 from .video_args import add_video_arguments, clips_from_args
 
@@ -36,7 +37,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-COMPARE_FILES = ("compare.csv", "compare.json", "amplitude.png", "fitness.png")
 
 
 def run(args: argparse.Namespace) -> int:

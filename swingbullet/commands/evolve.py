@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import shlex
 import sys
 from pathlib import Path
 
@@ -107,6 +108,6 @@ def run(args: argparse.Namespace) -> int:
     log.info("best fitness %.6g (generation %s, counting from 0 as stats.csv does): replayed, it swings to %.1f deg from %.1f deg (fitness counts up "
              "to %.0f deg) with %d pumps. Next: swingbullet inspect %s; swingbullet replay %s --out %s",
              summary["best_fitness"], summary["best_generation"], summary["best_replayed_deg"],
-             info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)), out, out,
-             Path(out) / "replay")
+             info.get("theta_init_deg", float("nan")), summary["amplitude_cap_deg"], int(info.get("pumps", 0)),
+             shlex.quote(str(out)), shlex.quote(str(out)), shlex.quote(str(Path(out) / "replay")))
     return 0

@@ -29,6 +29,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("path", metavar="PATH", help="best.json, a run directory of `swingbullet evolve`, or a "
                                                 "checkpoint / best.pkl (with --trust-pickle)")
     p.add_argument("--draw", metavar="FILE", help="draw the network to FILE.png, .svg or .pdf (matplotlib)")
+    p.add_argument("--overwrite", action="store_true", help="replace the --draw file if it exists")
     p.add_argument("--prune", action="store_true", help="drop hidden nodes that reach no output, and disabled "
                                                         "connections, from the table and the drawing")
     p.add_argument("--json", action="store_true", help="print the same information as JSON")
@@ -41,6 +42,9 @@ def run(args: argparse.Namespace) -> int:
     from ..inspection.genome_view import describe, format_table, graph_of
     from ..inspection.source import load_genome
 
+    if args.draw:  # before any work: an existing file is kept unless --overwrite
+        from ..rundir import check_file_writable
+        check_file_writable(args.draw, "--draw", args.overwrite)
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
     if genome.policy is not None:  # an RL run: no node graph to draw
         from ..errors import UserError

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..theory import MODELS, build_params, describe_params
-from ..outputs import check_results_dir, results_dir
+from ..outputs import MODEL_FILES, check_results_dir, results_dir
 from ..params import parse_override
 from ..rundir import write_json_atomic, write_with
 
@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.out:
         raise UserError("--out DIR is required: the directory for trajectory.csv and the plots")
     out = Path(args.out)
-    check_results_dir(out, args.overwrite, ("trajectory.csv", "summary.json"))
+    check_results_dir(out, args.overwrite, MODEL_FILES)
     overrides = dict(parse_override(text) for text in args.param)
     params = build_params(spec.params, overrides)
     log.debug("running %s", spec.name)

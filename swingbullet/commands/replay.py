@@ -18,13 +18,12 @@ from pathlib import Path
 
 from ..errors import UserError
 from .._display import check_display
-from ..outputs import EPISODE_FILES, check_results_dir, log_budget, results_dir, write_episode
+from ..outputs import EPISODE_FILES, REPLAY_FILES, check_results_dir, log_budget, results_dir, write_episode
 from .inspect import add_trust_argument
 from .video_args import add_video_arguments, clips_from_args
 from .simulate import add_world_arguments, check_urdf, params_from_args
 
 log = logging.getLogger(__name__)
-REPLAY_FILES = ("pump_phase.png", "pump_events.csv", "action_map.png", "amplitude.png", "pump_phase_amplitude.png")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -54,16 +53,17 @@ def run(args: argparse.Namespace) -> int:
 
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
     params = genome_params(args, genome)
-    check_urdf(args.urdf)
+    check_urdf(args.urdf, params)
     out = Path(args.out)
     check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
-    replay = api.replay(genome, params=params, gui=args.gui, urdf=args.urdf, progress=True, clips=clips,
-                        analyse=True)
-    analysis = rp_mod.analyse(replay)
-    with results_dir(out):
+    with results_dir(out, lock=True):  # one process at a time writes into out ("in use" for a second)
+        check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)  # again, under the lock
+        replay = api.replay(genome, params=params, gui=args.gui, urdf=args.urdf, progress=True, clips=clips,
+                            analyse=True)
+        analysis = rp_mod.analyse(replay)
         summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
         rp_mod.write_analysis(replay, out, analysis)
     amp = analysis["amplitude"]

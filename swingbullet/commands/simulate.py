@@ -117,15 +117,16 @@ def run(args: argparse.Namespace) -> int:
     from ..pump_metrics import channels_from_meta
 
     params = params_from_args(args)
-    check_urdf(args.urdf)
+    check_urdf(args.urdf, params)
     out = Path(args.out)
     check_results_dir(out, args.overwrite)
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
-    rec = api.simulate(params.model, args.controller, params=params, gui=args.gui, urdf=args.urdf,
-                       progress=True, clips=clips)
-    with results_dir(out):
+    with results_dir(out, lock=True):  # one process at a time writes into out ("in use" for a second)
+        check_results_dir(out, args.overwrite)  # again, under the lock: a run that ended meanwhile keeps its files
+        rec = api.simulate(params.model, args.controller, params=params, gui=args.gui, urdf=args.urdf,
+                           progress=True, clips=clips)
         summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_from_meta(rec.meta)))
     log.info("%s / %s: max amplitude %.2f deg over %.1f s, %d half cycles, energy %.1f -> %.1f J",
              params.model, args.controller, summ["max_amplitude_deg"], summ["duration_s"],

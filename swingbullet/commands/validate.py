@@ -87,12 +87,15 @@ def run(args: argparse.Namespace) -> int:
     names = [n.strip() for n in args.only.split(",")] if args.only is not None else None
     if names is not None and (not names or "" in names):
         raise UserError(f"--only {args.only!r} has an empty check name: give names separated by commas, "
-                        f"e.g. --only energy.pendulum (see --list)")
-    checks = select(names)
+                        f"e.g. --only {','.join(list(CHECKS)[:2])} (see --list)")
+    checks = select(list(dict.fromkeys(names)) if names is not None else None)  # a name given twice runs once
     plots = Path(args.plots) if args.plots else None
     if plots is not None:
         if plots.exists() and not plots.is_dir():
             raise UserError(f"--plots {plots} exists and is not a directory")
+        from ..outputs import RESULT_FILES, RUN_MARKERS, refuse_foreign
+        refuse_foreign(plots, RUN_MARKERS + tuple(f for fs in RESULT_FILES.values() for f in fs),
+                       "another command's results", "--plots")
         plots.mkdir(parents=True, exist_ok=True)
     if args.json:
         check_file_writable(args.json, "--json", args.overwrite)

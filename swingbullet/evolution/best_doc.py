@@ -8,7 +8,8 @@ infinite number, an unknown algorithm, model or network kind, a cycle in a
 feedforward network, or a network too
 large to be one swingbullet evolved (:data:`MAX_NODES`, :data:`MAX_CONNECTIONS`,
 :data:`MAX_WEIGHTS`), with one line naming the file and the field, before
-anything is built from it. A NEAT document's ``config.text`` must parse as INI and hold
+anything is built from it. ``params`` goes through the parameter loader of the command line
+(:func:`swingbullet.params.load_params`). A NEAT document's ``config.text`` must parse as INI and hold
 the NEAT sections.
 """
 
@@ -91,6 +92,25 @@ class BestDocument:
         return cls.from_dict({**(d if isinstance(d, dict) else {}), "format": BEST_FORMAT}, where)
 
 
+def _check_params(c: "_Check", model: str, params: dict[str, Any]) -> None:
+    """``params`` ({section: {name: value}}) through the command line's loader (swingbullet.params.load_params):
+    a known section and name, the right type and range for every value, the rider's cross-field rules."""
+    from ..params import load_params
+    from ..riders import get_rider
+    flat: dict[str, Any] = {}
+    for section, table in params.items():
+        if section not in get_rider(model).sections:
+            raise c.fail(f"params.{section}", f"is not a section of the {model} model (sections: "
+                                              f"{', '.join(get_rider(model).sections)})")
+        for key, value in c.obj(table, f"params.{section}").items():
+            flat[f"{section}.{key}"] = value
+    try:
+        load_params(model, overrides=flat)
+    except UserError as exc:
+        raise c.fail("params", f"is not a valid parameter set of the {model} model ({exc}); regenerate the file "
+                               f"with `swingbullet evolve`") from None
+
+
 class _Check:
     def __init__(self, where: str) -> None:
         self.where = where
@@ -167,6 +187,7 @@ def validate_best(doc: Any, where: str) -> dict[str, Any]:
     po = c.obj(doc.get("param_overrides", {}), "param_overrides")
     for k, v in po.items():
         c.str_(v if isinstance(v, str) else str(v), f"param_overrides.{k}")
+    _check_params(c, doc["model"], c.obj(doc.get("params", {}), "params"))
     inputs = c.obj(c.get(doc, "inputs", ""), "inputs")
     names = c.list_(c.get(inputs, "names", "inputs"), "inputs.names", MAX_IO)
     for i, nm in enumerate(names):

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import math
 import platform
+import shlex
 import shutil
 import time
 from dataclasses import asdict, dataclass, field
@@ -95,13 +96,26 @@ def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
     """The run document of ``out`` and the configuration it describes (validated)."""
     path = Path(out) / "run.json"
     if not path.is_file():
+        _refuse_headless(Path(out))
         raise UserError(f"--resume: {out} holds no run to resume (no run.json); drop --resume to start one")
     from ..rl.rundir import is_rl_run
     if is_rl_run(Path(out)):
         raise UserError(f"--resume: {out} is a reinforcement-learning run: continue it with "
-                        f"`swingbullet train --out {out} --resume`")
-    doc = RunDocument.from_dict(read_json_doc(path, "run document"), str(path))
-    return doc, doc.run_config(str(path))
+                        f"`swingbullet train --out {shlex.quote(str(out))} --resume`")
+    try:
+        doc = RunDocument.from_dict(read_json_doc(path, "run document"), str(path))
+        return doc, doc.run_config(str(path))
+    except UserError as exc:  # truncated, edited, or of another version: say what to do
+        raise UserError(f"{exc}: the run cannot be resumed; restore its run.json, or choose a new --out "
+                        f"(or remove {out})") from None
+
+
+def _refuse_headless(out: Path) -> None:
+    """UserError if ``out`` holds a run's files but no run.json: neither --resume nor a new run can use it."""
+    present = [f for f in RUN_FILES if f != "run.json" and (out / f).exists()]
+    if present:
+        raise UserError(f"--out {out} holds {', '.join(present)} but no run.json: the run cannot be resumed and a new "
+                        f"run would mix with its files; choose a new --out (or remove {out})")
 
 
 def _present(out: Path) -> list[str]:
@@ -112,6 +126,8 @@ def _check_new(out: Path) -> None:
     from ..outputs import EPISODE_FILES, refuse_foreign
     refuse_foreign(out, EPISODE_FILES + ("learning.csv", "sweep.csv", "pareto.csv", "report.md"),
                    "another command's results")
+    if not (out / "run.json").exists():
+        _refuse_headless(out)
     present = _present(out)
     if present:
         raise UserError(f"--out {out} already holds a run ({', '.join(present)}): add --resume to continue it, "

@@ -19,6 +19,7 @@ from typing import Any
 from ..errors import UserError
 from ..evolution import checkpoint as ckpt
 from ..evolution.best_doc import BEST_FORMAT, BestDocument, validate_best
+from ..evolution.documents import MAX_CHECKPOINT_BYTES, MAX_DOC_BYTES
 from ..evolution.genome_io import read_best
 
 _PICKLE_SUFFIXES = (".pkl", ".pickle")
@@ -74,6 +75,19 @@ def _is_pickle(path: Path) -> bool:
         return False
 
 
+def check_input_file(path: Path, limit: int = MAX_DOC_BYTES) -> None:
+    """Refuse, before reading it, a PATH that is not a regular file (a device, FIFO, socket) or is larger
+    than ``limit`` bytes (best.json: :data:`~swingbullet.evolution.documents.MAX_DOC_BYTES`; a
+    checkpoint or best.pkl: ``MAX_CHECKPOINT_BYTES``); UserError with one line."""
+    fix = "give a best.json, a run directory or (with --trust-pickle) a checkpoint"
+    if not path.is_file():
+        raise UserError(f"{path} is not a regular file (a device, pipe or socket): {fix}")
+    size = path.stat().st_size
+    if size > limit:
+        raise UserError(f"{path} is {size / 2**20:.0f} MiB, larger than any genome file (limit "
+                        f"{limit >> 20} MiB; a best.json is a few KiB): {fix}")
+
+
 def check_document(doc: dict[str, Any], path: Path) -> None:
     """Refuse a best.json whose network or io description is incomplete or inconsistent."""
     try:
@@ -99,6 +113,7 @@ def check_document(doc: dict[str, Any], path: Path) -> None:
 
 
 def _from_best_json(path: Path, kind: str, run_dir: Path | None) -> Genome:
+    check_input_file(path)
     try:
         text = path.read_text()
         head = json.loads(text)
@@ -116,6 +131,7 @@ def _from_best_json(path: Path, kind: str, run_dir: Path | None) -> Genome:
 
 
 def _from_pickle(path: Path) -> Genome:
+    check_input_file(path, MAX_CHECKPOINT_BYTES)
     try:
         with open(path, "rb") as fh:
             data = pickle.load(fh)
@@ -130,6 +146,11 @@ def _from_pickle(path: Path) -> Genome:
         run_dir = path.parent.parent if path.parent.name == "checkpoints" else None
         return Genome(doc, path, "checkpoint", run_dir)
     # best.pkl: the genome itself (NEAT) or {weights, mlp} (GA); the rest comes from best.json beside it
+    genome_like = (isinstance(data, dict) and "weights" in data and "mlp" in data) or (
+        hasattr(data, "nodes") and hasattr(data, "connections"))
+    if not genome_like:
+        raise UserError(f"{path} is a pickle of {type(data).__name__}, not a swingbullet genome or checkpoint: "
+                        f"give the run's best.json or a checkpoint")
     beside = path.parent / "best.json"
     if not beside.is_file():
         raise UserError(f"{path} holds a bare genome; its model, inputs and outputs are in the run's best.json, "
@@ -142,10 +163,8 @@ def _from_pickle(path: Path) -> Genome:
         m = data["mlp"]
         doc["network"] = mlp_network_dict(MLPSpec(tuple(m["sizes"]), m["hidden_activation"],
                                                   m["output_activation"]), data["weights"])
-    elif hasattr(data, "nodes") and hasattr(data, "connections"):
-        doc["network"] = _neat_network_from_genome(data, doc)
     else:
-        raise UserError(f"{path} is a pickle of {type(data).__name__}, not a swingbullet genome or checkpoint")
+        doc["network"] = _neat_network_from_genome(data, doc)
     validate_best(doc, str(path))
     check_document(doc, path)
     return Genome(doc, path, "pickle", path.parent)
@@ -203,6 +222,7 @@ def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
     if not path.exists():
         raise UserError(f"{path} not found: give a best.json, a run directory or (with --trust-pickle) a "
                         f"checkpoint")
+    check_input_file(path, MAX_CHECKPOINT_BYTES)  # before the first byte is read: /dev/zero, a FIFO
     if _is_pickle(path):
         if not trust_pickle:
             raise _pickle_refused(path)
