@@ -9,7 +9,8 @@ For each model and each ``sim.muscles`` setting it times, on the same world:
   episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
-the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz, seated rider 480 Hz). Ratios in the same
+the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz with 25 solver iterations, seated rider
+960 Hz); both at the model's default solver iterations. Ratios in the same
 run matter more than absolute numbers on a shared machine: a model's eight measurements (four runs, both
 muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest of each counts.
 
