@@ -53,9 +53,11 @@ def test_one_link_from_rising_is_the_bang_bang_pump():
 
 
 def test_shipped_rising_config_pins_the_loop_at_480_hz():
+    """The README's numbers are for this model: the hand loop, 480 Hz and 100 solver iterations, pinned."""
     rc = load_run_config(config_dir() / CONFIG)
     assert rc.model == "standing" and rc.fitness == "effort" and rc.episode_s == 60.0 and rc.theta0_deg == 5.0
-    assert rc.param_overrides == {"swing.kind": "rod", "sim.physics_hz": "480", "standing.arm_targets": "loop"}
+    assert rc.param_overrides == {"swing.kind": "rod", "sim.physics_hz": "480", "standing.arm_targets": "loop",
+                                  "sim.solver_iterations": "100"}
     assert rc.weights.amplitude_cap_deg == 65.0
     assert rc.neat_representation == Representation("rising", "unit", "binary", "sign")
 
