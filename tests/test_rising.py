@@ -84,3 +84,16 @@ def test_rising_config_evolves_replays_and_is_deterministic(tmp_path):
     assert main(["inspect", str(out)]) == 0
     assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
     assert main(["export", str(out), "--format", "json", "--out", str(tmp_path / "net.json")]) == 0
+    cross = _tool("cross_score")  # a run's best under its own fitness is its best fitness
+    total, effort_j, own = cross.cross_score(out, out)
+    assert total == own == doc.fitness["total"] and effort_j == doc.fitness["info"]["effort_J"]
+    assert cross.main([str(tmp_path / "none"), str(out)]) == 2
+
+
+def _tool(name: str):
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
