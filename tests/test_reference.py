@@ -16,6 +16,11 @@ heuristic's falling test stopped needing |theta * theta_dot| > 0.01 rad^2/s (so 
 the standing chain run was added back, on ``--swing chain``. The seated rows re-measured on branch
 i12 (issue 12) when the seated muscles got their braking (eccentric) capacity, seated.eccentric_ratio = 1.2,
 and on branch j9f (issue 9) when the seated rider's default rate became 960 Hz (the convergence row).
+The standing rows re-measured on branch s9 (issue 9) when the standing rider's default became 25
+constraint-solver iterations (the ``solver`` row of ``swingbullet validate``). On branch
+s11 (issue 11) neat_pendulum.ini's representation became the report's inputs with a sign output: the
+``neat_pendulum`` run states the former full / continuous one (its numbers unchanged), ``neat_pendulum_seed``
+is the shipped config, measured at s11.
 A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
@@ -58,7 +63,9 @@ SIMULATIONS = {
 
 # name -> (shipped config, tiny_config keywords, evolve arguments)
 EVOLUTIONS = {
-    "neat_pendulum": ("neat_pendulum.ini", {"generations": 2}, []),
+    # neat_pendulum.ini's representation before it became seed inputs / sign output (the numbers measured then)
+    "neat_pendulum": ("neat_pendulum.ini", {"generations": 2, "inputs": "full", "output": "continuous"}, []),
+    "neat_pendulum_seed": ("neat_pendulum.ini", {"generations": 2}, []),  # the shipped one (issue 11)
     "ga_pendulum": ("ga_pendulum.ini", {"generations": 2}, []),
     "neat_standing": ("neat_standing.ini", {"generations": 1, "pop": 4, "episode": 1.0}, []),
     "ga_seated": ("ga_seated.ini", {"generations": 2, "pop": 4, "episode": 1.5}, []),
@@ -101,27 +108,28 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
             'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
                          '0,4,9.679940402408194,6.119218283086671,3.4897691595666473,3,0.4534161301984828,2.1908543717518194,4.797011734081824,7.171758299870001,8.493964848874848,9.205550180994855,0,9.800917346450577,6.4051353430957025,-0.008458065174988337,-0.01069092323098812,-0.1125188788673938,-0.22258497895967883,-0.0,-0.052641157818364266,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n'
                          '1,8,9.679940402408194,5.38136091968098,3.3127052121772915,3,0.44560353562143307,1.8259200594435638,3.896394845176759,5.699949870347146,7.184915944851367,8.681930619385463,0,9.800917346450577,5.523365021635421,-0.008458065174988337,-0.006635884658477515,-0.1125188788673938,-0.11672386935836038,-0.0,-0.018644347937602918,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n',
+            'neat_pendulum_seed': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n0,8,0.0,-7.790349116194944e-06,2.061132638782365e-05,1,-6.232279292955955e-05,-1.8696837878867862e-05,0.0,0.0,0.0,0.0,0,0.0,-7.790349116194944e-06,9.989650401936947,10.0,0.0,1,1:8\n1,16,0.0,0.0,0.0,8,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0,1,1:8\n',
             'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
                              '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
                              '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
             'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
-                             '0,4,23.053769195310164,22.286451090523194,0.890116912270223,4,20.835744953852362,21.26902416708931,21.918942986944728,22.628145106465126,22.995653210043592,23.030522801203535,0,24.953414805479344,25.054617066448667,-0.14819478779887885,-0.23940495676809997,-1.6592357455890627,-2.313156481028042,-0.09221507678124065,-0.21560453812933006,0.0,0.0,4.9953393083432625,5.0000000002087885,2.0,2571.289519616188,7197.242808896524,2.0,8240.06518880057,1,1:4\n'},
- 'replay': {'final_energy_J': 964.9616973790966,
-            'fitness_replayed': 22.321846930690665,
+                             '0,4,23.195382772473312,22.559467528158464,0.9809025185010747,3,20.86467385337322,21.509340517160926,22.476340512842484,23.088906743393665,23.172033758709645,23.186043166967846,0,26.122655455256197,25.07573427168212,-0.3385936987516545,-0.22143982226258754,-2.4958974529413336,-2.102565258782316,-0.09278153108989326,-0.1922616624787514,0.0,0.0,5.111032719055533,5.0000000002087885,5.0,5838.9844577770755,10760.320178476612,2.0,12620.066292920881,1,1:4\n'},
+ 'replay': {'final_energy_J': 965.0841702785486,
+            'fitness_replayed': 23.188691501619875,
             'initial_energy_J': 1155.293426769199,
-            'max_amplitude_deg': 5.0000000002087885,
-            'max_energy_balance_error_J': 50.95871321889831,
-            'model_effort_J': 2603.0155149256975,
-            'negative_work_J': -1187.1457443001573,
-            'positive_work_J': 1042.3741681487818,
-            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -0.6323606933075362,
-                                     'count': 8,
-                                     'phase_mean_deg': 115.31393728033838},
-                           'stand': {'angle_past_bottom_mean_deg': -1.3772293046516517,
-                                     'count': 8,
-                                     'phase_mean_deg': 127.72026228834892}},
-            'pumps': 10,
-            'reference_max_deg': 6.25356642737373},
+            'max_amplitude_deg': 5.12675705836222,
+            'max_energy_balance_error_J': 58.46997256001734,
+            'model_effort_J': 5872.95365158813,
+            'negative_work_J': -1555.9834605113238,
+            'positive_work_J': 1423.15085416054,
+            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -0.9673751238912426,
+                                     'count': 1,
+                                     'phase_mean_deg': 174.99063249167818},
+                           'stand': {'angle_past_bottom_mean_deg': -2.1101481563074254,
+                                     'count': 1,
+                                     'phase_mean_deg': 169.80678850362935}},
+            'pumps': 5,
+            'reference_max_deg': 6.253527880135397},
  'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
                                     'initial_energy_J': 1399.801977965579,
                                     'max_amplitude_deg': 35.25022668216763,
@@ -150,26 +158,26 @@ REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitnes
                                    'negative_work_J': -268.7433280887203,
                                    'positive_work_J': 267.6476298115278,
                                    'pumps': 3},
-              'standing_chain': {'final_energy_J': 1188.8843615805008,
+              'standing_chain': {'final_energy_J': 1188.8433434209649,
                                  'initial_energy_J': 1164.49201247562,
-                                 'max_amplitude_deg': 12.806389343520705,
-                                 'max_energy_balance_error_J': 46.966920442391896,
-                                 'negative_work_J': -1928.6471989835954,
-                                 'positive_work_J': 1981.6869232879262,
+                                 'max_amplitude_deg': 12.78020770941064,
+                                 'max_energy_balance_error_J': 45.64928521520305,
+                                 'negative_work_J': -1918.5756699820095,
+                                 'positive_work_J': 1970.57005549102,
                                  'pumps': 4},
-              'standing_heuristic': {'final_energy_J': 1165.1185429505133,
+              'standing_heuristic': {'final_energy_J': 1165.3034824662202,
                                      'initial_energy_J': 1164.4920124294893,
-                                     'max_amplitude_deg': 10.650494979192501,
-                                     'max_energy_balance_error_J': 2.308572377433066,
-                                     'negative_work_J': -1791.4926817251148,
-                                     'positive_work_J': 1793.85964234277,
+                                     'max_amplitude_deg': 10.659342694478935,
+                                     'max_energy_balance_error_J': 2.177458390548381,
+                                     'negative_work_J': -1781.3355351621371,
+                                     'positive_work_J': 1783.7526421203024,
                                      'pumps': 4},
-              'standing_rod_torque': {'final_energy_J': 1011.8671884484344,
+              'standing_rod_torque': {'final_energy_J': 1010.8094877085113,
                                       'initial_energy_J': 1164.4920124294893,
-                                      'max_amplitude_deg': 11.14584788577608,
-                                      'max_energy_balance_error_J': 3000.5834019825143,
-                                      'negative_work_J': -1809.8843374831135,
-                                      'positive_work_J': 4657.332192381543,
+                                      'max_amplitude_deg': 11.212824333783166,
+                                      'max_energy_balance_error_J': 2989.219311334031,
+                                      'negative_work_J': -1829.8823323833321,
+                                      'positive_work_J': 4663.592389577568,
                                       'pumps': 3}}}
 
 
