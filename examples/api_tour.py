@@ -9,15 +9,29 @@ replays its best genome and writes the figures to --out.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import swingbullet as sb
+from swingbullet.errors import UserError
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, required=True, help="directory for the run and the figures")
     out = ap.parse_args().out
+    try:
+        if (out / "run").exists():  # before a minute of work: evolve() would refuse it at the end
+            raise UserError(f"{out / 'run'} already exists (an earlier tour?): remove it or give another --out")
+        tour(out)
+    except UserError as exc:  # bad input: one line, exit code 2 (as the command line does)
+        print(f"api_tour: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def tour(out: Path) -> None:
+    """The tour itself: every step of the docstring, files into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
 
     # 1. one episode with a built-in controller: a Recording (arrays in SI units)
@@ -42,4 +56,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

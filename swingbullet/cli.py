@@ -16,6 +16,7 @@ import errno
 import importlib
 import logging
 import os
+import re
 import select
 import sys
 from pathlib import Path
@@ -43,8 +44,19 @@ COMMANDS: tuple[tuple[str, str], ...] = (
 )
 
 
+# a negative number in any float notation: argparse's own test (-1, -1.5) misses -1e3, -1E-2, -inf, -nan
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports usage errors as one line and exit code 2."""
+    """argparse that reports usage errors as one line and exit code 2, and reads ``-1e3``, ``-inf`` and
+    ``-nan`` as values (so an option's type check gives its own message), as it reads ``-1``."""
+
+    def _parse_optional(self, arg_string: str):  # argparse's hook deciding "option or value"
+        if _NEGATIVE_NUMBER.match(arg_string) and arg_string not in self._option_string_actions \
+                and not self._has_negative_number_optionals:
+            return None  # a value
+        return super()._parse_optional(arg_string)
 
     def error(self, message: str) -> None:  # noqa: D401 - argparse API
         self.exit(2, f"swingbullet: error: {message} (see --help)\n")

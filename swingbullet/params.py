@@ -170,6 +170,9 @@ def coerce_value(value: Any, ftype: type, name: str) -> Any:
         if isinstance(value, str) and value.lower() in ("false", "0", "no", "off"):
             return False
         raise UserError(f"parameter {name} must be true or false, got {value!r}")
+    if isinstance(value, bool) and ftype in (int, float):  # a TOML true / false: float(True) would be 1.0
+        raise UserError(f"parameter {name} must be a {'whole number' if ftype is int else 'number'}, "
+                        f"got {str(value).lower()} (a boolean)")
     if ftype is int:
         try:
             f = float(value)
@@ -279,12 +282,19 @@ def load_params(model: str, config: str | Path | None = None,
                 raise UserError(f"config file {path}: {sname} must be a table [{sname}]")
             for key, val in table.items():
                 values[sname][key] = (val, f"{sname}.{key}")
+    shadowed: list[tuple[str, str, Any, str]] = []  # the file's values an override replaces: checked too
     for dotted, val in (overrides or {}).items():
         sname, _, key = dotted.partition(".")
         if sname not in values or not key:
             raise UserError(f"unknown parameter {dotted!r} for model {model}: "
                             f"see `swingbullet params --model {model}`")
+        if key in values[sname]:
+            shadowed.append((sname, key, *values[sname][key]))
         values[sname][key] = (val, dotted)
+    for sname, key, val, dotted in shadowed:
+        fields = {f.name: f for f in dataclasses.fields(sections_of[sname])}
+        if key in fields:  # an unknown key is refused below
+            convert_field(fields[key], val, f"{dotted} (config file {config})")
     sections = {}
     for sname, cls in sections_of.items():
         fields = {f.name: f for f in dataclasses.fields(cls)}

@@ -35,9 +35,10 @@ class Run:
         return float(self.best["fitness"]["total"])
 
     def best_controller(self):
-        """The best genome as a controller (``act(observation) -> action``) for a world of its model."""
+        """The best genome as a controller (``act(observation) -> action``) for a world of its model
+        (``act`` refuses an observation of the wrong length or with a non-finite value: UserError)."""
         from .evolution.genome_io import controller_from_best
-        return controller_from_best(self.best)
+        return controller_from_best(self.best, checked=True)
 
     def stats_dataframe(self):
         """stats.csv as a pandas DataFrame (needs pandas)."""

@@ -130,7 +130,12 @@ class ActionMap:
 
     def __call__(self, action: Any) -> np.ndarray:
         if self.action_type == "continuous":
-            return np.clip(np.asarray(action, dtype=float).reshape(-1), -1.0, 1.0)
+            a = np.asarray(action, dtype=float).reshape(-1)
+            if a.shape != (len(self.names),) or not np.isfinite(a).all():
+                n = len(self.names)
+                raise UserError(f"the action must hold {n} finite value{'s' if n != 1 else ''} "
+                                f"({', '.join(self.names)}; clipped to [-1, 1]), got {a.tolist()}")
+            return np.clip(a, -1.0, 1.0)
         a = int(np.asarray(action).reshape(-1)[0]) if np.ndim(action) else int(action)
         if not 0 <= a < len(self.names):
             raise ValueError(f"action {a} outside Discrete({len(self.names)})")

@@ -42,7 +42,7 @@ last step may hold the action for fewer than ``k`` control steps.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Mapping
 
 import gymnasium as gym
 import numpy as np
@@ -119,7 +119,9 @@ class SwingEnv(gym.Env):
         overrides = dict(params or {})
         overrides.setdefault("sim.duration", self.episode_s)
         self.params = load_params(model, config=config, overrides=overrides)
-        self.weights = FitnessWeights(**(weights or {}))
+        if weights is not None and not isinstance(weights, Mapping):
+            raise UserError(f"weights must be a dict of fitness weights, e.g. {{'A': 1.0}}, not {type(weights).__name__}")
+        self.weights = FitnessWeights.from_mapping(dict(weights or {}), where="weights")
         self.world = SwingWorld(self.params)
         w = self.world
         self.world.reset(math.radians(self.theta0_deg))
@@ -144,6 +146,7 @@ class SwingEnv(gym.Env):
         self.action_space = self._actions.space
         self.action_names = self._actions.names
         self._renderer = None
+        self._status: str | None = None  # None until the first reset()
         self._alloc()
 
     # ------------------------------------------------------------------ actions
@@ -234,6 +237,8 @@ class SwingEnv(gym.Env):
         return self._clip(obs), self._info(self._fitness, {})
 
     def step(self, action: Any):
+        if self._status is None:
+            raise gym.error.ResetNeeded("step() before reset(): call env.reset() first to start an episode")
         if self._status != "ok" or self._k >= self.max_steps:
             raise RuntimeError("step() after the episode ended: call reset()")
         prev_terms, ret0 = self._terms, self._return

@@ -24,7 +24,7 @@ import signal
 from typing import Any, Callable, Iterable
 
 from ..errors import UserError
-from ..workers import check_workers
+from ..workers import check_workers, exit_with_parent
 from .context import EvalResult, EvalSpec, _context
 
 log = logging.getLogger(__name__)
@@ -121,12 +121,15 @@ class Evaluator:
 SerialEvaluator = Evaluator
 
 
-def _init_worker(spec: EvalSpec) -> None:
+def _init_worker(spec: EvalSpec, parent_pid: int | None = None) -> None:
     """Pool initializer: build the world before the first genome arrives.
 
     Workers ignore SIGINT: a terminal's Ctrl-C reaches the whole process group, and the
-    parent alone turns it into one line and shuts the pool down.
+    parent alone turns it into one line and shuts the pool down. A worker exits when
+    ``parent_pid`` (the command's process) dies, even by ``kill -9``.
     """
+    if parent_pid is not None:
+        exit_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     logging.getLogger("swingbullet").setLevel(logging.ERROR)
     _context(spec)
@@ -149,7 +152,7 @@ class PoolEvaluator(Evaluator):
 
     def _new_pool(self, n: int) -> cf.ProcessPoolExecutor:
         return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                      initializer=_init_worker, initargs=(self.spec,))
+                                      initializer=_init_worker, initargs=(self.spec, os.getpid()))
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         out: dict[int, EvalResult] = {}

@@ -112,8 +112,10 @@ def network_from_best(doc: BestDocument | Mapping[str, Any]) -> Any:
     return make_network(genome, config, net["kind"])
 
 
-def controller_from_best(doc: BestDocument | Mapping[str, Any]) -> RepresentedController:
-    """The rider of best.json as a controller for a world of its model (inputs / outputs as it was evolved)."""
+def controller_from_best(doc: BestDocument | Mapping[str, Any], checked: bool = False) -> RepresentedController:
+    """The rider of best.json as a controller for a world of its model (inputs / outputs as it was evolved);
+    ``checked``: ``act`` refuses a wrong-length or non-finite observation (the Python API's)."""
     doc = _plain(doc)
     net = network_from_best(doc)
-    return controller_from_blocks(net, doc["inputs"], doc["outputs"], list_input=not isinstance(net, MLP))
+    return controller_from_blocks(net, doc["inputs"], doc["outputs"], list_input=not isinstance(net, MLP),
+                                  checked=checked)

@@ -207,8 +207,10 @@ class RepresentedController:
 
     def __init__(self, net: Any, encoder: SeedFeatures | RisingFeatures | ScaledObservation, n_actions: int,
                  decoding: str = "continuous", postures: Sequence[Sequence[float]] | None = None,
-                 reset_fn: Callable[[], None] | None = None, list_input: bool = False) -> None:
+                 reset_fn: Callable[[], None] | None = None, list_input: bool = False,
+                 observation_names: Sequence[str] | None = None) -> None:
         self._net = net
+        self._names = tuple(observation_names) if observation_names is not None else None  # given: act checks
         self._enc = encoder
         self._n = n_actions
         self._decoding = decoding
@@ -225,7 +227,23 @@ class RepresentedController:
         if self._reset_fn is not None:
             self._reset_fn()
 
+    def check_observation(self, obs: Any) -> np.ndarray:
+        """``obs`` as a float array of the observation names' length, finite; UserError naming them otherwise."""
+        names = self._names or ()
+        try:
+            x = np.asarray(obs, dtype=float)
+        except (TypeError, ValueError):
+            x = None
+        if x is None or x.shape != (len(names),):
+            got = f"shape {x.shape}" if x is not None else repr(obs)[:60]
+            raise UserError(f"act() takes {len(names)} observation values ({', '.join(names)}), got {got}")
+        if not np.isfinite(x).all():
+            raise UserError(f"act(): every observation value ({', '.join(names)}) must be finite, got {x.tolist()}")
+        return x
+
     def act(self, obs: np.ndarray) -> np.ndarray:
+        if self._names is not None:  # the API's controller; evolution's own skips the check
+            obs = self.check_observation(obs)
         x = self._enc(obs)
         y = np.asarray(self._net.activate(x.tolist() if self._list else x), dtype=float)
         if y.size and not y.sum() == y.sum():  # NaN -> 0 (np.nan_to_num's infinities change no decision here)
@@ -238,9 +256,11 @@ class RepresentedController:
 
 
 def controller_from_blocks(net: Any, inputs: dict[str, Any], outputs: dict[str, Any],
-                           list_input: bool = False) -> RepresentedController:
-    """The controller best.json's ``inputs`` / ``outputs`` blocks describe, around ``net``."""
+                           list_input: bool = False, checked: bool = False) -> RepresentedController:
+    """The controller best.json's ``inputs`` / ``outputs`` blocks describe, around ``net``; ``checked``:
+    its ``act`` refuses an observation of the wrong length or with a non-finite value (UserError)."""
     decoding = outputs.get("decoding", "continuous")
     postures = outputs["postures"]["actions"] if decoding != "continuous" else None
     return RepresentedController(net, encoder_from(inputs), len(outputs["names"]), decoding, postures,
-                                 reset_fn=getattr(net, "reset", None), list_input=list_input)
+                                 reset_fn=getattr(net, "reset", None), list_input=list_input,
+                                 observation_names=inputs["names"] if checked else None)

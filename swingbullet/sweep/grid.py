@@ -107,6 +107,7 @@ def cell_config(base_text: str, fixed: list[tuple[str, str]], cell: Cell, where:
         try:
             rc = load_run_config(path)
             _check_algorithm(rc)
+            _check_world(rc)
         except UserError as exc:
             msg = str(exc).replace(str(path), where)
             raise UserError(f"cell {cell.label or '(no grid)'}: {msg}") from None
@@ -118,6 +119,13 @@ def _check_algorithm(rc: RunConfig) -> None:
     if rc.algo == "neat":
         from ..evolution.neat_run import load_neat_config
         load_neat_config(rc.neat_text or "", where="NEAT config")
+
+
+def _check_world(rc: RunConfig) -> None:
+    """What load_run_config leaves to the run too: the world parameters (``params``, episode, start angle)
+    must load for the cell's model."""
+    from ..params import episode_overrides, load_params
+    load_params(rc.model, overrides=episode_overrides(rc.param_overrides, rc.episode_s, rc.theta0_deg))
 
 
 def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[list[tuple[str, list[str]]],

@@ -26,6 +26,7 @@ from ..params import check_field, convert_field
 
 RTOL = 1e-9  # relative tolerance of every model integration
 ATOL = 1e-11  # absolute tolerance (rad, rad/s)
+MAX_ANGLE_DEG = 180.0  # deg: the size of an angle parameter (start angle, rotation, phase), as simulate bounds it
 
 Drive = Callable[[Any], tuple[Any, Any, Any]]
 
@@ -119,9 +120,15 @@ def build_params(cls: type, overrides: dict[str, Any] | None = None) -> Any:
 
 
 def check_params(obj: Any) -> None:
-    """Apply every field's rules (:func:`swingbullet.params.check_field`), then ``obj.check()``; UserError."""
+    """Apply every field's rules (:func:`swingbullet.params.check_field`; an angle, unit deg, without its own
+    bounds within +-:data:`MAX_ANGLE_DEG`, as ``simulate``'s start angle), then ``obj.check()``; UserError."""
     for f in dataclasses.fields(obj):
-        check_field(f, getattr(obj, f.name), f.name)
+        v = getattr(obj, f.name)
+        check_field(f, v, f.name)
+        md = f.metadata
+        if md.get("unit") == "deg" and md.get("minimum") is None and md.get("maximum") is None \
+                and abs(v) > MAX_ANGLE_DEG:
+            raise UserError(f"parameter {f.name} must be within +-{MAX_ANGLE_DEG:g} deg, got {v:g}")
     post = getattr(obj, "check", None)
     if callable(post):
         post()
