@@ -53,9 +53,11 @@ def test_one_link_from_rising_is_the_bang_bang_pump():
 
 
 def test_shipped_rising_config_pins_the_loop_at_480_hz():
+    """The README's numbers are for this model: the hand loop, 480 Hz and 100 solver iterations, pinned."""
     rc = load_run_config(config_dir() / CONFIG)
     assert rc.model == "standing" and rc.fitness == "effort" and rc.episode_s == 60.0 and rc.theta0_deg == 5.0
-    assert rc.param_overrides == {"swing.kind": "rod", "sim.physics_hz": "480", "standing.arm_targets": "loop"}
+    assert rc.param_overrides == {"swing.kind": "rod", "sim.physics_hz": "480", "standing.arm_targets": "loop",
+                                  "sim.solver_iterations": "100"}
     assert rc.weights.amplitude_cap_deg == 65.0
     assert rc.neat_representation == Representation("rising", "unit", "binary", "sign")
 
@@ -82,3 +84,16 @@ def test_rising_config_evolves_replays_and_is_deterministic(tmp_path):
     assert main(["inspect", str(out)]) == 0
     assert main(["replay", str(out), "--duration", "2", "--out", str(tmp_path / "replay")]) == 0
     assert main(["export", str(out), "--format", "json", "--out", str(tmp_path / "net.json")]) == 0
+    cross = _tool("cross_score")  # a run's best under its own fitness is its best fitness
+    total, effort_j, own = cross.cross_score(out, out)
+    assert total == own == doc.fitness["total"] and effort_j == doc.fitness["info"]["effort_J"]
+    assert cross.main([str(tmp_path / "none"), str(out)]) == 2
+
+
+def _tool(name: str):
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "tools" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
