@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from typing import Any, Mapping
 
 import gymnasium as gym
 import numpy as np
@@ -125,7 +125,9 @@ class SwingEnv(gym.Env):
         overrides = dict(params or {})
         overrides.setdefault("sim.duration", self.episode_s)
         self.params = load_params(model, config=config, overrides=overrides)
-        self.weights = FitnessWeights(**(weights or {}))
+        if weights is not None and not isinstance(weights, Mapping):
+            raise UserError(f"weights must be a dict of fitness weights, e.g. {{'A': 1.0}}, not {type(weights).__name__}")
+        self.weights = FitnessWeights.from_mapping(dict(weights or {}), where="weights")
         self.world = SwingWorld(self.params, gui=render_mode == "human")
         w = self.world
         self._wall0 = None  # human mode: monotonic clock (s) at the episode's first step
@@ -154,6 +156,7 @@ class SwingEnv(gym.Env):
         self.action_space = self._actions.space
         self.action_names = self._actions.names
         self._renderer = None
+        self._status: str | None = None  # None until the first reset()
         self._alloc()
 
     # ------------------------------------------------------------------ actions
@@ -246,6 +249,8 @@ class SwingEnv(gym.Env):
         return self._clip(obs), self._info(self._fitness, {})
 
     def step(self, action: Any):
+        if self._status is None:
+            raise gym.error.ResetNeeded("step() before reset(): call env.reset() first to start an episode")
         if self._status != "ok" or self._k >= self.max_steps:
             raise RuntimeError("step() after the episode ended: call reset()")
         prev_terms, ret0 = self._terms, self._return
