@@ -267,13 +267,8 @@ def episode_overrides(param_overrides: Any, episode_s: float,
 
 def read_toml(path: Path) -> dict[str, Any]:
     """The tables of the TOML config file ``path``; UserError with one line when it is missing or malformed."""
-    fix = "give the path of a TOML file"
-    if not path.exists():
-        raise UserError(f"config file {path} not found: {fix}")
-    if path.is_dir():
-        raise UserError(f"config file {path} is a directory, not a file: {fix}")
-    if not path.is_file():
-        raise UserError(f"config file {path} is not a regular file (a device or pipe): {fix}")
+    from .input_files import check_input_file
+    check_input_file(path, "config file", "give the path of a TOML file")
     try:
         return tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

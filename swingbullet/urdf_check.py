@@ -37,15 +37,9 @@ def check_urdf(path: str | Path | None, params: "Params | None" = None) -> None:
     if path is None:
         return
     p = Path(path)
-    fix_path = "give the path of a URDF file (`swingbullet urdf` writes one)"
-    if not p.exists():
-        raise UserError(f"URDF file {p} not found: {fix_path}")
-    if p.is_dir():
-        raise UserError(f"URDF file {p} is a directory: {fix_path}")
-    if not p.is_file():
-        raise UserError(f"URDF file {p} is not a regular file (a device, pipe or socket): {fix_path}")
-    if p.stat().st_size > MAX_URDF_BYTES:
-        raise UserError(f"URDF file {p} is larger than {MAX_URDF_BYTES >> 20} MiB, not a swingbullet model: {fix_path}")
+    from .input_files import check_input_file
+    check_input_file(p, "URDF file", "give the path of a URDF file (`swingbullet urdf` writes one)",
+                     max_bytes=MAX_URDF_BYTES)
     try:
         root = ET.parse(p).getroot()
     except ET.ParseError as exc:

@@ -99,15 +99,9 @@ def _validate(rc: RunConfig) -> None:
 
 def check_config_file(path: Path) -> None:
     """Refuse a config path that is missing, a directory, not a regular file (/dev/null) or empty; one line each."""
-    fix = f"give an evolution INI file (shipped configs: {config_dir()})"
-    if not path.exists():
-        raise UserError(f"config file {path} not found: {fix}")
-    if path.is_dir():
-        raise UserError(f"config file {path} is a directory, not a file: {fix}")
-    if not path.is_file():
-        raise UserError(f"config file {path} is not a regular file (a device or pipe): {fix}")
-    if path.stat().st_size == 0:
-        raise UserError(f"config file {path} is empty: {fix}")
+    from ..input_files import check_input_file
+    check_input_file(path, "config file", f"give an evolution INI file (shipped configs: {config_dir()})",
+                     empty_ok=False)
 
 
 def load_run_config(path: str | Path) -> RunConfig:
