@@ -221,8 +221,9 @@ def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
             summary = _loop(start, run_doc, evaluator, out, cb, reporters)
         return summary
     except BaseException:
-        if created and not ckpt.list_checkpoints(out):
-            shutil.rmtree(out, ignore_errors=True)  # a start that failed leaves nothing behind
+        if created and lock is not None and not ckpt.list_checkpoints(out):
+            # a start that failed leaves nothing behind; one that lost the lock race leaves the winner's run alone
+            shutil.rmtree(out, ignore_errors=True)
         elif out.is_dir() and lock is not None:
             remove_temporaries(out)
         raise
