@@ -139,6 +139,11 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["switches_per_half_cycle_median"]), pa["kind"], f(pa["mean_deg"], ".1f"),
                  f(pa["sd_deg"], ".1f"), f(m["mean_mechanical_power_W"], ".0f"),
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
+        ladder = m.get("effort_to_amplitude") or []
+        if ladder:
+            log.info("  effort per joule gained from the start until the swing first reaches: %s",
+                     ", ".join(f"{x['amplitude_deg']:g} deg {f(x['effort_per_joule'])} (at {x['t_s']:.1f} s)"
+                               for x in ladder))
         if m.get("transferred_between_joints_J") is not None:
             log.info("  positive work: %.1f J by the whole body, %.1f J more passed from joint to joint "
                      "(absorbed by another joint in the same step)", m["body_positive_work_J"],

@@ -143,6 +143,38 @@ def joint_transfer(work: np.ndarray) -> dict[str, float]:
     return {"joint_positive_J": joint, "body_positive_J": body, "transferred_J": joint - body}
 
 
+LADDER_DEG = (15.0, 30.0, 45.0, 60.0, 75.0, 90.0)  # deg: amplitudes at which replay reports effort per joule so far
+
+
+def effort_to_amplitude(rec: Recording, amplitude_deg: float, efficiency: float = MUSCLE_EFFICIENCY_SEED,
+                        negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any] | None:
+    """Effort per joule gained from the start until the swing first reaches ``amplitude_deg``.
+
+    The like-with-like measure of two riders' pumping: both are counted over the same amplitude range
+    (from the same start to the same amplitude A), so a rider that goes on pumping past A, or stops
+    there, is not credited or charged for what it does afterwards. The first joules cost the most
+    (near the bottom most of the positive work lifts the body and is given back at the squat), so
+    effort per joule over a whole episode depends on how far the rider went; up to A it does not.
+
+    k is the first control step with |theta| >= A. Returns None if the swing never reaches A, else
+    ``t_s`` (t[k] - t[0], s), ``metabolic_J`` (W+/efficiency + |W-|/negative_efficiency of the control
+    steps up to t[k], each step's work of each joint counted as positive or negative as a whole, J),
+    ``gained_J`` (energy at t[k] minus at t[0], J) and ``effort_per_joule`` (metabolic / gained; None
+    if nothing was gained).
+    """
+    theta = np.abs(np.asarray(rec.theta, dtype=float))
+    hit = np.flatnonzero(theta >= math.radians(amplitude_deg))
+    if hit.size == 0:
+        return None
+    k = int(hit[0])
+    wp, wn = (float(x) for x in split_work(np.asarray(rec.work, dtype=float)[1:k + 1]))
+    met = wp / efficiency + abs(wn) / negative_efficiency
+    e = np.asarray(rec.energy, dtype=float)
+    gained = float(e[k] - e[0])
+    return {"amplitude_deg": float(amplitude_deg), "t_s": float(rec.t[k] - rec.t[0]), "metabolic_J": met,
+            "gained_J": gained, "effort_per_joule": _ratio(met, gained)}
+
+
 def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
                     efficiency: float = MUSCLE_EFFICIENCY_SEED,
                     negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any]:
@@ -157,7 +189,8 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     duration), ``mean_metabolic_power_W``, ``metabolic_J`` (W+/efficiency + |W-|/1.2 unless
     given), ``effort_per_joule_gained`` (metabolic J per J of swing energy gained; None if
     nothing was gained), ``energy_sources`` (:func:`energy_sources`), ``body_positive_work_J``
-    and ``transferred_between_joints_J`` (:func:`joint_transfer`).
+    and ``transferred_between_joints_J`` (:func:`joint_transfer`), ``effort_to_amplitude``
+    (:func:`effort_to_amplitude` at each amplitude of :data:`LADDER_DEG` the swing reached).
     """
     work = np.asarray(rec.work, dtype=float)
     wp, wn = (float(x) for x in split_work(work))
@@ -195,4 +228,6 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
         "energy_sources": energy_sources(rec),
         "body_positive_work_J": transfer["body_positive_J"],
         "transferred_between_joints_J": transfer["transferred_J"],
+        "effort_to_amplitude": [x for x in (effort_to_amplitude(rec, a, efficiency, negative_efficiency)
+                                            for a in LADDER_DEG) if x is not None],
     }

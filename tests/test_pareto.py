@@ -35,9 +35,24 @@ def test_pareto_sweep_writes_csv_and_png(tmp_path):
     gained = [math.isfinite(float(r["effort_per_joule"])) for r in rows]
     assert sum(int(r["knee"]) for r in rows) == (1 if any(gained) else 0)  # a knee needs a rider that gained
     assert all(float(r["max_amplitude_deg"]) > 0 for r in rows)
+    common = min(float(r["amplitude_counted_deg"]) for r in rows)
+    assert all(float(r["common_amplitude_deg"]) == pytest.approx(common) for r in rows)
+    assert all(float(r["amplitude_counted_deg"]) <= float(r["max_amplitude_deg"]) for r in rows)
     assert (out / "pareto.png").stat().st_size > 0
     assert (out / "runs" / "W_model=0.01" / "best.json").is_file()
     assert "W_model = 0.01" in (out / "configs" / "W_model=0.01.ini").read_text()
+
+
+def test_comparison_against_amplitude_only_uses_the_common_amplitude():
+    from dataclasses import replace
+    from swingbullet.commands.pareto import comparison_lines
+    base = replace(point(0, 179.8, 57.6), amplitude_counted_deg=65.0, common_amplitude_deg=65.0,
+                   effort_per_joule_to_common=70.0)
+    eff = replace(point(1, 66.6, 73.2), amplitude_counted_deg=65.0, common_amplitude_deg=65.0,
+                  effort_per_joule_to_common=49.0)
+    (line,) = comparison_lines([eff, base], "effort_scale")
+    assert "49.0 against 70.0 J/J (-30.0 %)" in line and "65.0 against 65.0 deg (+0.0 %)" in line
+    assert comparison_lines([eff], "effort_scale") == []  # no amplitude-only point: nothing to compare
 
 
 def test_resume_only_continues_the_same_sweep(tmp_path, capsys):

@@ -119,3 +119,44 @@ def test_standing_squats_pass_most_of_their_work_between_joints():
     joint_positive = m["body_positive_work_J"] + m["transferred_between_joints_J"]
     assert joint_positive == pytest.approx(m["mean_mechanical_power_W"] * (rec.t[-1] - rec.t[0]))
     assert 0.3 < m["transferred_between_joints_J"] / joint_positive < 0.95
+
+
+def _synthetic(theta: np.ndarray, energy: np.ndarray, work: np.ndarray):
+    """A Recording with only what effort_to_amplitude reads (t, theta, energy, work), one joint."""
+    from swingbullet.recording import Recording
+    n = theta.size
+    z = np.zeros((n, 1))
+    return Recording(t=np.arange(n) * 0.1, theta=theta, theta_dot=np.zeros(n), energy=energy,
+                     com_radius=np.ones(n), joint_names=("j",), joint_units=("rad",), q=z, qd=z, target=z,
+                     tau=z, work=work.reshape(n, 1), tau_sq=z, friction_work=np.zeros(n), action=z)
+
+
+def test_effort_to_amplitude_counts_only_the_steps_until_the_swing_first_reaches_it():
+    from swingbullet.pump_metrics import effort_to_amplitude
+    theta = np.radians([0.0, 10.0, -20.0, 31.0, -40.0, 25.0])
+    energy = np.array([100.0, 110.0, 130.0, 160.0, 200.0, 180.0])
+    work = np.array([0.0, 4.0, -1.0, 8.0, 3.0, -6.0])  # row k: the step ending at t[k]
+    m = effort_to_amplitude(_synthetic(theta, energy, work), 30.0, efficiency=0.25, negative_efficiency=1.2)
+    assert m["t_s"] == pytest.approx(0.3)  # first |theta| >= 30 deg: row 3 (31 deg)
+    assert m["metabolic_J"] == pytest.approx((4.0 + 8.0) / 0.25 + 1.0 / 1.2)  # rows 1..3; row 4's work not yet
+    assert m["gained_J"] == pytest.approx(60.0)
+    assert m["effort_per_joule"] == pytest.approx(m["metabolic_J"] / 60.0)
+    assert effort_to_amplitude(_synthetic(theta, energy, work), 41.0) is None  # never reached
+    lost = effort_to_amplitude(_synthetic(theta, energy[::-1].copy(), work), 30.0)
+    assert lost["gained_J"] < 0 and lost["effort_per_joule"] is None  # nothing gained: no ratio
+
+
+def test_effort_to_amplitude_of_a_pumping_rider_grows_with_the_amplitude():
+    _, rec = episode("standing", "heuristic", 11.9)
+    from swingbullet.pump_metrics import LADDER_DEG, effort_to_amplitude, pumping_metrics
+    m = pumping_metrics(rec)
+    ladder = m["effort_to_amplitude"]
+    top = float(np.degrees(np.max(np.abs(rec.theta))))
+    assert [x["amplitude_deg"] for x in ladder] == [a for a in LADDER_DEG if a <= top] and len(ladder) >= 2
+    assert all(b["t_s"] > a["t_s"] and b["metabolic_J"] > a["metabolic_J"] and b["gained_J"] > a["gained_J"]
+               for a, b in zip(ladder, ladder[1:]))
+    # up to the largest angle of the episode it counts the whole episode up to that step
+    full = effort_to_amplitude(rec, top)
+    k = int(np.argmax(np.abs(rec.theta)))
+    assert full["gained_J"] == pytest.approx(rec.energy[k] - rec.energy[0])
+    assert full["t_s"] == pytest.approx(rec.t[k] - rec.t[0])

@@ -7,8 +7,12 @@ One evolution per value of one effort weight of the config's ``[fitness]`` secti
 values are ever more effort-heavy; all with the same seed and budget, each in DIR/runs/<weight>=<value>/. Every best rider is then run once more
 in its evaluation episode (the config's episode and start angle, or --eval-duration)
 and measured: final amplitude and effort per joule of swing energy gained (metabolic
-J / J, swingbullet.pump_metrics). Writes DIR/pareto.csv (one row per run, with the
-non-dominated points and the knee flagged) and DIR/pareto.png (amplitude against
+J / J, swingbullet.pump_metrics) and, like with like, effort per joule from the start until
+the swing first reaches the sweep's common amplitude (the smallest final amplitude of the
+sweep, each counted up to its config's amplitude cap): a rider that goes on pumping past it,
+or stops there, is neither credited nor charged for what it does afterwards. With value 0
+in the sweep every other point is logged against it (issue 12's comparison). Writes
+DIR/pareto.csv (one row per run, with the non-dominated points and the knee flagged) and DIR/pareto.png (amplitude against
 effort per joule, knee circled). Example, the standing rider::
 
     swingbullet pareto --config neat_configs/neat_standing_effort.ini \\
@@ -25,6 +29,7 @@ import configparser
 import io
 import logging
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import UserError
@@ -182,6 +187,41 @@ def evaluate_best(run_dir: Path, duration: float | None):
     return rec, genome
 
 
+def with_common_amplitude(points: list, recs: list) -> list:
+    """The points with ``common_amplitude_deg`` (the smallest amplitude any rider reached, counted up to its
+    config's cap) and each rider's ``effort_per_joule_to_common`` (swingbullet.pump_metrics.effort_to_amplitude,
+    at its config's muscle efficiency; nan if it gained nothing by then)."""
+    from ..pump_metrics import effort_to_amplitude
+    common = min(p.amplitude_counted_deg for p in points)
+    out = []
+    for p, (rec, weights) in zip(points, recs):
+        m = effort_to_amplitude(rec, common, efficiency=weights.muscle_efficiency) if common > 0 else None
+        epj = m["effort_per_joule"] if m is not None and m["effort_per_joule"] is not None else math.nan
+        out.append(replace(p, common_amplitude_deg=common, effort_per_joule_to_common=float(epj)))
+    return out
+
+
+def comparison_lines(points: list, weight: str) -> list[str]:
+    """Each point against the amplitude-only one (value 0 of ``weight``, if swept): effort per joule to the
+    common amplitude and the amplitude counted to the cap, as percentages (issue 12's comparison)."""
+    base = [p for p in points if p.weight == 0]
+    if not base or not math.isfinite(base[0].effort_per_joule_to_common):
+        return []
+    b = base[0]
+    lines = []
+    for p in points:
+        if p is b:
+            continue
+        de = 100.0 * (p.effort_per_joule_to_common / b.effort_per_joule_to_common - 1.0)
+        da = 100.0 * (p.amplitude_counted_deg / b.amplitude_counted_deg - 1.0) if b.amplitude_counted_deg > 0 \
+            else math.nan
+        lines.append(f"{weight}={p.weight:g} against {weight}=0: effort per joule from the start to "
+                     f"{p.common_amplitude_deg:.1f} deg {p.effort_per_joule_to_common:.1f} against "
+                     f"{b.effort_per_joule_to_common:.1f} J/J ({de:+.1f} %), amplitude counted to the cap "
+                     f"{p.amplitude_counted_deg:.1f} against {b.amplitude_counted_deg:.1f} deg ({da:+.1f} %)")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     from ..cli import main as cli_main
     from ..evolution.fitness import FitnessWeights
@@ -216,7 +256,7 @@ def run(args: argparse.Namespace) -> int:
     (out / "configs").mkdir(parents=True, exist_ok=True)
     if not (out / MANIFEST).is_file():
         write_json_atomic(out / MANIFEST, manifest)
-    points = []
+    points, recs = [], []
     for v in values:
         name = f"{args.weight}={v:g}"
         run_dir = out / "runs" / name
@@ -241,6 +281,7 @@ def run(args: argparse.Namespace) -> int:
         weights = FitnessWeights(**genome.doc["fitness"]["weights"]) if genome.doc.get("fitness", {}).get(
             "weights") else FitnessWeights()
         m = pumping_metrics(rec, efficiency=weights.muscle_efficiency)
+        recs.append((rec, weights))
         peaks = half_cycle_peaks(rec.theta)
         epj = m["effort_per_joule_gained"]
         pa = m["pump_angle"]
@@ -254,8 +295,13 @@ def run(args: argparse.Namespace) -> int:
                                                  if m["switches_per_half_cycle_median"] is not None else math.nan),
             pump_angle_mean_deg=float(pa["mean_deg"]) if pa["mean_deg"] is not None else math.nan,
             pump_angle_sd_deg=float(pa["sd_deg"]) if pa["sd_deg"] is not None else math.nan))
+        points[-1] = replace(points[-1], amplitude_counted_deg=min(points[-1].max_amplitude_deg,
+                                                                   weights.amplitude_cap_deg))
         log.info("pareto: %s -> %.1f deg, %.1f J per J gained", name, points[-1].max_amplitude_deg,
                  points[-1].effort_per_joule)
+    points = with_common_amplitude(points, recs)
+    for line in comparison_lines(points, args.weight):
+        log.info("pareto: %s", line)
     write_with(out / "pareto.csv", lambda p: write_csv(points, p))
     write_with(out / "pareto.png", lambda p: plot(points, p, args.weight,
                                                    title=f"{rc.model}: amplitude against effort, seed {args.seed}"))

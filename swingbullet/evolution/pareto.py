@@ -30,6 +30,11 @@ class ParetoPoint:
     switches_per_half_cycle_median: float
     pump_angle_mean_deg: float
     pump_angle_sd_deg: float
+    amplitude_counted_deg: float = math.nan  # max_amplitude_deg up to the config's amplitude cap, deg
+    # the like-with-like measure (swingbullet.pump_metrics.effort_to_amplitude): metabolic J per J gained from
+    # the start until the swing first reaches the sweep's common amplitude (the smallest amplitude_counted_deg)
+    common_amplitude_deg: float = math.nan
+    effort_per_joule_to_common: float = math.nan
 
 
 def non_dominated(points: Sequence[ParetoPoint]) -> list[bool]:
@@ -91,6 +96,12 @@ def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, titl
     for (x, y), weights in labels.items():
         ax.annotate(f"{weight_name}={', '.join(weights)}", (x, y), textcoords="offset points", xytext=(5, 4),
                     fontsize=7)
+    matched = [(p.effort_per_joule_to_common, p.amplitude_counted_deg) for p in points
+               if math.isfinite(p.effort_per_joule_to_common)]
+    if matched:
+        ax.scatter([x for x, _ in matched], [y for _, y in matched], marker="s", s=30, facecolors="none",
+                   edgecolors="tab:green", zorder=3, label=f"to the common {points[0].common_amplitude_deg:.1f} deg "
+                   f"(y: amplitude up to the cap)")
     if knee is not None:
         ax.scatter([pts[knee][0]], [pts[knee][1]], s=160, facecolors="none", edgecolors="tab:red", lw=2, zorder=4,
                    label=f"knee ({weight_name} = {points[knee].weight:g})")
