@@ -11,6 +11,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
+import numpy as np
+
 from .plots import plot_angle, plot_energy
 from .energy_budget import energy_budget
 from .inspection.phase_amplitude import phase_vs_amplitude
@@ -158,6 +160,12 @@ def log_budget(summ: dict[str, Any]) -> None:
         log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (seated people: "
                  "negative, Hirata et al. 2023; standing optimum: 0 at the bottom, Wirkus et al. 1998)",
                  pva["kind"], pva["slope_deg_per_deg"], len(pva["points"]))
+    if pva and pva.get("cycle_phase_slope_deg_per_deg") is not None:
+        ph = np.array([p["cycle_phase_deg"] for p in pva["points"]], dtype=float)
+        ph = ph[np.isfinite(ph)]
+        log.info("  %s cycle phase %.1f +- %.1f deg (0 at the bottom going forward, -90 at the backward extreme, "
+                 "+90 at the forward extreme), slope %+.3f deg/deg against amplitude", pva["kind"], ph.mean(),
+                 ph.std(), pva["cycle_phase_slope_deg_per_deg"])
 
 
 __all__ = ["COMPARE_FILES", "EPISODE_FILES", "MODEL_FILES", "REPLAY_FILES", "RESULT_FILES", "check_results_dir",

@@ -160,3 +160,44 @@ def test_effort_to_amplitude_of_a_pumping_rider_grows_with_the_amplitude():
     k = int(np.argmax(np.abs(rec.theta)))
     assert full["gained_J"] == pytest.approx(rec.energy[k] - rec.energy[0])
     assert full["t_s"] == pytest.approx(rec.t[k] - rec.t[0])
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_cycle_phase_is_continuous_across_the_turning_point_where_the_angle_past_the_bottom_flips(side):
+    """Lean-backs 0.03 s before (side -1) or after (+1) each backward extreme: the angle past the bottom reads
+    +A or -A (slope +1 or -1 against A), the cycle phase about -90 deg either way with a slope near 0."""
+    from swingbullet.inspection.phase import PumpEvent
+    from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
+    from test_energy_budget import synthetic
+    rec = synthetic()
+    t = np.linspace(0, 30, 3001)
+    amp = np.radians(10 + 1.5 * t)  # growing slowly, as a pumped swing does, so that theta_dot is the cycle's
+    rec.t, rec.theta = t, amp * np.cos(math.pi * t)  # backward extremes (theta = -A) at odd t
+    rec.theta_dot = np.gradient(rec.theta, t)
+    rec.meta = {"model": "seated"}
+    events = []
+    for k in range(1, 29, 2):
+        tk = k + side * 0.03
+        th, thd = float(np.interp(tk, t, rec.theta)), float(np.interp(tk, t, rec.theta_dot))
+        events.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
+    d = phase_vs_amplitude(rec, events)
+    assert d["slope_deg_per_deg"] == pytest.approx(-side, abs=0.05)
+    assert all(abs(p["cycle_phase_deg"] + 90.0) < 8.0 for p in d["points"])
+    assert all(np.sign(p["cycle_phase_deg"] + 90.0) == side for p in d["points"])
+    assert abs(d["cycle_phase_slope_deg_per_deg"]) < 0.05
+
+
+def test_the_seated_model_pumps_by_leaning_back_at_the_backward_extreme_not_at_the_bottom(capsys):
+    """tools/seated_lean_timing.py (README "Why the lean-back slope flips"): from 10 deg, leaning back right after
+    the backward extreme (f = -1) pumps, leaning back at the bottom going forward (f = 0) loses amplitude."""
+    import importlib.util
+    from pathlib import Path
+    from swingbullet.recording import half_cycle_peaks
+    path = Path(__file__).resolve().parents[1] / "tools" / "seated_lean_timing.py"
+    spec = importlib.util.spec_from_file_location("seated_lean_timing", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    last = {f: float(np.degrees(np.abs(half_cycle_peaks(tool.run(f, 10.0, 12.0).theta)[-2]))) for f in (-1.0, 0.0)}
+    assert last[-1.0] > 15.0 and last[0.0] < 10.0, last
+    assert tool.main(["--f", "x"]) == 2
+    assert "comma-separated numbers" in capsys.readouterr().err

@@ -13,6 +13,14 @@ one before the event). Published statements to hold this against:
   lean back as the swing passes the bottom going forward, and lean back earlier,
   toward the backward extreme, as the amplitude grows (a negative slope of the
   angle against A, bounded by the extreme, angle = -A);
+The angle past the bottom jumps from +A to -A across a turning point (just before it the swing still
+moves out, just after it moves back), so for events near a turning point its slope against A is +1 or -1
+by which side of the turning point they fall on. Beside it each point has its ``cycle_phase_deg``, which
+is continuous there: atan2(theta, theta_dot / omega) over the whole cycle, 0 at the bottom going forward,
++90 at the forward extreme, +-180 at the bottom going backward, -90 at the backward extreme (omega from the
+recorded half periods), with its own slope against A. Hirata et al.'s people go from about 0 at small
+amplitude toward -90 as it grows (a negative slope of the cycle phase).
+
 - Post et al. 2007 (Motor Control 11, 136): 18 people pumping from standstill drew
   most energy from rotating the body about the seat and less from raising the
   centre of mass, the latter's share growing with amplitude (a statement about
@@ -41,17 +49,48 @@ def turning_points(rec: Recording) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(rec.t)[k], np.abs(np.asarray(rec.theta)[k])
 
 
+def _unwrap_cycle_phase(points: list[dict[str, Any]]) -> None:
+    """Put every point's cycle phase within 180 deg of their circular mean (in place), so a fit is not cut at
+    +-180 deg; the mean itself stays in (-180, 180]."""
+    ph = np.radians([p["cycle_phase_deg"] for p in points if math.isfinite(p["cycle_phase_deg"])])
+    if ph.size == 0:
+        return
+    mean = math.atan2(float(np.sin(ph).mean()), float(np.cos(ph).mean()))
+    for p in points:
+        if math.isfinite(p["cycle_phase_deg"]):
+            d = (math.radians(p["cycle_phase_deg"]) - mean + math.pi) % (2 * math.pi) - math.pi
+            p["cycle_phase_deg"] = math.degrees(mean + d)
+
+
+def _fit(points: list[dict[str, Any]], key: str) -> tuple[float | None, float | None]:
+    """(slope, intercept) of ``key`` against amplitude_deg by least squares; (None, None) with fewer than 3
+    finite points or a single amplitude."""
+    pts = [p for p in points if math.isfinite(p[key])]
+    if len(pts) < 3:
+        return None, None
+    a = np.array([p["amplitude_deg"] for p in pts])
+    y = np.array([p[key] for p in pts])
+    if np.ptp(a) == 0:
+        return None, None
+    slope, intercept = (float(v) for v in np.polyfit(a, y, 1))
+    return slope, intercept
+
+
 def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None = None) -> dict[str, Any]:
     """Per event of ``kind`` (default: the rider's ``pump_event``).
 
-    Returns ``kind``; ``points``: list of {t_s, amplitude_deg, angle_past_bottom_deg, phase_deg}, the
-    amplitude being that of the last turning point before the event (the first event of a half cycle
-    only, so chatter cannot outweigh the rest); ``slope_deg_per_deg`` and ``intercept_deg`` of the
-    least-squares line angle = slope * A + intercept (None with fewer than 3 points or one amplitude).
+    Returns ``kind``; ``points``: list of {t_s, amplitude_deg, angle_past_bottom_deg, phase_deg,
+    cycle_phase_deg}, the amplitude being that of the last turning point before the event (the first
+    event of a half cycle only, so chatter cannot outweigh the rest); ``slope_deg_per_deg`` and
+    ``intercept_deg`` of the least-squares line angle = slope * A + intercept, and
+    ``cycle_phase_slope_deg_per_deg`` / ``cycle_phase_intercept_deg`` of the cycle phase's (see the
+    module docstring; None with fewer than 3 points or one amplitude).
     """
+    from .phase import swing_omega
     rider = get_rider(rec.meta.get("model"))
     kind = kind or rider.pump_event
     tt, amp = turning_points(rec)
+    omega = swing_omega(rec)
     points, used = [], set()
     for e in events:
         if e.kind != kind:
@@ -61,14 +100,14 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
             continue
         used.add(i)
         points.append({"t_s": float(e.t), "amplitude_deg": math.degrees(float(amp[i])),
-                       "angle_past_bottom_deg": math.degrees(e.angle_past_bottom), "phase_deg": float(e.phase_deg)})
-    slope = intercept = None
-    if len(points) >= 3:
-        a = np.array([p["amplitude_deg"] for p in points])
-        y = np.array([p["angle_past_bottom_deg"] for p in points])
-        if np.ptp(a) > 0:
-            slope, intercept = (float(v) for v in np.polyfit(a, y, 1))
+                       "angle_past_bottom_deg": math.degrees(e.angle_past_bottom), "phase_deg": float(e.phase_deg),
+                       "cycle_phase_deg": (math.degrees(math.atan2(e.theta, e.theta_dot / omega))
+                                           if omega > 0 and math.isfinite(omega) else math.nan)})
+    _unwrap_cycle_phase(points)
+    slope, intercept = _fit(points, "angle_past_bottom_deg")
+    cslope, cintercept = _fit(points, "cycle_phase_deg")
     return {"kind": kind, "points": points, "slope_deg_per_deg": slope, "intercept_deg": intercept,
+            "cycle_phase_slope_deg_per_deg": cslope, "cycle_phase_intercept_deg": cintercept,
             "statement": rider.phase_statement.text if rider.phase_statement else "", "post_2007": POST_2007}
 
 
@@ -101,12 +140,46 @@ def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
     ax.set_title(f"{data['kind']} against amplitude", fontsize=9)
 
 
+def draw_cycle_phase(ax: Any, data: dict[str, Any], model: str) -> None:
+    """One panel: our events' cycle phase against amplitude (continuous across turning points)."""
+    pts = [p for p in data["points"] if math.isfinite(p.get("cycle_phase_deg", math.nan))]
+    a = np.array([p["amplitude_deg"] for p in pts]) if pts else np.zeros(0)
+    y = np.array([p["cycle_phase_deg"] for p in pts]) if pts else np.zeros(0)
+    top = max(float(a.max()) if a.size else 10.0, 10.0) * 1.05
+    x = np.array([0.0, top])
+    statement = get_rider(model).phase_statement
+    trend = statement.trend if statement else ""
+    for level, text in ((0.0, "bottom, going forward"), (-90.0, "backward extreme"), (90.0, "forward extreme")):
+        ax.axhline(level, color="0.6", lw=0.8, ls=":")
+        ax.text(top, level, text, fontsize=7, color="0.4", ha="right", va="bottom")
+    if trend == "earlier":
+        ax.annotate("", xy=(0.8 * top, -75.0), xytext=(0.1 * top, -5.0),
+                    arrowprops=dict(arrowstyle="->", color="tab:green", lw=1.5))
+        ax.text(0.3 * top, -30.0, "people: from the bottom toward the\nbackward extreme (Hirata et al. 2023)",
+                color="tab:green", fontsize=8)
+    if a.size:
+        ax.scatter(a, y, s=14, color="#1f5fbf", zorder=3, label=f"this rider: {data['kind']} (n = {a.size})")
+    if data.get("cycle_phase_slope_deg_per_deg") is not None:
+        ax.plot(x, data["cycle_phase_slope_deg_per_deg"] * x + data["cycle_phase_intercept_deg"], color="#1f5fbf",
+                lw=1, label=f"fit: slope {data['cycle_phase_slope_deg_per_deg']:+.3f} deg/deg")
+    lo = min(-120.0, float(y.min()) - 10 if y.size else -120.0)
+    hi = max(120.0, float(y.max()) + 10 if y.size else 120.0)
+    ax.set_xlim(0, top)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("amplitude of the turning point before the event, deg")
+    ax.set_ylabel(f"cycle phase at {data['kind']}, deg")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"{data['kind']}: phase in the whole cycle", fontsize=9)
+
+
 def plot_phase_amplitude(data: dict[str, Any], model: str, path: str | Path, title: str = "") -> None:
     """pump_phase_amplitude.png: :func:`draw_phase_amplitude` with the published statements as text."""
     from ..mpl import pyplot
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
     draw_phase_amplitude(ax, data, model)
+    draw_cycle_phase(ax2, data, model)
     note = (data.get("statement") or "") + "\n" + data.get("post_2007", "")
     fig.text(0.01, 0.005, note, fontsize=6.5, color="0.3", va="bottom", wrap=True)
     fig.get_layout_engine().set(rect=(0, 0.08, 1, 0.92))

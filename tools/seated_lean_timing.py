@@ -1,0 +1,97 @@
+"""Where in the swing does the seated model pay for leaning back? A scripted lean-back timing scan (issue 12).
+
+A two-posture rider leans back (the ``lean`` posture: trunk back, legs out) when the swing, moving forward,
+passes theta = f A, and sits up (``upright``) when, moving backward, it passes theta = -f A, A being the
+amplitude of the last half cycle: f = -1 leans back right after the backward extreme (cycle phase -90 deg),
+0 at the bottom going forward (phase 0, where Hirata et al. 2023 find people lean back at small amplitude),
+f near 1 just before the forward extreme. For each f it starts the seated model at rest, upright, at each
+start angle, and prints the amplitude after ``--duration`` s, the swing energy gained, metabolic J per J
+gained at 25 % muscle efficiency, the lean-back cycle phase and the energy lost in the joint stops.
+
+    python tools/seated_lean_timing.py --theta0 10,40 --duration 12
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import numpy as np
+
+
+def run(f: float, theta0_deg: float, duration: float, overrides: dict[str, str] | None = None):
+    """The seated Recording of the scripted lean-back timing ``f`` (see the module docstring)."""
+    from swingbullet.controllers import TwoPostureController
+    from swingbullet.episode import run_episode
+    from swingbullet.params import load_params
+    from swingbullet.world import SwingWorld
+
+    class Timed(TwoPostureController):
+        def reset(self) -> None:
+            super().reset()
+            self._amp, self._cur, self._side = math.radians(max(theta0_deg, 1.0)), 0.0, 0
+
+        def act(self, obs: np.ndarray) -> np.ndarray:
+            th, thd = float(obs[0]), float(obs[1])
+            side = 1 if th > 0 else -1
+            if side != self._side:  # a new half cycle: the one that ended gives A
+                if self._cur > 0:
+                    self._amp = self._cur
+                self._cur, self._side = 0.0, side
+            self._cur = max(self._cur, abs(th))
+            low = self._low_now
+            if thd > 0 and th >= f * self._amp:
+                low = True
+            elif thd < 0 and th <= -f * self._amp:
+                low = False
+            return self._out(low)
+
+    over = {**(overrides or {}), "sim.theta0_deg": str(theta0_deg)}
+    with SwingWorld(load_params("seated", overrides=over)) as world:
+        return run_episode(world, Timed(world), duration)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from swingbullet.errors import UserError
+    from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
+    from swingbullet.pump_metrics import posture_switches, pumping_metrics
+    from swingbullet.recording import half_cycle_peaks
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--theta0", default="10,40", help="start angles, deg, comma-separated (default 10,40)")
+    ap.add_argument("--f", default="-1,-0.8,-0.6,-0.4,-0.2,0,0.2,0.4,0.6,0.8",
+                    help="lean-back points f, comma-separated (default -1 ... 0.8)")
+    ap.add_argument("--duration", type=float, default=12.0, help="episode, s (default 12)")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="parameter override")
+    args = ap.parse_args(argv)
+    try:
+        bad = [p for p in args.param if "=" not in p]
+        if bad:
+            raise UserError(f"--param {bad[0]!r}: give KEY=VALUE")
+        try:
+            starts = [float(x) for x in args.theta0.split(",")]
+            fs = [float(x) for x in args.f.split(",")]
+        except ValueError:
+            raise UserError("--theta0 and --f take comma-separated numbers") from None
+        over = dict(p.split("=", 1) for p in args.param)
+        for th0 in starts:
+            for f in fs:
+                rec = run(f, th0, args.duration, over)
+                m = pumping_metrics(rec, efficiency=0.25)
+                peaks = np.degrees(np.abs(half_cycle_peaks(rec.theta)))
+                pva = phase_vs_amplitude(rec, posture_switches(rec))
+                ph = [p["cycle_phase_deg"] for p in pva["points"]]
+                epj = m["effort_per_joule_gained"]
+                stops = -float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0
+                print(f"theta0 {th0:4g} deg, f {f:+.1f}: amplitude {peaks[-2] if peaks.size > 1 else peaks[-1]:5.1f} "
+                      f"deg, gained {m['swing_energy_gained_J']:7.1f} J, "
+                      f"{'-' if epj is None else format(epj, '.1f'):>6} J/J, lean-back cycle phase "
+                      f"{np.mean(ph) if ph else float('nan'):6.1f} deg, stops {stops:.0f} J", flush=True)
+    except UserError as exc:
+        print(f"seated_lean_timing: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
