@@ -317,3 +317,32 @@ def test_bad_input_is_one_line_exit_2_nothing_written(runs, bangbang_genome, tmp
         assert err.startswith("swingbullet: error:") and len(err.splitlines()) == 1, (name, err)
         assert not (tmp_path / "out").exists(), name
         assert not (tmp_path / "n.onnx").exists() and not (tmp_path / "net.jpg").exists(), name
+
+
+def test_replay_counts_the_move_from_the_start_posture(bangbang_genome, tmp_path):
+    """replay's posture changes: the pump events (changes between control steps, eq. 71's n) plus the move from the
+    start posture, which together are every length change (recording.count_length_moves, inspect's count)."""
+    from swingbullet import api
+    from swingbullet.recording import count_length_moves, count_pumps
+    rp = api.replay(bangbang_genome, duration=12.0, analyse=True)
+    with SwingWorld(load_params("pendulum")) as world:
+        world.reset(math.radians(rp.params.sim.theta0_deg))
+        start = world.start_action
+    moves = rp.posture_changes
+    assert moves["between_control_steps"] == len(rp.events) > 5
+    assert moves["total"] == moves["between_control_steps"] + moves["from_start_posture"]
+    assert moves["total"] == count_length_moves(rp.rec.action, start)
+    # (this network's first action is 0, the middle: no move yet; its first event is the squat after it)
+    # a rider whose first action is to squat (the pendulum starts standing) has one move more than its events
+    squat_first = rp.rec.action.copy()
+    squat_first[0] = -start
+    from dataclasses import replace
+    from swingbullet.inspection.phase import channels_for, moves_from_start
+    with SwingWorld(load_params("pendulum")) as world:
+        chans = channels_for(world)
+        assert moves_from_start(replace(rp.rec, action=squat_first), chans, start) == 1
+        assert count_length_moves(squat_first[:1], start) == 1 and count_pumps(squat_first[:1]) == 0
+        assert moves_from_start(replace(rp.rec, action=np.tile(start, (len(squat_first), 1))), chans, start) == 0
+    out = tmp_path / "rp"
+    assert main(["replay", str(bangbang_genome), "--duration", "12", "--out", str(out)]) == 0
+    assert json.loads((out / "summary.json").read_text())["posture_changes"] == moves

@@ -28,6 +28,7 @@ VARIANTS = (
     ("seed radians / binary sign", dict(inputs="seed", seed_scale="radians", output="binary", binary_read="sign")),
     ("seed unit / binary sign", dict(inputs="seed", seed_scale="unit", output="binary", binary_read="sign")),
     ("seed unit / continuous", dict(inputs="seed", seed_scale="unit", output="continuous")),
+    ("rising / binary sign", dict(inputs="rising", output="binary", binary_read="sign")),
 )
 
 

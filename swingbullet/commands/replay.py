@@ -67,9 +67,12 @@ def run(args: argparse.Namespace) -> int:
         summ = write_episode(replay.rec, out, {"controller": "genome", **analysis}, replay.events)
         rp_mod.write_analysis(replay, out, analysis)
     amp = analysis["amplitude"]
-    log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events; files in %s",
+    moves = replay.posture_changes
+    log.info("%s: max amplitude %.2f deg over %.1f s (%s: %.2f deg), %d pump events (changes between control "
+             "steps) + %d from the start posture = %d posture changes; files in %s",
              genome.label, summ["max_amplitude_deg"], summ["duration_s"], amp["reference_controller"],
-             amp["reference_max_deg"], len(replay.events), out)
+             amp["reference_max_deg"], moves["between_control_steps"], moves["from_start_posture"], moves["total"],
+             out)
     log_budget(summ)
     for kind, st in analysis["pump_phase"].items():
         log.info("  %-9s n=%-3d angle past the bottom %.2f +- %.2f deg, phase %.1f +- %.1f deg", kind, st["count"],

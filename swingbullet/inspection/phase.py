@@ -11,7 +11,8 @@ posture, 1 at the high one). Each rider names its channels
   (legs out 0 -> tuck 1).
 
 An *event* is the control step at which the projection crosses to the other
-side of 1/2 (with a Schmitt trigger of +-``HYSTERESIS``, so a network hovering
+side of 1/2 from the previous control step's (so the move from the start posture to the first
+action is not an event: :func:`moves_from_start` counts it; eq. 70/71's n counts the same way) (with a Schmitt trigger of +-``HYSTERESIS``, so a network hovering
 at 1/2 does not count as pumping at 60 Hz). At each event we record the swing
 angle theta and rate the controller saw when it decided, and:
 
@@ -102,6 +103,21 @@ def pump_events(rec: Recording, channels: list[Channel]) -> list[PumpEvent]:
                                     _phase_deg(th, thd, omega)))
     events.sort(key=lambda e: e.t)
     return events
+
+
+def moves_from_start(rec: Recording, channels: list[Channel], start_action: np.ndarray) -> int:
+    """How many channels' first action left the start posture (``SwingWorld.start_action``) across 1/2
+    (with :func:`pump_events`' hysteresis): the moves :func:`pump_events` does not list, which
+    :func:`swingbullet.recording.count_length_moves` and the exact half-cycle map count.
+    ``len(pump_events(...)) + moves_from_start(...)`` is every posture change of the episode."""
+    if len(rec.action) == 0:
+        return 0
+    start = np.asarray(start_action, dtype=float).reshape(1, -1)
+    moves = 0
+    for ch in channels:
+        s0, a0 = float(ch.level(start)[0]), float(ch.level(rec.action[:1])[0])
+        moves += (a0 < 0.5 - HYSTERESIS) if s0 >= 0.5 else (a0 > 0.5 + HYSTERESIS)
+    return int(moves)
 
 
 def _gaussian(x: np.ndarray, a: float, mu: float, sigma: float) -> np.ndarray:

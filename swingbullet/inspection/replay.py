@@ -27,7 +27,7 @@ from ..evolution.genome_io import controller_from_best
 from ..params import Params, episode_overrides
 from ..recording import Recording, half_cycle_peaks
 from .phase import analyse as analyse_phase
-from .phase import channels_for, plot_phase, pump_events
+from .phase import channels_for, moves_from_start, plot_phase, pump_events
 from .phase_amplitude import phase_vs_amplitude, plot_phase_amplitude
 from .source import Genome
 
@@ -75,6 +75,14 @@ class Replay:
     reference_controller: str
     events: list
     policy: tuple | None
+    start_moves: int = 0  # channels whose first action left the start posture (not in ``events``)
+
+    @property
+    def posture_changes(self) -> dict[str, int]:
+        """Posture changes: between control steps (the events, eq. 70/71's n), from the start posture to
+        the first action, and their total (every move: how ``inspect`` and the sweep count length changes)."""
+        n = len(self.events)
+        return {"between_control_steps": n, "from_start_posture": self.start_moves, "total": n + self.start_moves}
 
 
 def run(genome: Genome, world: Any, params: Params, hook: Any = None) -> Replay:
@@ -93,13 +101,15 @@ def complete(genome: Genome, world: Any, params: Params, rec: Recording, control
     theta0 = math.radians(params.sim.theta0_deg)
     ref_name = world.rider.reference_controller
     world.reset(theta0)
+    start = world.start_action  # the posture the genome's episode started in too
     ref = run_episode(world, make_controller(ref_name, world), params.sim.duration)
     events = pump_events(rec, channels_for(world))
+    start_moves = moves_from_start(rec, channels_for(world), start)
     policy = None
     if genome.doc["network"]["kind"] in MEMORYLESS and getattr(controller, "memoryless", True):
         template = world.reset(theta0)
         policy = policy_grid(controller, template, *episode_ranges(rec))
-    return Replay(genome, params, rec, ref, ref_name, events, policy)
+    return Replay(genome, params, rec, ref, ref_name, events, policy, start_moves)
 
 
 def peaks_with_times(rec: Recording) -> tuple[np.ndarray, np.ndarray]:
@@ -148,6 +158,7 @@ def analyse(rp: Replay) -> dict[str, Any]:
                    "fitness_evolved": fit.get("total")},
         "fitness_replayed": {"total": replayed.total, "terms": dict(replayed.terms), "info": dict(replayed.info),
                              "same_episode_as_evolution": same} if replayed else None,
+        "posture_changes": rp.posture_changes,
         "pump_phase": analyse_phase(rp.events),
         "pump_phase_vs_amplitude": phase_vs_amplitude(rp.rec, rp.events),
         "amplitude": {
