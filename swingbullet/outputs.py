@@ -48,13 +48,32 @@ def foreign_results(files: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(f for fs in RESULT_FILES.values() for f in fs if f not in mine))
 
 
-def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] = EPISODE_FILES) -> None:
-    """Before any work: ``out`` must be writable, hold no other command's files, and none of ``files``
-    (unless ``overwrite``)."""
+def summary_owner(out: str | Path) -> str | None:
+    """Which command wrote ``out/summary.json``: replay (controller "genome"), simulate (another controller),
+    None (no summary, unreadable, or model's, which has no controller)."""
+    import json
+    try:
+        controller = json.loads((Path(out) / "summary.json").read_text()).get("controller")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(controller, str):
+        return None
+    return "replay" if controller == "genome" else "simulate"
+
+
+def check_results_dir(out: str | Path, overwrite: bool, files: tuple[str, ...] = EPISODE_FILES,
+                      command: str | None = None) -> None:
+    """Before any work: ``out`` must be writable, hold no other command's files (simulate's and replay's
+    told apart by their summary.json, so neither replaces the other's even with ``overwrite``), and none of
+    ``files`` (unless ``overwrite``)."""
     out = Path(out)
     check_writable(out)
     refuse_foreign(out, RUN_MARKERS, "another command's run")
     refuse_foreign(out, foreign_results(files), "another command's results")
+    owner = summary_owner(out) if command in ("simulate", "replay") else None
+    if owner is not None and owner != command:
+        raise UserError(f"--out {out} holds {owner}'s results (summary.json): {command}'s files would replace "
+                        f"them; give another directory")
     present = [f for f in files if (out / f).exists()]
     if present and not overwrite:
         raise UserError(f"--out {out} already holds results ({', '.join(present)}): add --overwrite to "
@@ -169,4 +188,4 @@ def log_budget(summ: dict[str, Any]) -> None:
 
 
 __all__ = ["COMPARE_FILES", "EPISODE_FILES", "MODEL_FILES", "REPLAY_FILES", "RESULT_FILES", "check_results_dir",
-           "foreign_results", "refuse_foreign", "log_budget", "results_dir", "write_episode", "write_json_atomic"]
+           "foreign_results", "refuse_foreign", "summary_owner", "log_budget", "results_dir", "write_episode", "write_json_atomic"]

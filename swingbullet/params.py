@@ -6,7 +6,8 @@ shared ones here (``sim``, ``swing``) and its own, defined in its module with
 :func:`param`. ``load_params`` builds the parameter set of one rider from an
 optional TOML file and ``KEY=VALUE`` overrides, refusing unknown keys and
 impossible values with a :class:`~swingbullet.errors.UserError`. Every mass is at most
-:data:`MAX_MASS_KG` (10 000 kg) and every length at most :data:`MAX_LENGTH_M` (100 m) in size
+:data:`MAX_MASS_KG` (10 000 kg), every length at most :data:`MAX_LENGTH_M` (100 m) and every torque
+(muscle caps, friction) at most :data:`MAX_TORQUE_NM` (10 000 N m) in size
 unless its field says otherwise (the riders' inertias follow from these); a rider checks its
 own geometry on top (:meth:`~swingbullet.riders.base.Rider.check`).
 """
@@ -40,7 +41,13 @@ MAX_LINKS = 64  # chain links: PyBullet's multibody stays stable up to here (lon
 MAX_SOLVER_ITERATIONS = 10000
 MAX_MASS_KG = 1.0e4  # kg: ten tonnes, a loaded truck on the swing; beyond it the physics overflows
 MAX_LENGTH_M = 100.0  # m: 40x a playground swing; beyond it the physics overflows
-UNIT_MAXIMA = {"kg": MAX_MASS_KG, "m": MAX_LENGTH_M}  # every mass / length parameter without its own maximum
+# N m: 20x the strongest human joint (knee or hip extension of a strong adult, about 300-500 N m); a torque cap
+# above it is no muscle, and at 1e308 N m the torque-mode physics overflows (NaN states)
+MAX_TORQUE_NM = 1.0e4
+UNIT_MAXIMA = {"kg": MAX_MASS_KG, "m": MAX_LENGTH_M, "N m": MAX_TORQUE_NM}  # every mass / length / torque
+# parameter without its own maximum
+_UNIT_REASON = {"kg": "ten tonnes; beyond it the physics overflows", "m": "40x a playground swing; beyond it the "
+                "physics overflows", "N m": "20x the strongest human joint, about 500 N m"}
 
 
 @dataclass(frozen=True)
@@ -228,8 +235,8 @@ def check_field(f: dataclasses.Field, v: Any, name: str) -> None:
         raise UserError(f"parameter {name} must be at most {md['maximum']:g}{unit}, got {v:g}")
     top = UNIT_MAXIMA.get(md.get("unit", "-"))
     if md.get("maximum") is None and top is not None and abs(v) > top:
-        raise UserError(f"parameter {name} must be at most {top:g}{unit} in size (masses up to {MAX_MASS_KG:g} kg, "
-                        f"lengths up to {MAX_LENGTH_M:g} m; beyond them the physics overflows), got {v:g}")
+        raise UserError(f"parameter {name} must be at most {top:g}{unit} in size ({_UNIT_REASON[md['unit']]}), "
+                        f"got {v:g}")
     if md.get("choices") and v not in md["choices"]:
         raise UserError(f"parameter {name} must be one of {', '.join(md['choices'])}, got {v!r}")
 

@@ -25,13 +25,15 @@ log = logging.getLogger(__name__)
 ITEMS = ("validation", "energy", "controllers", "evolution", "ga_study", "speed", "models")
 README = Path(__file__).resolve().parents[1] / "README.md"
 
-# (label, model, controller, extra args, README row text to find the reached amplitude in)
+# (label, model, controller, extra args, README row text to find the reached amplitude in); every humanoid row
+# names its swing kind, so the row runs the swing it claims whatever the model's default
 CONTROLLERS = (
     ("pendulum / bangbang, 20 s", "pendulum", "bangbang", [], 20.0, "| pendulum | `bangbang`"),
-    ("standing chain / heuristic, 30 s", "standing", "heuristic", [], 30.0, "| standing, chain | `heuristic`"),
+    ("standing chain / heuristic, 30 s", "standing", "heuristic", ["--swing", "chain"], 30.0,
+     "| standing, chain | `heuristic`"),
     ("standing rod / heuristic, 30 s", "standing", "heuristic", ["--swing", "rod"], 30.0,
-     "| standing, rod | `heuristic`"),
-    ("seated chain / heuristic, 30 s", "seated", "heuristic", [], 30.0, "| seated, chain |"),
+     "| standing, rod (default) | `heuristic`"),
+    ("seated chain / heuristic, 30 s", "seated", "heuristic", ["--swing", "chain"], 30.0, "| seated, chain |"),
 )
 QUICK_S = 3.0  # s: every simulated episode in quick mode
 
@@ -92,14 +94,20 @@ def run_validation(out: Path, quick: bool, text: str) -> list[str]:
 def run_controllers(out: Path, quick: bool, text: str) -> list[str]:
     lines = ["| run | max amplitude, deg | README |", "| --- | --- | --- |"]
     for label, model, ctrl, extra, dur, row in CONTROLLERS:
-        d = out / f"{model}-{ctrl}{'-' + extra[-1] if extra else ''}"
+        d = out / controller_dir(model, ctrl, extra)
         dur = QUICK_S if quick else dur
         _main(["simulate", "--model", model, "--controller", ctrl, "--duration", str(dur), "--out", str(d),
                "--overwrite", *extra])
         summ = json.loads((d / "summary.json").read_text())
         lines.append(f"| {label if not quick else label.rsplit(',', 1)[0] + f', {dur:g} s'} | "
                      f"{summ['max_amplitude_deg']:.2f} | {readme_reached(text, row)} |")
-    return lines + ["", f"![standing angle]({(out / 'standing-heuristic' / 'angle.png').relative_to(out.parent)})"]
+    return lines + ["", f"![standing angle]({(out / controller_dir(*CONTROLLERS[1][1:4])).relative_to(out.parent)}"
+                        "/angle.png)"]
+
+
+def controller_dir(model: str, ctrl: str, extra: list[str]) -> str:
+    """The directory (under the item's) of one controllers row: model-controller[-swing kind]."""
+    return f"{model}-{ctrl}{'-' + extra[-1] if extra else ''}"
 
 
 def run_evolution(out: Path, quick: bool, text: str) -> list[str]:

@@ -127,13 +127,56 @@ def remove_temporaries(directory: str | Path, recursive: bool = True) -> list[Pa
     return removed
 
 
+# directories of the operating system: results written straight into them would mix with its own files
+SYSTEM_DIRS = frozenset(Path(d) for d in ("/", "/bin", "/boot", "/dev", "/etc", "/home", "/lib", "/lib32", "/lib64",
+                                          "/opt", "/proc", "/run", "/sbin", "/srv", "/sys", "/usr", "/usr/bin",
+                                          "/usr/lib", "/usr/local", "/var"))
+# file names other commands write into their directories (evolve, train, sweep, pareto, simulate, replay,
+# compare, model): an output FILE never takes one of these names over
+OTHER_COMMANDS_FILES = frozenset((
+    "best.json", "best.pkl", "run.json", "config.ini", "stats.csv", "fitness.png", "learning.csv", "sweep.csv",
+    "sweep.png", "table.md", "pareto.csv", "pareto.png", "report.md", "trajectory.csv", "summary.json",
+    "angle.png", "energy.png", "animation.gif", "pump_phase.png", "pump_events.csv", "action_map.png",
+    "amplitude.png", "pump_phase_amplitude.png", "compare.csv", "compare.json", "angle_velocity.png",
+    "drive_overlay.png", "power.png"))
+# the files that make a directory another command's results or run directory
+RESULTS_DIR_MARKERS = ("run.json", "summary.json", "stats.csv", "learning.csv", "sweep.csv", "pareto.csv",
+                       "report.md", "compare.csv")
+
+
+def check_not_system_dir(path: str | Path, flag: str = "--out") -> None:
+    """Refuse (UserError) a directory of the operating system (``/``, ``/usr``, ``/etc`` ...) as an output place."""
+    try:
+        real = Path(path).resolve()
+    except (OSError, RuntimeError):
+        return
+    if real in SYSTEM_DIRS:
+        raise UserError(f"{flag} {path} is a system directory ({real}): give a directory of your own, "
+                        f"e.g. {flag} results/")
+
+
+def check_inside_checkpoints(path: str | Path, flag: str = "--out") -> None:
+    """Refuse (UserError) ``path`` inside an evolve run's ``checkpoints/`` directory (resume reads every file there)."""
+    try:
+        real = Path(path).resolve()
+    except (OSError, RuntimeError):
+        return
+    for d in (real, *real.parents):
+        if d.name == "checkpoints" and (d.parent / "run.json").exists():
+            raise UserError(f"{flag} {path} is inside the checkpoints of the run {d.parent}: give a directory "
+                            f"outside the run, e.g. {d.parent}-replay")
+
+
 def check_writable(path: str | Path, flag: str = "--out") -> None:
     """Refuse (UserError) unless ``path`` (a directory, existing or not) can be created and written.
 
-    Probes with a real temporary file in the directory, or in its nearest
+    Refused too: a dangling symbolic link, a system directory (:data:`SYSTEM_DIRS`) and a place inside an
+    evolve run's checkpoints. Probes with a real temporary file in the directory, or in its nearest
     existing ancestor when it does not exist yet, and removes it again.
     """
     p = Path(path)
+    check_not_system_dir(p, flag)
+    check_inside_checkpoints(p, flag)
     if p.is_symlink() and not p.exists():
         raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist: give an existing "
                         f"directory or a new name, or remove the link")
@@ -157,10 +200,21 @@ def check_writable(path: str | Path, flag: str = "--out") -> None:
 
 
 def check_file_writable(path: str | Path, flag: str = "--out", overwrite: bool = False) -> None:
-    """Refuse an output file that exists (unless ``overwrite``), is a directory, or cannot be written."""
+    """The one rule for every output FILE a user names: refuse a symbolic link (live or dangling: writing
+    would either replace the link or go through it), a directory, another command's file (a name of
+    :data:`OTHER_COMMANDS_FILES` in a results directory, even with ``overwrite``), an existing file (unless ``overwrite``),
+    or a place that cannot be written."""
     p = Path(path)
+    if p.is_symlink():
+        target = os.readlink(p)
+        state = "" if p.exists() else ", which does not exist"
+        raise UserError(f"{flag} {p} is a symbolic link to {target}{state}: give the file's own path or a new "
+                        f"name, or remove the link")
     if p.is_dir():
         raise UserError(f"{flag} {p} is a directory: give a file name")
+    if p.name in OTHER_COMMANDS_FILES and p.exists() and any((p.parent / m).exists() for m in RESULTS_DIR_MARKERS):
+        raise UserError(f"{flag} {p} is a file another command wrote ({p.name} of the results in {p.parent}): "
+                        f"give another name (--overwrite replaces only this command's own files)")
     if p.exists() and not overwrite:
         raise UserError(f"{flag} {p} already exists: add --overwrite to replace it, or choose another name")
     check_writable(p.parent if str(p.parent) else Path("."), flag)
@@ -222,5 +276,6 @@ class DirLock:
         self.release()
 
 
-__all__ = ["DirLock", "check_file_writable", "check_writable", "finite_or_null", "remove_temporaries",
+__all__ = ["DirLock", "OTHER_COMMANDS_FILES", "SYSTEM_DIRS", "check_file_writable", "check_inside_checkpoints",
+           "check_not_system_dir", "check_writable", "finite_or_null", "remove_temporaries",
            "to_json", "write_atomic", "write_json_atomic", "write_with"]

@@ -55,12 +55,12 @@ def run(args: argparse.Namespace) -> int:
     params = genome_params(args, genome)
     check_urdf(args.urdf, params)
     out = Path(args.out)
-    check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)
+    check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES, "replay")
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
     with results_dir(out, lock=True):  # one process at a time writes into out ("in use" for a second)
-        check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES)  # again, under the lock
+        check_results_dir(out, args.overwrite, EPISODE_FILES + REPLAY_FILES, "replay")  # again, under the lock
         replay = api.replay(genome, params=params, gui=args.gui, urdf=args.urdf, progress=True, clips=clips,
                             analyse=True)
         analysis = rp_mod.analyse(replay)

@@ -119,12 +119,12 @@ def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     check_urdf(args.urdf, params)
     out = Path(args.out)
-    check_results_dir(out, args.overwrite)
+    check_results_dir(out, args.overwrite, command="simulate")
     if args.gui:
         check_display()
     clips = clips_from_args(args, out)
     with results_dir(out, lock=True):  # one process at a time writes into out ("in use" for a second)
-        check_results_dir(out, args.overwrite)  # again, under the lock: a run that ended meanwhile keeps its files
+        check_results_dir(out, args.overwrite, command="simulate")  # again, under the lock: a run that ended meanwhile keeps its files
         rec = api.simulate(params.model, args.controller, params=params, gui=args.gui, urdf=args.urdf,
                            progress=True, clips=clips)
         summ = write_episode(rec, out, {"controller": args.controller}, pump_events(rec, channels_from_meta(rec.meta)))
