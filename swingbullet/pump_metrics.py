@@ -121,8 +121,18 @@ def energy_sources(rec: Recording) -> dict[str, Any]:
             "com_share_high": share(amp > med) if amp.size >= 2 else None, "half_cycles": int(amp.size)}
 
 
+# J: below this positive muscle work, or this swing energy gained in size, a ratio of the two is noise (a rider
+# holding still, controller none, gains 0.004 J from the integrator alone over 5 s, seated); such ratios are None
+RATIO_NOISE_J = 1.0
+
+
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b > 0 and math.isfinite(a) else None
+
+
+def _ratio_above_noise(a: float, b: float) -> float | None:
+    """a / b when both are at least :data:`RATIO_NOISE_J` in size (b positive), else None."""
+    return _ratio(a, b) if b >= RATIO_NOISE_J and math.isfinite(a) and abs(a) >= RATIO_NOISE_J else None
 
 
 def joint_transfer(work: np.ndarray) -> dict[str, float]:
@@ -180,7 +190,8 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
                     negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any]:
     """The per-run numbers of issue "riders that pump like people" (W, J, deg, counts).
 
-    Keys: ``mechanical_efficiency`` (swing energy gained / positive muscle work),
+    Keys: ``mechanical_efficiency`` (swing energy gained / positive muscle work; None when either is below
+    :data:`RATIO_NOISE_J` in size),
     ``ideal_bangbang_efficiency`` (the same for the ideal pump at this run's half-cycle
     amplitudes and centre-of-mass radius range), ``posture_switches``,
     ``switches_per_cycle`` (per full swing cycle), ``switches_per_half_cycle_median``,
@@ -188,7 +199,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     mean and sd, deg, and its event kind), ``mean_mechanical_power_W`` (positive work /
     duration), ``mean_metabolic_power_W``, ``metabolic_J`` (W+/efficiency + |W-|/1.2 unless
     given), ``effort_per_joule_gained`` (metabolic J per J of swing energy gained; None if
-    nothing was gained), ``energy_sources`` (:func:`energy_sources`), ``body_positive_work_J``
+    less than :data:`RATIO_NOISE_J` was gained), ``energy_sources`` (:func:`energy_sources`), ``body_positive_work_J``
     and ``transferred_between_joints_J`` (:func:`joint_transfer`), ``effort_to_amplitude``
     (:func:`effort_to_amplitude` at each amplitude of :data:`LADDER_DEG` the swing reached).
     """
@@ -212,7 +223,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
     transfer = joint_transfer(work)
     ang = np.degrees([ev.angle_past_bottom for ev in events if ev.kind == kind])
     return {
-        "mechanical_efficiency": _ratio(gained, wp),
+        "mechanical_efficiency": _ratio_above_noise(gained, wp),
         "ideal_bangbang_efficiency": ideal["efficiency"] if math.isfinite(ideal["efficiency"]) else None,
         "posture_switches": len(events),
         "switches_per_cycle": len(events) / (n_half / 2.0) if n_half > 0 else None,
@@ -224,7 +235,7 @@ def pumping_metrics(rec: Recording, metabolic_J: float | None = None,
         "mean_metabolic_power_W": metabolic_J / duration if duration > 0 else None,
         "metabolic_J": metabolic_J,
         "swing_energy_gained_J": gained,
-        "effort_per_joule_gained": _ratio(metabolic_J, gained),
+        "effort_per_joule_gained": _ratio_above_noise(metabolic_J, gained),
         "energy_sources": energy_sources(rec),
         "body_positive_work_J": transfer["body_positive_J"],
         "transferred_between_joints_J": transfer["transferred_J"],

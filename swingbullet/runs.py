@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import json
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -101,6 +100,11 @@ def new_run_config(config: str | Path | None = None, algo: str | None = None, mo
     else:
         rc = _load_config(default_config_path(algo or "neat", model or "pendulum", network or "feedforward"),
                           population)
+    if network is not None and network != rc.network:  # the config's genome settings (feed_forward) stay
+        fix = (f"give a {network} config, e.g. {default_config_path('neat', rc.model, network)}, or drop --network"
+               if rc.algo == "neat" else "a GA network is feed-forward: drop --network")
+        raise UserError(f"--network {network} does not match {rc.path} (network = {rc.network}, with its "
+                        f"genome settings): {fix}")
     from .api import _overrides
     overrides = dict(rc.param_overrides)
     overrides.update(_overrides(params))
@@ -122,10 +126,8 @@ def _load_config(path: Path, population: int | None):
     from .evolution.run_config import check_config_file
     check_config_file(path)
     text = re.sub(r"(?m)^(pop_size|population_size)\s*=.*$", rf"\1 = {population}", path.read_text())
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp_cfg = Path(tmp) / path.name
-        tmp_cfg.write_text(text)
-        return load_run_config(tmp_cfg)
+    from .evolution.run_config import parse_run_config
+    return parse_run_config(text, f"{path} (with population = {population})")  # named as the user gave it
 
 
 def config_seed(rc) -> int | None:

@@ -8,12 +8,14 @@ destroyed result).
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
 import pytest
 
 from swingbullet.cli import main
+from swingbullet.errors import UserError
 from swingbullet import reproduce
 
 from evolution_helpers import tiny_neat_run
@@ -160,3 +162,209 @@ def test_a_system_directory_is_refused_as_out(monkeypatch, capsys):
     one_line_failure(capsys, ["simulate", "--model", "pendulum", "--duration", "0.1", "--out", "/usr/../etc"],
                      match="is a system directory")
     one_line_failure(capsys, ["urdf", "--model", "pendulum", "--out", "/etc/p.urdf"], match="is a system directory")
+
+
+# --- finding 4: tools/cross_score.py refuses a model mismatch, warns on other differences -------------------
+
+def _cross_score():
+    import importlib.util
+    from hardening_helpers import ROOT
+    spec = importlib.util.spec_from_file_location("cross_score", ROOT / "tools" / "cross_score.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_cross_score_refuses_two_models_and_warns_on_other_differences(tmp_path, capsys):
+    from evolution_helpers import evolve, tiny_config
+    pend = tiny_neat_run(tmp_path, generations=1)
+    (tmp_path / "g").mkdir()
+    standing = tmp_path / "g" / "standing"
+    assert evolve("--config", str(tiny_config(tmp_path / "g", "ga_standing.ini", pop=4, episode=0.2,
+                                             generations=1)), "--workers", "1", "--out", str(standing)) == 0
+    short = tmp_path / "short"
+    (tmp_path / "s").mkdir()
+    assert evolve("--config", str(tiny_config(tmp_path / "s", episode=1.0, generations=1)), "--workers", "1",
+                  "--out", str(short)) == 0
+    capsys.readouterr()
+    cs = _cross_score()
+    assert cs.main([str(pend), str(standing)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is a pendulum run" in err[0] and "a standing run" in err[0], err
+    assert cs.main([str(pend), str(short)]) == 0
+    err = capsys.readouterr().err
+    assert "differ: episode length 3.0 s against 1.0 s" in err, err
+
+
+# --- finding 5: --network that a --config does not have is refused, not half-applied ------------------------
+
+def test_evolve_refuses_a_network_its_config_does_not_have(tmp_path, capsys):
+    from swingbullet.evolution.run_config import config_dir
+    out = tmp_path / "D"
+    line = one_line_failure(capsys, ["evolve", "--config", str(config_dir() / "neat_standing_rising.ini"),
+                                     "--network", "recurrent", "--generations", "1", "--out", str(out)],
+                            match="--network recurrent does not match")
+    assert "feedforward" in line and "neat_standing_recurrent.ini" in line
+    assert not out.exists()
+    one_line_failure(capsys, ["evolve", "--algo", "ga", "--network", "recurrent", "--generations", "1",
+                              "--out", str(out)], match="a GA network is feed-forward")
+    assert not out.exists()
+
+
+# --- finding 8: the GA's weight scales are bounded -----------------------------------------------------------
+
+@pytest.mark.parametrize("key, value", [("weight_init_std", "1e308"), ("mutation_power", "1e308"),
+                                        ("weight_init_std", "nan"), ("mutation_power", "nan"),
+                                        ("mutation_power", "inf")])
+def test_ga_weight_scales_are_bounded(key, value, tmp_path, capsys):
+    from evolution_helpers import tiny_config
+    cfg = tiny_config(tmp_path, "ga_pendulum.ini", generations=1, **{key: value})
+    out = tmp_path / "D"
+    line = one_line_failure(capsys, ["evolve", "--config", str(cfg), "--workers", "1", "--out", str(out)],
+                            match=f"[GA] {key} must be")
+    assert "at most 100" in line
+    assert not out.exists()
+
+
+# --- finding 9: ratios of noise-level energies are "-" / null ------------------------------------------------
+
+def test_efficiency_of_a_rider_doing_nothing_is_not_a_number(tmp_path, capsys):
+    from swingbullet.pump_metrics import RATIO_NOISE_J
+    out = tmp_path / "X"
+    assert main(["simulate", "--model", "seated", "--controller", "none", "--duration", "1", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    pumping = json.loads((out / "summary.json").read_text())["pumping"]
+    assert abs(pumping["swing_energy_gained_J"]) < RATIO_NOISE_J  # the case under test: noise-level energies
+    assert pumping["mechanical_efficiency"] is None and pumping["effort_per_joule_gained"] is None
+    line = next(ln for ln in err.splitlines() if "pumping:" in ln)
+    assert "efficiency - " in line and ", - J per J gained" in line, line
+
+
+def test_a_pareto_point_with_no_effort_keeps_its_zero_power():
+    from swingbullet.commands.pareto import number_or_nan
+    assert number_or_nan(0.0) == 0.0 and math.isnan(number_or_nan(None)) and number_or_nan(3) == 3.0
+
+
+def test_pareto_png_without_any_gain_draws_the_amplitudes_not_empty_axes(tmp_path, monkeypatch):
+    import matplotlib.figure
+    from swingbullet.evolution.pareto import ParetoPoint, plot
+    seen = {}
+    real = matplotlib.figure.Figure.savefig
+
+    def spy(fig, *a, **k):
+        ax = fig.axes[0]
+        seen.update(xlim=ax.get_xlim(), ylim=ax.get_ylim(), xticks=list(ax.get_xticks()))
+        return real(fig, *a, **k)
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", spy)
+    pts = [ParetoPoint(weight=w, seed=1, run_dir="r", best_fitness=0.0, max_amplitude_deg=a,
+                       effort_per_joule=math.inf, metabolic_J=0.0, gained_J=0.0, mean_metabolic_power_W=0.0,
+                       switches_per_half_cycle_median=0.0, pump_angle_mean_deg=math.nan,
+                       pump_angle_sd_deg=math.nan) for w, a in ((0.0, 10.0), (1.0, 12.0))]
+    plot(pts, tmp_path / "p.png", "effort_scale")
+    assert seen["xticks"] == [] and seen["xlim"] == (0.0, 1.0)
+    assert seen["ylim"][0] == 0.0 and seen["ylim"][1] > 12.0  # the amplitudes are on the axes
+
+
+# --- findings 11-13: a sweep's runs keep their cell; one model, one length, one generation count ---------------
+
+_TINY_SWEEP = ["--algo", "ga", "--model", "pendulum", "--set", "GA.population_size=6", "--set", "GA.hidden_layers=4",
+               "--set", "swingbullet.episode=2", "--generations", "1", "--workers", "1", "--seeds", "1",
+               "--grid", "GA.crossover_method=uniform,average"]
+
+
+@pytest.fixture(scope="module")
+def tiny_sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sw") / "SW"
+    assert main(["sweep", *_TINY_SWEEP, "--out", str(out)]) == 0
+    return out
+
+
+def test_runs_of_a_sweep_are_labelled_with_their_cell(tiny_sweep, capsys):
+    from swingbullet.inspection.comparison import _unique_labels
+    from swingbullet.inspection.source import load_genome
+    runs = sorted((tiny_sweep / "runs").glob("*/seed-1"))
+    assert len(runs) == 2
+    labels = _unique_labels([load_genome(r) for r in runs])
+    for run, label in zip(runs, labels):
+        assert label.startswith(f"{run.parent.name}/seed-1 "), label
+    line = one_line_failure(capsys, ["inspect", str(tiny_sweep)], match="it is a sweep")
+    assert f"{tiny_sweep / 'runs'}/<cell>/seed-N" in line and str(runs[0]) in line
+
+
+def test_a_sweep_refuses_a_run_extended_on_its_own(tiny_sweep, tmp_path, capsys):
+    import shutil
+    sw = tmp_path / "SW"
+    shutil.copytree(tiny_sweep, sw)
+    run = next((sw / "runs").glob("*/seed-1"))
+    assert main(["evolve", "--resume", "--generations", "2", "--workers", "1", "--out", str(run)]) == 0
+    capsys.readouterr()
+    before = snapshot(sw)
+    one_line_failure(capsys, ["sweep", *_TINY_SWEEP, "--resume", "--out", str(sw)],
+                     match="has 2 generations, the sweep 1")
+    assert snapshot(sw) == before
+
+
+def test_a_sweep_refuses_a_grid_over_the_model(tmp_path, capsys):
+    out = tmp_path / "SW"
+    one_line_failure(capsys, ["sweep", "--algo", "ga", "--model", "pendulum", "--generations", "1", "--seeds", "1",
+                              "--grid", "swingbullet.model=pendulum,standing", "--out", str(out)],
+                     match="crosses models")
+    assert not out.exists()
+
+
+def test_sweep_outputs_count_generations_from_zero_as_stats_csv(tiny_sweep, monkeypatch):
+    import matplotlib.axes
+    table = (tiny_sweep / "table.md").read_text()
+    assert "at generation 0 (the last; generations counted from 0" in table
+    gens = {int(r.split(",")[0]) for r in (next((tiny_sweep / "runs").glob("*/seed-1")) / "stats.csv")
+            .read_text().splitlines()[1:]}
+    assert gens == {0}
+    xs, labels = [], []
+    real_errorbar, real_xlabel = matplotlib.axes.Axes.errorbar, matplotlib.axes.Axes.set_xlabel
+    monkeypatch.setattr(matplotlib.axes.Axes, "errorbar", lambda ax, x, *a, **k: xs.extend(x) or
+                        real_errorbar(ax, x, *a, **k))
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_xlabel", lambda ax, t, *a, **k: labels.append(t) or
+                        real_xlabel(ax, t, *a, **k))
+    assert main(["sweep", *_TINY_SWEEP, "--resume", "--out", str(tiny_sweep)]) == 0  # rewrites sweep.png
+    assert xs and all(abs(x) < 0.5 for x in xs), xs  # generation 0 drawn at 0 (dodged by < 0.25)
+    assert any("0 = the random start" in t for t in labels), labels
+
+
+# --- finding 15: small messages ---------------------------------------------------------------------------
+
+def test_a_bad_neat_number_names_its_key(tmp_path, capsys):
+    from evolution_helpers import tiny_config
+    cfg = tiny_config(tmp_path, generations=1)
+    cfg.write_text(cfg.read_text().replace("pop_size = 8", "pop_size = nan"))
+    one_line_failure(capsys, ["evolve", "--config", str(cfg), "--out", str(tmp_path / "D")],
+                     match="[NEAT] pop_size = nan is not a whole number")
+
+
+def test_the_api_population_message_names_the_config_not_a_temporary_file(tmp_path):
+    import swingbullet as sb
+    from swingbullet.evolution.run_config import config_dir
+    with pytest.raises(UserError) as info:
+        sb.evolve(tmp_path / "D", population=10**9)
+    msg = str(info.value)
+    assert msg.startswith(f"{config_dir() / 'neat_pendulum.ini'} (with population = 1000000000): "), msg
+    assert not (tmp_path / "D").exists()
+
+
+def test_export_of_an_rl_run_says_export_refuses_it_without_the_rl_extra(tmp_path, monkeypatch, capsys):
+    import swingbullet.rl as rl
+
+    def missing():
+        raise UserError(rl.INSTALL_HINT)
+    monkeypatch.setattr(rl, "require", missing)
+    run = tmp_path / "RL"
+    run.mkdir()
+    (run / "run.json").write_text(json.dumps({"kind": "rl", "algo": "ppo"}))
+    one_line_failure(capsys, ["export", str(run)], match="is a reinforcement-learning policy")
+
+
+def test_train_resume_of_an_empty_run_json_says_so(tmp_path, capsys):
+    run = tmp_path / "R"
+    run.mkdir()
+    (run / "run.json").write_text("")
+    one_line_failure(capsys, ["train", "--resume", "--out", str(run)], match="run.json is empty")
+    assert (run / "run.json").read_text() == ""

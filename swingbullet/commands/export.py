@@ -38,6 +38,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         from ..rundir import check_file_writable
         check_file_writable(args.out, "--out", args.overwrite)
+    from ..inspection.export import rl_refusal
+    from ..inspection.source import rl_run_head
+    head = rl_run_head(Path(args.path))
+    if head is not None:  # refused before the rl extra is asked for: export never reads a policy
+        raise UserError(rl_refusal(args.path, head.get("algo")))
     genome = load_genome(args.path, trust_pickle=args.trust_pickle)
     data = export_network(genome, args.format)
     text = json.dumps(data, indent=2, allow_nan=False) + "\n"  # strict JSON (best.json was validated finite)

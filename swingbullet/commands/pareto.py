@@ -60,6 +60,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def number_or_nan(x: float | None) -> float:
+    """A metric for pareto.csv: None (not defined) -> NaN, 0.0 stays 0.0 (no ``x or nan``)."""
+    return math.nan if x is None else float(x)
+
+
 def check_resumable(out: Path, manifest: dict) -> None:
     """``--resume``: ``out`` must be a pareto sweep (its pareto.json) started with the same config, weight,
     seed and evaluation episode; UserError naming what differs otherwise. New --values may be added."""
@@ -290,7 +295,7 @@ def run(args: argparse.Namespace) -> int:
             max_amplitude_deg=float(np.degrees(np.max(np.abs(peaks)))) if peaks.size else 0.0,
             effort_per_joule=float(epj) if epj is not None and epj > 0 else math.inf,
             metabolic_J=float(m["metabolic_J"]), gained_J=float(m["swing_energy_gained_J"]),
-            mean_metabolic_power_W=float(m["mean_metabolic_power_W"] or math.nan),
+            mean_metabolic_power_W=number_or_nan(m["mean_metabolic_power_W"]),
             switches_per_half_cycle_median=float(m["switches_per_half_cycle_median"]
                                                  if m["switches_per_half_cycle_median"] is not None else math.nan),
             pump_angle_mean_deg=float(pa["mean_deg"]) if pa["mean_deg"] is not None else math.nan,

@@ -53,6 +53,10 @@ _SEED_ALIASES = {
 }
 
 
+MAX_WEIGHT_STD = 100.0  # weight units: beyond it every unit's input is |z| >> 10, so sigmoid / tanh only saturate;
+# at 1e308 the products overflow (inf / NaN weights and fitness)
+
+
 def _short(sizes: tuple[int, ...]) -> str:
     """A layer list for a message, cut after 8 entries."""
     return str(list(sizes)) if len(sizes) <= 8 else f"[{', '.join(map(str, sizes[:8]))}, ...] ({len(sizes)} layers)"
@@ -103,8 +107,12 @@ class GAConfig:
         for a in (self.hidden_activation, self.output_activation):
             if a not in ACTIVATIONS:
                 raise UserError(f"[GA] unknown activation {a!r}: choose one of {', '.join(ACTIVATIONS)}")
-        if self.mutation_power < 0 or self.weight_init_std <= 0:
-            raise UserError("[GA] mutation_power must be >= 0 and weight_init_std > 0")
+        for name, low in (("weight_init_std", 0.0), ("mutation_power", 0.0)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and (v > low if name == "weight_init_std" else v >= low) and v <= MAX_WEIGHT_STD):
+                raise UserError(f"[GA] {name} must be {'above' if name == 'weight_init_std' else 'at least'} 0 and "
+                                f"at most {MAX_WEIGHT_STD:g} (a weight's standard deviation: at {MAX_WEIGHT_STD:g} "
+                                f"every sigmoid / tanh unit is saturated already), got {v}")
         self.representation  # validates inputs / seed_scale / output / binary_read
         if self.elite_count < 0 or self.n_elite + self.n_random >= self.population_size:
             raise UserError(f"[GA] elites ({self.n_elite}) + newcomers ({self.n_random}) leave no room for "

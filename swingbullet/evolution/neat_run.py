@@ -103,6 +103,20 @@ class _Reproduction(neat.DefaultReproduction):
 _Reproduction.__name__ = "DefaultReproduction"  # neat.Config reads the section named after the class
 
 
+def _name_the_key(parser: configparser.ConfigParser, msg: str) -> str:
+    """neat-python's bare int()/float() error ("invalid literal for int() with base 10: 'nan'") with the key
+    whose value it could not read."""
+    found = re.search(r"(?:invalid literal for \w+\(\)[^:]*|could not convert string to \w+): '([^']*)'", msg)
+    if found is None:
+        return msg
+    for sec in parser.sections():
+        for key, val in parser[sec].items():
+            if val.strip() == found.group(1):
+                kind = "a whole number" if "int()" in msg else "a number"
+                return f"[{sec}] {key} = {val.strip()} is not {kind} (neat-python: {msg}): give {kind}"
+    return msg
+
+
 def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
     """neat.Config from INI text; every error becomes a one-line UserError naming ``where``.
 
@@ -124,7 +138,7 @@ def load_neat_config(text: str, where: str = "NEAT config") -> neat.Config:
             config = neat.Config(neat.DefaultGenome, _Reproduction, neat.DefaultSpeciesSet,
                                  neat.DefaultStagnation, tmp)
         except Exception as exc:  # neat raises bare Exception / RuntimeError / NameError for bad configs
-            msg = " ".join(str(exc).split())
+            msg = _name_the_key(parser, " ".join(str(exc).split()))
             raise UserError(f"{where}: {msg}") from None
     finally:
         os.unlink(tmp)

@@ -110,7 +110,13 @@ def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, titl
     ax.set_title(title or f"amplitude against effort, sweep over {weight_name}", fontsize=10)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
-    if knee is None:
-        ax.text(0.5, 0.5, "no rider gained swing energy: no knee", transform=ax.transAxes, ha="center")
+    if knee is None:  # no finite effort per joule: no x to draw at; the amplitudes as a strip at x = 0.5
+        amps = [p.max_amplitude_deg for p in points if math.isfinite(p.max_amplitude_deg)]
+        ax.scatter([0.5] * len(amps), amps, color="0.6", s=36, zorder=3)
+        ax.set_xlim(0.0, 1.0)
+        ax.set_xticks([])
+        ax.set_ylim(0.0, max(amps + [1.0]) * 1.1)
+        ax.text(0.5, 0.9, "no rider gained swing energy (at least 1 J): no effort per joule, no knee",
+                transform=ax.transAxes, ha="center")
     fig.savefig(path, dpi=110)
     plt.close(fig)

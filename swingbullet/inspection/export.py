@@ -87,15 +87,20 @@ def _mlp_export(doc: dict[str, Any]) -> dict[str, Any]:
             "nodes": nodes, "connections": conns}
 
 
+def rl_refusal(path: Any, algo: Any) -> str:
+    """The one line export answers a reinforcement-learning run or policy with."""
+    return (f"{path} is a reinforcement-learning policy: export writes evolved networks (give an evolve run or "
+            f"its best.json); the policy itself is the SB3 zip, loadable with stable_baselines3's "
+            f"{str(algo or 'ALGO').upper()}.load")
+
+
 def export_network(genome: Genome, fmt: str = "json") -> dict[str, Any]:
     """The genome's network in neat-python's JSON export layout, with swingbullet metadata."""
     if fmt not in FORMATS:
         raise UserError(f"unknown export format {fmt!r}: choose one of {', '.join(FORMATS)}")
     doc = genome.doc
     if genome.policy is not None:
-        raise UserError(f"{genome.path} is a reinforcement-learning policy: export writes evolved networks "
-                        f"(give an evolve run or its best.json); the policy itself is the SB3 zip, loadable with "
-                        f"stable_baselines3's {doc.get('algo', 'ALGO').upper()}.load")
+        raise UserError(rl_refusal(genome.path, doc.get("algo")))
     if doc["network"]["kind"] == "mlp":
         data = _mlp_export(doc)
     else:

@@ -45,9 +45,12 @@ class Genome:
 
     @property
     def label(self) -> str:
-        """Short name for tables and legends: the run directory's name, else the file's."""
+        """Short name for tables and legends: the run directory's name (a sweep's run: cell/seed-N), else the file's."""
         d = self.doc
         where = self.run_dir.name if self.run_dir is not None else self.path.stem
+        if self.run_dir is not None and self.run_dir.parent.parent.name == "runs" and \
+                (self.run_dir.parent.parent.parent / "sweep.json").is_file():
+            where = f"{self.run_dir.parent.name}/{where}"  # the cell names the run; seed-N alone does not
         return f"{where} ({d['algo']} {d['model']})"
 
     @property
@@ -179,19 +182,26 @@ def _neat_network_from_genome(genome: Any, doc: dict[str, Any]) -> dict[str, Any
                             for k, c in sorted(genome.connections.items())]}
 
 
-def _rl_source(path: Path) -> Genome | None:
-    """An RL run directory (its best policy) or its best.zip / last.zip, else None.
-
-    The policy's weights are read without unpickling (swingbullet.rl.rundir).
-    """
-    run_dir, which = (path, "best") if path.is_dir() else (path.parent, path.stem)
+def rl_run_head(path: Path) -> dict[str, Any] | None:
+    """The run.json of an RL run directory or of the run holding a best.zip / last.zip ``path``, else None
+    (read without the rl extra: commands that refuse RL runs say so before asking for it)."""
+    run_dir = path if path.is_dir() else path.parent
     if not (run_dir / "run.json").is_file() or (path.is_file() and path.suffix != ".zip"):
         return None
     try:
         head = json.loads((run_dir / "run.json").read_text())
     except (OSError, ValueError):
         return None
-    if not isinstance(head, dict) or head.get("kind") != "rl":
+    return head if isinstance(head, dict) and head.get("kind") == "rl" else None
+
+
+def _rl_source(path: Path) -> Genome | None:
+    """An RL run directory (its best policy) or its best.zip / last.zip, else None.
+
+    The policy's weights are read without unpickling (swingbullet.rl.rundir).
+    """
+    run_dir, which = (path, "best") if path.is_dir() else (path.parent, path.stem)
+    if rl_run_head(path) is None:
         return None
     from ..rl import require
     require()
@@ -217,6 +227,12 @@ def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
         if cps and trust_pickle:
             return _from_pickle(cps[-1])
         extra = " (it has checkpoints: add --trust-pickle to read the newest)" if cps else ""
+        sweep = path if (path / "sweep.json").is_file() else path.parent if path.name == "runs" and (
+            path.parent / "sweep.json").is_file() else None
+        if sweep is not None:
+            cells = sorted(d.name for d in (sweep / "runs").iterdir() if d.is_dir()) if (sweep / "runs").is_dir() else []
+            example = f"{sweep / 'runs' / (cells[0] if cells else '<cell>') / 'seed-1'}"
+            extra = f" (it is a sweep: give one of its runs, {sweep / 'runs'}/<cell>/seed-N, e.g. {example})"
         raise UserError(f"{path} is a directory without best.json: give a run directory of "
                         f"`swingbullet evolve`{extra}")
     if not path.exists():

@@ -43,6 +43,14 @@ def is_rl_run(path: Path) -> bool:
 def read_run(path: Path) -> dict[str, Any]:
     """run.json of an RL run directory; UserError if it is not one."""
     if not is_rl_run(path):
+        doc = path / "run.json"
+        if doc.is_file():
+            try:
+                json.loads(doc.read_text())
+            except (OSError, ValueError) as exc:
+                reason = "empty" if doc.stat().st_size == 0 else f"not JSON: {' '.join(str(exc).split())}"
+                raise UserError(f"{doc} is {reason} (damaged or cut short): the run cannot be read or resumed; "
+                                f"start a new run in another directory") from None
         what = "an evolution run" if (path / "stats.csv").is_file() else "not an RL run directory"
         raise UserError(f"{path} is {what} (no run.json of format {RUN_FORMAT}): give the --out of a "
                         f"`swingbullet train` run")

@@ -145,6 +145,9 @@ def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[l
     if dup:
         raise UserError(f"sweep: {', '.join(dup)} given more than once in --grid / --set")
     for k, _ in grid:
+        if k.lower() in ("swingbullet.model",):
+            raise UserError(f"sweep: --grid {k} crosses models, but a sweep's table, plot and length-change counts "
+                            f"are for one model: run one sweep per model (--set {k}=NAME)")
         check_key(text, k)
     for k, _ in fixed:
         check_key(text, k, "--set")
@@ -152,4 +155,8 @@ def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[l
     for cell in cells_of(grid):
         ctext, rc = cell_config(text, fixed, cell, f"{base_path} + {cell.label}")
         cells.append((cell, ctext, rc))
+    models = sorted({rc.model for _, _, rc in cells})
+    if len(models) > 1:
+        raise UserError(f"sweep: the cells are of different models ({', '.join(models)}), but a sweep's table is "
+                        f"for one model: run one sweep per model")
     return grid, fixed, cells

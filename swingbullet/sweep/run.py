@@ -90,6 +90,34 @@ def check_out(plan: SweepPlan, resume: bool) -> None:
         raise UserError(f"--out {out} is not empty (it holds {what}): a sweep needs a new or empty directory")
 
 
+def check_run_length(run_dir: Path, generation_cells: list, generations: int) -> None:
+    """Refuse (UserError) a run of the sweep with more generations than the sweep's (extended by
+    ``evolve --resume --generations``; ``generation_cells``: its stats.csv generation column, counted from 0):
+    its rows would mix runs of different lengths."""
+    gens = []
+    for g in generation_cells:
+        try:
+            gens.append(int(g))
+        except (TypeError, ValueError):
+            continue
+    if gens and max(gens) + 1 > generations:
+        raise UserError(f"sweep: the run {run_dir} has {max(gens) + 1} generations, the sweep {generations}: it "
+                        f"was extended on its own (evolve --resume --generations); move it out of the sweep's runs/ "
+                        f"or start a new sweep with --generations {max(gens) + 1}")
+
+
+def check_run_lengths(plan: "SweepPlan") -> None:
+    """:func:`check_run_length` for every run of ``plan`` that has a stats.csv."""
+    import csv
+    for cell, _, _ in plan.cells:
+        for seed in plan.seeds:
+            stats = plan.run_dir(cell, seed) / "stats.csv"
+            if stats.is_file():
+                with open(stats, newline="") as fh:
+                    check_run_length(stats.parent, [r.get("generation") for r in csv.DictReader(fh)],
+                                     plan.generations)
+
+
 def finished(run_dir: Path, generations: int) -> bool:
     """True when the run's last checkpoint is for generation ``generations`` (it evaluated all of them)."""
     cps = ckpt.list_checkpoints(run_dir)
@@ -103,6 +131,7 @@ def run_sweep(plan: SweepPlan, workers: int | None, cluster: str | None, resume:
               after_run: Callable[[], None] | None = None) -> dict[str, int]:
     """Run every (cell, seed) not finished yet; returns counts of runs done / skipped."""
     check_out(plan, resume)
+    check_run_lengths(plan)  # before any run: a run extended on its own is named, not mixed in
     plan.out.mkdir(parents=True, exist_ok=True)
     done = skipped = 0
     with DirLock(plan.out, "--out"):

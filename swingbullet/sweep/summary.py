@@ -36,7 +36,7 @@ import numpy as np
 
 from ..inspection.reach import TARGET_DEG  # deg: the amplitude the report's runs aimed at (pi/2)
 from ..rundir import write_atomic
-from .run import SweepPlan
+from .run import SweepPlan, check_run_length
 
 
 def seed_angle_deg(theta_deg: float) -> float:
@@ -76,7 +76,9 @@ def collect(plan: SweepPlan, preset: str) -> list[dict[str, Any]]:
             if not stats.is_file():
                 continue
             best_so_far, best_ss = -math.inf, math.nan
-            for r in _read_stats(stats):
+            table = _read_stats(stats)
+            check_run_length(stats.parent, [r.get("generation") for r in table], plan.generations)
+            for r in table:
                 f = _num(r, "best_fitness")
                 ss = seed_scale_fitness(preset, _num(r, "best_theta_max_deg"), _num(r, "best_theta_init_deg"),
                                         _num(r, "best_pumps"))
@@ -126,7 +128,8 @@ def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str,
     last = _final(rows, plan.generations)
     per_cell = {c.name: [last[(c.name, s)]["best_so_far"] for s in plan.seeds if (c.name, s) in last]
                 for c, _, _ in plan.cells}
-    out = [f"Best fitness so far at generation {plan.generations} (the last), mean ± sd/sqrt(n) over seeds "
+    out = [f"Best fitness so far at generation {plan.generations - 1} (the last; generations counted from 0, the "
+           f"random start, as stats.csv counts them), mean ± sd/sqrt(n) over seeds "
            f"{plan.seeds[0]}..{plan.seeds[-1]} ({plan.algo.upper()}, {plan.model}).", ""]
     keys = [k for k, _ in plan.grid]
     ek, rk = "GA.elitist_enabled", "GA.random_enabled"
@@ -184,11 +187,11 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
         se = np.array([np.std(by_gen[k], ddof=1) / math.sqrt(len(by_gen[k])) if len(by_gen[k]) > 1 else 0.0
                        for k in g])
         dodge = 0.25 * (i - (n_cells - 1) / 2) / max(n_cells, 1)  # generations apart, so equal cells stay visible
-        ax.errorbar(np.array(g) + 1 + dodge, m, yerr=se, capsize=2, marker="o", ms=3,
+        ax.errorbar(np.array(g) + dodge, m, yerr=se, capsize=2, marker="o", ms=3,
                     label=f"{c.label} (n={n_seeds}{'' if done else ', unfinished'})")
     from matplotlib.ticker import MaxNLocator
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("generation (1 = the random start)")
+    ax.set_xlabel("generation (0 = the random start, as stats.csv counts)")
     ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
     ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, seeds {plan.seeds[0]}-{plan.seeds[-1]}: each cell's "
                  f"finished runs (n in the legend)")
