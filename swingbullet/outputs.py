@@ -143,7 +143,7 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
         ladder = m.get("effort_to_amplitude") or []
         if ladder:
-            log.info("  effort per joule gained from the start until the swing first reaches: %s",
+            log.info("  effort per joule gained from the start until the amplitude reaches: %s",
                      ", ".join(f"{x['amplitude_deg']:g} deg {f(x['effort_per_joule'])} (at {x['t_s']:.1f} s)"
                                for x in ladder))
         if m.get("transferred_between_joints_J") is not None:

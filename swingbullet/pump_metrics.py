@@ -148,7 +148,7 @@ LADDER_DEG = (15.0, 30.0, 45.0, 60.0, 75.0, 90.0)  # deg: amplitudes at which re
 
 def effort_to_amplitude(rec: Recording, amplitude_deg: float, efficiency: float = MUSCLE_EFFICIENCY_SEED,
                         negative_efficiency: float = NEGATIVE_WORK_EFFICIENCY) -> dict[str, Any] | None:
-    """Effort per joule gained from the start until the swing first reaches ``amplitude_deg``.
+    """Effort per joule gained from the start until the swing's amplitude reaches ``amplitude_deg``.
 
     The like-with-like measure of two riders' pumping: both are counted over the same amplitude range
     (from the same start to the same amplitude A), so a rider that goes on pumping past A, or stops
@@ -156,23 +156,38 @@ def effort_to_amplitude(rec: Recording, amplitude_deg: float, efficiency: float 
     (near the bottom most of the positive work lifts the body and is given back at the squat), so
     effort per joule over a whole episode depends on how far the rider went; up to A it does not.
 
-    k is the first control step with |theta| >= A. Returns None if the swing never reaches A, else
-    ``t_s`` (t[k] - t[0], s), ``metabolic_J`` (W+/efficiency + |W-|/negative_efficiency of the control
-    steps up to t[k], each step's work of each joint counted as positive or negative as a whole, J),
-    ``gained_J`` (energy at t[k] minus at t[0], J) and ``effort_per_joule`` (metabolic / gained; None
-    if nothing was gained).
+    Sampled at the swing's turning points (the largest |theta| of each half cycle, where the swing's
+    energy is nearly all potential), and interpolated linearly in amplitude between the two that
+    bracket A, so a rider whose last pump overshoots A is not credited with the overshoot. Before the
+    first turning point (A below the first half cycle's amplitude) the first step with |theta| >= A
+    is used. Returns None if the swing never reaches A, else ``t_s`` (s from the start),
+    ``metabolic_J`` (W+/efficiency + |W-|/negative_efficiency of the control steps so far, each step's
+    work of each joint counted as positive or negative as a whole, J), ``gained_J`` (energy minus
+    the energy at the start, J) and ``effort_per_joule`` (metabolic / gained; None if nothing was
+    gained).
     """
+    from .segmentation import half_periods
     theta = np.abs(np.asarray(rec.theta, dtype=float))
-    hit = np.flatnonzero(theta >= math.radians(amplitude_deg))
-    if hit.size == 0:
+    a = math.radians(amplitude_deg)
+    if theta.size == 0 or theta.max() < a:
         return None
-    k = int(hit[0])
-    wp, wn = (float(x) for x in split_work(np.asarray(rec.work, dtype=float)[1:k + 1]))
-    met = wp / efficiency + abs(wn) / negative_efficiency
-    e = np.asarray(rec.energy, dtype=float)
-    gained = float(e[k] - e[0])
-    return {"amplitude_deg": float(amplitude_deg), "t_s": float(rec.t[k] - rec.t[0]), "metabolic_J": met,
-            "gained_J": gained, "effort_per_joule": _ratio(met, gained)}
+    work = np.asarray(rec.work, dtype=float)
+    pos = np.concatenate([[0.0], np.cumsum(np.clip(work[1:], 0.0, None).sum(axis=1))])
+    neg = np.concatenate([[0.0], np.cumsum(np.clip(work[1:], None, 0.0).sum(axis=1))])
+    met = pos / efficiency + np.abs(neg) / negative_efficiency
+    e = np.asarray(rec.energy, dtype=float) - float(rec.energy[0])
+    t = np.asarray(rec.t, dtype=float) - float(rec.t[0])
+    turns = [lo + int(np.argmax(theta[lo:hi + 1])) for lo, hi in half_periods(rec.theta)]
+    i = next(n for n, k in enumerate(turns) if theta[k] >= a)
+    if i == 0:
+        k = int(np.flatnonzero(theta >= a)[0])
+        m, g, tk = float(met[k]), float(e[k]), float(t[k])
+    else:
+        k0, k1 = turns[i - 1], turns[i]
+        w = (a - theta[k0]) / (theta[k1] - theta[k0]) if theta[k1] > theta[k0] else 1.0
+        m, g, tk = (float(x[k0] + w * (x[k1] - x[k0])) for x in (met, e, t))
+    return {"amplitude_deg": float(amplitude_deg), "t_s": tk, "metabolic_J": m, "gained_J": g,
+            "effort_per_joule": _ratio(m, g)}
 
 
 def pumping_metrics(rec: Recording, metabolic_J: float | None = None,

@@ -131,17 +131,22 @@ def _synthetic(theta: np.ndarray, energy: np.ndarray, work: np.ndarray):
                      tau=z, work=work.reshape(n, 1), tau_sq=z, friction_work=np.zeros(n), action=z)
 
 
-def test_effort_to_amplitude_counts_only_the_steps_until_the_swing_first_reaches_it():
+def test_effort_to_amplitude_interpolates_between_the_turning_points_that_bracket_it():
     from swingbullet.pump_metrics import effort_to_amplitude
-    theta = np.radians([0.0, 10.0, -20.0, 31.0, -40.0, 25.0])
+    theta = np.radians([0.0, 10.0, -20.0, 31.0, -40.0, 25.0])  # turning points 10, 20, 31, 40 deg at rows 1-4
     energy = np.array([100.0, 110.0, 130.0, 160.0, 200.0, 180.0])
     work = np.array([0.0, 4.0, -1.0, 8.0, 3.0, -6.0])  # row k: the step ending at t[k]
-    m = effort_to_amplitude(_synthetic(theta, energy, work), 30.0, efficiency=0.25, negative_efficiency=1.2)
-    assert m["t_s"] == pytest.approx(0.3)  # first |theta| >= 30 deg: row 3 (31 deg)
-    assert m["metabolic_J"] == pytest.approx((4.0 + 8.0) / 0.25 + 1.0 / 1.2)  # rows 1..3; row 4's work not yet
-    assert m["gained_J"] == pytest.approx(60.0)
-    assert m["effort_per_joule"] == pytest.approx(m["metabolic_J"] / 60.0)
-    assert effort_to_amplitude(_synthetic(theta, energy, work), 41.0) is None  # never reached
+    rec = _synthetic(theta, energy, work)
+    m = effort_to_amplitude(rec, 30.0, efficiency=0.25, negative_efficiency=1.2)
+    w = 10.0 / 11.0  # 30 deg lies 10/11 of the way from the 20 deg turning point (row 2) to the 31 deg one (row 3)
+    met2, met3 = 4.0 / 0.25 + 1.0 / 1.2, (4.0 + 8.0) / 0.25 + 1.0 / 1.2  # row 4's work is not counted
+    assert m["metabolic_J"] == pytest.approx(met2 + w * (met3 - met2))
+    assert m["gained_J"] == pytest.approx(30.0 + w * 30.0)
+    assert m["t_s"] == pytest.approx(0.2 + w * 0.1)
+    assert m["effort_per_joule"] == pytest.approx(m["metabolic_J"] / m["gained_J"])
+    first = effort_to_amplitude(rec, 5.0, efficiency=0.25)  # before the first turning point: the first step >= 5 deg
+    assert (first["t_s"], first["metabolic_J"], first["gained_J"]) == pytest.approx((0.1, 16.0, 10.0))
+    assert effort_to_amplitude(rec, 41.0) is None  # never reached
     lost = effort_to_amplitude(_synthetic(theta, energy[::-1].copy(), work), 30.0)
     assert lost["gained_J"] < 0 and lost["effort_per_joule"] is None  # nothing gained: no ratio
 
@@ -155,7 +160,7 @@ def test_effort_to_amplitude_of_a_pumping_rider_grows_with_the_amplitude():
     assert [x["amplitude_deg"] for x in ladder] == [a for a in LADDER_DEG if a <= top] and len(ladder) >= 2
     assert all(b["t_s"] > a["t_s"] and b["metabolic_J"] > a["metabolic_J"] and b["gained_J"] > a["gained_J"]
                for a, b in zip(ladder, ladder[1:]))
-    # up to the largest angle of the episode it counts the whole episode up to that step
+    # up to the largest angle of the episode: the episode up to that turning point
     full = effort_to_amplitude(rec, top)
     k = int(np.argmax(np.abs(rec.theta)))
     assert full["gained_J"] == pytest.approx(rec.energy[k] - rec.energy[0])
@@ -201,3 +206,24 @@ def test_the_seated_model_pumps_by_leaning_back_at_the_backward_extreme_not_at_t
     assert last[-1.0] > 15.0 and last[0.0] < 10.0, last
     assert tool.main(["--f", "x"]) == 2
     assert "comma-separated numbers" in capsys.readouterr().err
+
+
+def test_standing_pump_timing_tool_zero_is_the_bang_bang_pump(capsys):
+    """tools/standing_pump_timing.py: its "bang-bang" row is the bang-bang controller step for step."""
+    import importlib.util
+    from pathlib import Path
+    from swingbullet.controllers import BangBangController
+    from swingbullet.episode import run_episode
+    from swingbullet.params import load_params
+    from swingbullet.world import SwingWorld
+    path = Path(__file__).resolve().parents[1] / "tools" / "standing_pump_timing.py"
+    spec = importlib.util.spec_from_file_location("standing_pump_timing", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    rec = tool.run(0.0, 6.0)
+    with SwingWorld(load_params("standing", overrides={**tool.PINNED, "sim.theta0_deg": "5"})) as world:
+        ref = run_episode(world, BangBangController(world), 6.0)
+    np.testing.assert_array_equal(rec.action, ref.action)
+    early = tool.run(0.3, 6.0)
+    assert not np.array_equal(early.action, ref.action)  # standing early changes the motion
+    assert tool.main(["--duration", "0"]) == 2 and "--duration" in capsys.readouterr().err

@@ -8,7 +8,7 @@ values are ever more effort-heavy; all with the same seed and budget, each in DI
 in its evaluation episode (the config's episode and start angle, or --eval-duration)
 and measured: final amplitude and effort per joule of swing energy gained (metabolic
 J / J, swingbullet.pump_metrics) and, like with like, effort per joule from the start until
-the swing first reaches the sweep's common amplitude (the smallest final amplitude of the
+the swing's amplitude reaches the sweep's common amplitude (the smallest final amplitude of the
 sweep, each counted up to its config's amplitude cap): a rider that goes on pumping past it,
 or stops there, is neither credited nor charged for what it does afterwards. With value 0
 in the sweep every other point is logged against it (issue 12's comparison). Writes

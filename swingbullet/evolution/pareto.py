@@ -32,7 +32,7 @@ class ParetoPoint:
     pump_angle_sd_deg: float
     amplitude_counted_deg: float = math.nan  # max_amplitude_deg up to the config's amplitude cap, deg
     # the like-with-like measure (swingbullet.pump_metrics.effort_to_amplitude): metabolic J per J gained from
-    # the start until the swing first reaches the sweep's common amplitude (the smallest amplitude_counted_deg)
+    # the start until the swing's amplitude reaches the sweep's common amplitude (the smallest amplitude_counted_deg)
     common_amplitude_deg: float = math.nan
     effort_per_joule_to_common: float = math.nan
 
