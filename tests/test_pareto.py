@@ -51,7 +51,10 @@ def test_comparison_against_amplitude_only_uses_the_common_amplitude():
     eff = replace(point(1, 66.6, 73.2), amplitude_counted_deg=65.0, common_amplitude_deg=65.0,
                   effort_per_joule_to_common=49.0)
     (line,) = comparison_lines([eff, base], "effort_scale")
-    assert "49.0 against 70.0 J/J (-30.0 %)" in line and "65.0 against 65.0 deg (+0.0 %)" in line
+    assert "49.0 against 70.0 J/J (-30.0 %)" in line and "65.0 against 65.0 deg (+0.0 %): meets" in line
+    low = replace(eff, amplitude_counted_deg=58.0)
+    (line,) = comparison_lines([low, base], "effort_scale")
+    assert "(-10.8 %): misses" in line  # 30 % cheaper, but 10.8 % less amplitude
     assert comparison_lines([eff], "effort_scale") == []  # no amplitude-only point: nothing to compare
 
 

@@ -61,7 +61,7 @@ def test_ga_config_sizes_and_refusals():
     assert GAConfig(hidden_layers=(3,), **SEED_BINARY).mlp(4, 1).sizes == (4, 3, 2)
     assert GAConfig(hidden_layers=(3,), inputs="seed", output="binary").mlp(12, 5).sizes == (4, 3, 1)
     assert GAConfig(hidden_layers=(3,)).mlp(12, 5).sizes == (12, 3, 5)
-    with pytest.raises(UserError, match=r"\[GA\] inputs must be one of full \| seed \| rising, got 'sed'"):
+    with pytest.raises(UserError, match=r"\[GA\] inputs must be one of full \| seed \| rising \| phase, got 'sed'"):
         GAConfig(inputs="sed")
     with pytest.raises(UserError, match="output must be one of"):
         GAConfig(output="bang")

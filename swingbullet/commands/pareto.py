@@ -11,7 +11,8 @@ J / J, swingbullet.pump_metrics) and, like with like, effort per joule from the 
 the swing's amplitude reaches the sweep's common amplitude (the smallest final amplitude of the
 sweep, each counted up to its config's amplitude cap): a rider that goes on pumping past it,
 or stops there, is neither credited nor charged for what it does afterwards. With value 0
-in the sweep every other point is logged against it (issue 12's comparison). Writes
+in the sweep every other point is logged against it, over the two riders' own common amplitude
+(issue 12's comparison: met at least 30 % less effort per joule at no more than 10 % less amplitude). Writes
 DIR/pareto.csv (one row per run, with the non-dominated points and the knee flagged) and DIR/pareto.png (amplitude against
 effort per joule, knee circled). Example, the standing rider::
 
@@ -201,24 +202,38 @@ def with_common_amplitude(points: list, recs: list) -> list:
     return out
 
 
-def comparison_lines(points: list, weight: str) -> list[str]:
-    """Each point against the amplitude-only one (value 0 of ``weight``, if swept): effort per joule to the
-    common amplitude and the amplitude counted to the cap, as percentages (issue 12's comparison)."""
-    base = [p for p in points if p.weight == 0]
-    if not base or not math.isfinite(base[0].effort_per_joule_to_common):
+def comparison_lines(points: list, weight: str, recs: list | None = None) -> list[str]:
+    """Each point against the amplitude-only one (value 0 of ``weight``, if swept): effort per joule to a common
+    amplitude and the amplitude counted to the cap, as percentages (issue 12's comparison). With ``recs``
+    ((Recording, FitnessWeights) per point) the common amplitude is each pair's own, the smaller of their two
+    amplitudes counted to the cap; without, the sweep's (``common_amplitude_deg``)."""
+    from ..pump_metrics import effort_to_amplitude
+    base = [i for i, p in enumerate(points) if p.weight == 0]
+    if not base:
         return []
-    b = base[0]
+    b = points[base[0]]
     lines = []
-    for p in points:
-        if p is b:
+    for i, p in enumerate(points):
+        if i == base[0]:
             continue
-        de = 100.0 * (p.effort_per_joule_to_common / b.effort_per_joule_to_common - 1.0)
+        if recs is None:
+            common, ep, eb = p.common_amplitude_deg, p.effort_per_joule_to_common, b.effort_per_joule_to_common
+        else:
+            common = min(p.amplitude_counted_deg, b.amplitude_counted_deg)
+            mp = effort_to_amplitude(recs[i][0], common, efficiency=recs[i][1].muscle_efficiency)
+            mb = effort_to_amplitude(recs[base[0]][0], common, efficiency=recs[base[0]][1].muscle_efficiency)
+            ep, eb = ((m["effort_per_joule"] if m and m["effort_per_joule"] is not None else math.nan)
+                      for m in (mp, mb))
+        if not (math.isfinite(ep) and math.isfinite(eb)):
+            continue
+        de = 100.0 * (ep / eb - 1.0)
         da = 100.0 * (p.amplitude_counted_deg / b.amplitude_counted_deg - 1.0) if b.amplitude_counted_deg > 0 \
             else math.nan
-        lines.append(f"{weight}={p.weight:g} against {weight}=0: effort per joule from the start to "
-                     f"{p.common_amplitude_deg:.1f} deg {p.effort_per_joule_to_common:.1f} against "
-                     f"{b.effort_per_joule_to_common:.1f} J/J ({de:+.1f} %), amplitude counted to the cap "
-                     f"{p.amplitude_counted_deg:.1f} against {b.amplitude_counted_deg:.1f} deg ({da:+.1f} %)")
+        verdict = "meets" if de <= -30.0 and da >= -10.0 else "misses"
+        lines.append(f"{weight}={p.weight:g} against {weight}=0: effort per joule from the start to {common:.1f} deg "
+                     f"{ep:.1f} against {eb:.1f} J/J ({de:+.1f} %), amplitude counted to the cap "
+                     f"{p.amplitude_counted_deg:.1f} against {b.amplitude_counted_deg:.1f} deg ({da:+.1f} %): "
+                     f"{verdict} the target (at least 30 % less at no more than 10 % less amplitude)")
     return lines
 
 
@@ -300,7 +315,7 @@ def run(args: argparse.Namespace) -> int:
         log.info("pareto: %s -> %.1f deg, %.1f J per J gained", name, points[-1].max_amplitude_deg,
                  points[-1].effort_per_joule)
     points = with_common_amplitude(points, recs)
-    for line in comparison_lines(points, args.weight):
+    for line in comparison_lines(points, args.weight, recs):
         log.info("pareto: %s", line)
     write_with(out / "pareto.csv", lambda p: write_csv(points, p))
     write_with(out / "pareto.png", lambda p: plot(points, p, args.weight,

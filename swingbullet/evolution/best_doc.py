@@ -229,7 +229,7 @@ def _check_config_text(c: _Check, text: str) -> None:
 def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, Any], n_obs: int,
                           n_act: int) -> tuple[int, int]:
     """The GA representation fields (evolution/representation.py); returns the network's input / output counts."""
-    from .representation import INPUTS, RISING_INPUT_NAMES, SEED_INPUT_NAMES, SEED_SCALES
+    from .representation import INPUTS, PHASE_INPUT_NAMES, RISING_INPUT_NAMES, SEED_INPUT_NAMES, SEED_SCALES
     enc = c.str_(inputs.get("encoding", "full"), "inputs.encoding", INPUTS)
     dec = c.str_(outputs.get("decoding", "continuous"), "outputs.decoding",
                  ("continuous", "binary_sign", "binary_argmax"))
@@ -241,6 +241,8 @@ def _check_representation(c: _Check, inputs: dict[str, Any], outputs: dict[str, 
         n_in = len(SEED_INPUT_NAMES)
     elif enc == "rising":
         n_in = len(RISING_INPUT_NAMES)
+    elif enc == "phase":
+        n_in = len(PHASE_INPUT_NAMES)
     if dec != "continuous":
         postures = c.obj(c.get(outputs, "postures", "outputs"), "outputs.postures")
         acts = c.list_(c.get(postures, "actions", "outputs.postures"), "outputs.postures.actions", 2)

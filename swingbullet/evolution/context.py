@@ -105,7 +105,7 @@ class _Context:
     @property
     def batchable(self) -> bool:
         """GA genomes without energy read-outs can be stepped in lockstep (.batch; full and seed inputs)."""
-        return self.spec.algo == "ga" and not self.needs_com and self.inputs.get("encoding", "full") != "rising"
+        return self.spec.algo == "ga" and not self.needs_com and self.inputs.get("encoding", "full") not in ("rising", "phase")
 
     def _watcher(self, net: Any, inner: Any = None):
         from .representation import encoder_from

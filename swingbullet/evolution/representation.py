@@ -20,6 +20,14 @@ Inputs (``inputs``):
   stand at the bottom and stay up while moving out, squat at the extremes
   (Wirkus, Rand & Ruina 1998, College Math. J. 29, 266); the maximum lets a
   rider stop pumping once high enough.
+- ``phase``: where in its cycle the swing is, whatever its amplitude, three
+  inputs: ``theta`` / (the largest |theta| so far) and ``theta_dot`` / (the
+  largest |theta_dot| so far), a point going round the unit square once per
+  swing cycle (each maximum at least 0.5 deg and 3 deg/s, so the swing from
+  rest reads at once), and the largest |theta| so far / (pi/2). A network of
+  one link from each of the first two to a tanh output moves a joint through
+  the same cycle at every amplitude, at a phase and depth the weights set and
+  smoothly at small gains (the seated rider's lean: issue 12).
 
 Outputs (``output``):
 
@@ -45,12 +53,14 @@ import numpy as np
 
 from ..errors import UserError
 
-INPUTS = ("full", "seed", "rising")
+INPUTS = ("full", "seed", "rising", "phase")
 SEED_SCALES = ("radians", "unit")
 OUTPUTS = ("continuous", "binary")
 BINARY_READS = ("sign", "argmax")
 SEED_INPUT_NAMES = ("abs_theta", "abs_dtheta_step", "abs_theta_prev", "max_abs_theta")
 RISING_INPUT_NAMES = ("rising", "abs_theta", "abs_theta_dot", "max_abs_theta")
+PHASE_INPUT_NAMES = ("theta_over_max", "theta_dot_over_max", "max_abs_theta")
+_PHASE_FLOOR = (math.radians(0.5), math.radians(3.0))  # rad, rad/s: least maxima of the phase inputs
 _ANGLE_UNIT = math.pi / 2  # rad: an angle of 90 deg reads 1 with seed_scale = unit
 _RATE_UNIT = math.pi  # rad/s: a step change of pi * dt reads 1 with seed_scale = unit
 
@@ -72,6 +82,8 @@ class Representation:
     def n_inputs(self, n_observations: int) -> int:
         if self.inputs == "seed":
             return len(SEED_INPUT_NAMES)
+        if self.inputs == "phase":
+            return len(PHASE_INPUT_NAMES)
         return len(RISING_INPUT_NAMES) if self.inputs == "rising" else n_observations
 
     def n_outputs(self, n_actions: int) -> int:
@@ -105,6 +117,8 @@ def io_blocks(rep: Representation, world: Any, centre: np.ndarray, scale: np.nda
                       control_dt=float(world.control_dt))
     elif rep.inputs == "rising":
         inputs["network_names"] = list(RISING_INPUT_NAMES)
+    elif rep.inputs == "phase":
+        inputs["network_names"] = list(PHASE_INPUT_NAMES)
     else:
         inputs["network_names"] = list(world.observation_names)
     outputs: dict[str, Any] = {"names": list(world.action_names), "decoding": rep.decoding}
@@ -171,6 +185,24 @@ class RisingFeatures:
         return np.array([1.0 if theta * rate > 0.0 else -1.0, abs(theta), abs(rate), self._max]) * self._scale
 
 
+class PhaseFeatures:
+    """The ``phase`` inputs from the observation (theta = obs[0], rad; theta_dot = obs[1], rad/s); keeps the maxima."""
+
+    memoryless = False
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._max_theta, self._max_rate = _PHASE_FLOOR
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        theta, rate = float(obs[0]), float(obs[1])
+        self._max_theta = max(self._max_theta, abs(theta))
+        self._max_rate = max(self._max_rate, abs(rate))
+        return np.array([theta / self._max_theta, rate / self._max_rate, self._max_theta / _ANGLE_UNIT])
+
+
 class ScaledObservation:
     """(obs - centre) * scale: the full, memoryless input encoding."""
 
@@ -187,13 +219,15 @@ class ScaledObservation:
         return (np.asarray(obs, dtype=float) - self._centre) * self._scale
 
 
-def encoder_from(inputs: dict[str, Any]) -> SeedFeatures | RisingFeatures | ScaledObservation:
+def encoder_from(inputs: dict[str, Any]) -> SeedFeatures | RisingFeatures | PhaseFeatures | ScaledObservation:
     """The input encoder a best.json ``inputs`` block describes (no ``encoding``: full)."""
     enc = inputs.get("encoding", "full")
     if enc == "seed":
         return SeedFeatures(inputs.get("seed_scale", "unit"), float(inputs["control_dt"]))
     if enc == "rising":
         return RisingFeatures()
+    if enc == "phase":
+        return PhaseFeatures()
     return ScaledObservation(inputs["centre"], inputs["scale"])
 
 

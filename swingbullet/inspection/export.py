@@ -47,7 +47,10 @@ _INPUT_RULES = {"full": "input = (observation - centre) * scale",
                 "seed": "input = (|theta|, |theta - theta_prev|, |theta_prev|, max |theta| so far) from theta = "
                         "observation[0] in rad, times (2/pi, 1/(pi control_dt), 2/pi, 2/pi) if seed_scale = unit",
                 "rising": "input = (+1 if theta * theta_dot > 0 else -1, |theta| 2/pi, |theta_dot| / pi, "
-                          "max |theta| so far 2/pi) from theta, theta_dot = observation[0], observation[1] (rad, rad/s)"}
+                          "max |theta| so far 2/pi) from theta, theta_dot = observation[0], observation[1] (rad, rad/s)",
+                "phase": "input = (theta / max |theta| so far, theta_dot / max |theta_dot| so far, max |theta| so "
+                         "far 2/pi), the maxima at least 0.5 deg and 3 deg/s, from theta, theta_dot = observation[0], "
+                         "observation[1] (rad, rad/s)"}
 _OUTPUT_RULES = {"continuous": "action = clip(output, -1, 1)",
                  "binary_sign": "action = postures.actions[0] if output[0] > 0 else postures.actions[1]",
                  "binary_argmax": "action = postures.actions[0] if output[0] >= output[1] else postures.actions[1]"}
