@@ -38,7 +38,7 @@ def _config(episode: float = EPISODE_S, **rep: str):
 
 
 REPS = [dict(), dict(binary_read="argmax"), dict(seed_scale="radians"), dict(inputs="full", output="continuous"),
-        dict(inputs="full", output="binary")]
+        dict(inputs="full", output="binary"), dict(inputs="rising")]
 
 
 @pytest.mark.parametrize("rep", REPS, ids=lambda r: "-".join(r.values()) or "shipped")

@@ -47,6 +47,20 @@ def pumper(spec: MLPSpec, ratio: float = 0.7, gain: float = 40.0) -> np.ndarray:
     return w
 
 
+def rising_pumper(spec: MLPSpec, gain: float = 40.0) -> np.ndarray:
+    """Weights of a rising-input sign-output network that is bang-bang: stands while rising (input 0 = +1),
+    one neuron per layer, the rest zero."""
+    w = np.zeros(spec.n_weights)
+    k = 0
+    for layer, (a, b) in enumerate(zip(spec.sizes[:-1], spec.sizes[1:])):
+        m = w[k:k + a * b].reshape(a, b)
+        m[0, 0] = gain
+        if layer:
+            w[k + a * b] = -0.5 * gain
+        k += a * b + b
+    return w
+
+
 def _genomes(mlp, n, seed):
     ga = GeneticAlgorithm(dataclasses.replace(_spec()[0].ga, population_size=n), mlp, seed)
     return list(ga.population.values())
@@ -57,7 +71,7 @@ def _same(a, b) -> bool:
                                                                         b.shortcut)
 
 
-REPS = [dict(), dict(binary_read="argmax"), dict(seed_scale="radians")]
+REPS = [dict(), dict(binary_read="argmax"), dict(seed_scale="radians"), dict(inputs="rising")]
 
 
 @pytest.mark.parametrize("rep", REPS, ids=lambda r: "-".join(r.values()) or "shipped")
@@ -68,10 +82,14 @@ def test_shared_client_gives_each_genome_its_own_episode(rep):
     if not rep:
         genomes[3] = pumper(mlp)  # one that pumps the whole episode
     ctx = _Context(spec)
+    if rep.get("inputs") == "rising":
+        genomes[3] = rising_pumper(mlp)
     assert ctx.shares_client and ctx.early_stop
     alone = [ctx.run(g, early_stop=True) for g in genomes]
     scores = [ctx.score(r) for r in alone]
     assert sum(r.status != "ok" for r in alone) >= 3  # some end early (.shortcut), in slots refilled later
+    if rep.get("inputs") == "rising":
+        assert scores[3].info["pumps"] >= 4 and scores[3].info["theta_max_deg"] > 20.0
     if not rep:
         assert scores[3].info["pumps"] >= 6 and scores[3].info["theta_max_deg"] > 20.0
     for slots in (1, 3, 8):

@@ -20,12 +20,13 @@ from evolution_helpers import evolve, stats, tiny_config
 
 EPISODE_S = 12.0  # s: several periods after the earliest stop (~2.5-3 s)
 REPRESENTATIONS = [dict(seed_scale="unit", binary_read="sign"), dict(seed_scale="radians", binary_read="sign"),
-                   dict(seed_scale="unit", binary_read="argmax"), dict(seed_scale="radians", binary_read="argmax")]
+                   dict(seed_scale="unit", binary_read="argmax"), dict(seed_scale="radians", binary_read="argmax"),
+                   dict(inputs="rising", binary_read="sign"), dict(inputs="rising", binary_read="argmax")]
 
 
 def _spec_and_genomes(rep: dict, n: int, seed: int):
     rc = load_run_config(default_config_path("ga", "pendulum")).with_overrides(episode_s=EPISODE_S)
-    ga_cfg = dataclasses.replace(rc.ga, population_size=n, inputs="seed", output="binary", **rep)
+    ga_cfg = dataclasses.replace(rc.ga, population_size=n, **dict(dict(inputs="seed", output="binary"), **rep))
     rc = dataclasses.replace(rc, ga=ga_cfg)
     mlp = ga_cfg.mlp(4, 1)
     return spec_for(rc, mlp.as_dict()), mlp, GeneticAlgorithm(ga_cfg, mlp, seed).population
@@ -47,7 +48,7 @@ def _compare(spec, genomes) -> tuple[int, int]:
     return early, idle
 
 
-@pytest.mark.parametrize("rep", REPRESENTATIONS, ids=lambda r: f"{r['seed_scale']}-{r['binary_read']}")
+@pytest.mark.parametrize("rep", REPRESENTATIONS, ids=lambda r: f"{r.get('seed_scale', r.get('inputs'))}-{r['binary_read']}")
 def test_early_end_gives_the_whole_episodes_fitness_bit_for_bit(rep):
     spec, _, genomes = _spec_and_genomes(rep, 40, seed=11)
     early, idle = _compare(spec, genomes)
@@ -87,8 +88,8 @@ def _borderline(mlp: MLPSpec, w: np.ndarray, spec, offset: float) -> np.ndarray:
     feats = encoder_from(ctx.inputs)
     hidden = ACTIVATIONS[mlp.hidden_activation]
     z = []
-    for th in rec.theta:
-        h = feats(np.array([th, 0.0, 0.0, 0.0]))
+    for th, thd, q, qd in zip(rec.theta, rec.theta_dot, rec.q, rec.qd):
+        h = feats(np.concatenate([[th, thd], q, qd]))
         for i, (wl, bl) in enumerate(net.layers):
             h = h @ wl + bl
             h = h if i == len(net.layers) - 1 else hidden(h)
@@ -100,10 +101,11 @@ def _borderline(mlp: MLPSpec, w: np.ndarray, spec, offset: float) -> np.ndarray:
     return w
 
 
+@pytest.mark.parametrize("inputs", ["seed", "rising"])
 @pytest.mark.parametrize("offset", [1e-9, 1e-6, 1e-3, 3e-2])
-def test_borderline_genomes_are_exact_too(offset):
+def test_borderline_genomes_are_exact_too(offset, inputs):
     """Genomes whose output along the idle swing comes within ``offset`` of flipping the decision."""
-    rep = dict(seed_scale="unit", binary_read="sign")
+    rep = dict(inputs=inputs, seed_scale="unit", binary_read="sign")
     spec, mlp, genomes = _spec_and_genomes(rep, 12, seed=5)
     moved = {k: _borderline(mlp, w, spec, offset) for k, w in genomes.items()}
     _compare(spec, moved)
@@ -139,11 +141,15 @@ def test_supported_only_where_exact():
     assert not shortcut.supported(dataclasses.replace(spec, model="standing"), 1)
     assert not shortcut.supported(spec, 2)  # a flywheel's torque is not a conservative world
     assert not shortcut.supported(dataclasses.replace(spec, representation={"inputs": "full", "output": "binary"}), 1)
+    assert shortcut.supported(dataclasses.replace(spec, representation={"inputs": "rising", "output": "binary"}), 1)
+    assert not shortcut.supported(dataclasses.replace(spec, representation={"inputs": "rising",
+                                                                            "output": "continuous"}), 1)
 
 
-def test_a_run_with_early_ends_writes_the_same_files(tmp_path, monkeypatch):
-    """A whole GA run: stats.csv and best.json are the same with and without early ends."""
-    cfg = tiny_config(tmp_path, "ga_pendulum.ini", pop=16, episode=8.0, generations=3)
+@pytest.mark.parametrize("name", ["ga_pendulum.ini", "ga_pendulum_rising.ini"])
+def test_a_run_with_early_ends_writes_the_same_files(tmp_path, monkeypatch, name):
+    """A whole GA run: stats.csv and best.json are the same with and without early ends (seed and rising inputs)."""
+    cfg = tiny_config(tmp_path, name, pop=16, episode=8.0, generations=3)
     a, b = tmp_path / "a", tmp_path / "b"
     calls = []
     real = shortcut.IdleStop._decision

@@ -25,7 +25,7 @@ from ..episode import build_recording, check_episode_size
 from ..errors import SimulationBlowup
 from ..recording import Recording
 from .network import ACTIVATIONS, MLPSpec
-from .representation import SeedFeatures
+from .representation import RisingFeatures, SeedFeatures
 
 log = logging.getLogger(__name__)
 
@@ -72,9 +72,12 @@ class BatchController:
     def __init__(self, nets: BatchNetworks, inputs: dict, outputs: dict, k: int) -> None:
         self._nets = nets
         self._k = k
-        self._seed = inputs.get("encoding", "full") == "seed"
+        self._encoding = inputs.get("encoding", "full")
+        self._seed = self._encoding == "seed"
         if self._seed:
             self._scale = SeedFeatures(inputs.get("seed_scale", "unit"), float(inputs["control_dt"])).scale
+        elif self._encoding == "rising":
+            self._scale = RisingFeatures().scale
         else:
             self._centre = np.asarray(inputs["centre"], dtype=float)
             self._scale = np.asarray(inputs["scale"], dtype=float)
@@ -89,7 +92,7 @@ class BatchController:
         self._prev = np.zeros(self._k)
         self._first = np.ones(self._k, dtype=bool)  # rows whose next step is their episode's first
         self._max = np.zeros(self._k)
-        self._buf = np.zeros((self._k, 4))  # the seed inputs before scaling, filled in place each step
+        self._buf = np.zeros((self._k, 4))  # the seed / rising inputs before scaling, filled in place each step
 
     def reset_rows(self, rows: Sequence[int]) -> None:
         """Rows ``rows`` start a new episode at their next :meth:`act` (a genome alone's ``reset``)."""
@@ -97,6 +100,15 @@ class BatchController:
         self._max[list(rows)] = 0.0
 
     def _features(self, obs: np.ndarray) -> np.ndarray:
+        if self._encoding == "rising":  # RisingFeatures: +-1 by theta * theta_dot > 0, |theta|, |theta_dot|, max
+            theta, rate = obs[:, 0], obs[:, 1]
+            f = self._buf
+            f[:, 0] = np.where(theta * rate > 0.0, 1.0, -1.0)
+            np.abs(theta, out=f[:, 1])
+            np.abs(rate, out=f[:, 2])
+            np.maximum(self._max, f[:, 1], out=self._max)
+            f[:, 3] = self._max
+            return f * self._scale
         if not self._seed:
             return (obs - self._centre) * self._scale
         theta = obs[:, 0]

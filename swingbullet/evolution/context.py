@@ -104,14 +104,14 @@ class _Context:
 
     @property
     def batchable(self) -> bool:
-        """GA genomes without energy read-outs can be stepped in lockstep (.batch; full and seed inputs)."""
-        return self.spec.algo == "ga" and not self.needs_com and self.inputs.get("encoding", "full") != "rising"
+        """GA genomes without energy read-outs can be stepped in lockstep (.batch; full, seed and rising inputs)."""
+        return self.spec.algo == "ga" and not self.needs_com
 
     def _watcher(self, net: Any, inner: Any = None):
         from .representation import encoder_from
         from .shortcut import IdleStop
         return IdleStop(inner, net, self.outputs["decoding"], self.outputs["postures"]["actions"][0],
-                        encoder_from(self.inputs).scale)
+                        encoder_from(self.inputs).scale, self.inputs["encoding"])
 
     def controller(self, payload: Any, early_stop: bool = False):
         from .network import MLP

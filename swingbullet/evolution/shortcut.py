@@ -19,7 +19,9 @@ The argument (:class:`IdleStop`, tried at crossings of the vertical):
    read off the window by the orbit's monotone speed; |theta_prev| within |theta| -+ the change;
    the running max between its current value and the |theta| bound (the 5 % margins are ~10^4
    times the world's measured energy drift, ``swingbullet validate``, and cover the sampling of
-   the peaks).
+   the peaks). With the ``rising`` inputs (+-1, |theta|, |theta_dot|, the running max) the rate
+   is read directly: in a bin of |theta| it lies between the speeds observed further out and
+   further in (:func:`rising_orbit_boxes`), and both signs of the rising input are boxes.
 4. Interval arithmetic through the MLP (every activation is monotone) bounds the output over each
    box, with a rounding margin. If every box keeps the decision the genome is taking now, no input
    the episode can still produce changes it (by induction over the steps: while it does not change,
@@ -47,17 +49,18 @@ MARGIN = 0.05  # relative margin on the window's largest |theta| and step change
 _LENGTH_STILL_M = 1e-5  # m: the length counts as still within this of its last value
 BINS = 24  # bins of |theta| the reachable inputs are split into
 _ROUND_REL = 1e-9  # rounding margin of the interval bounds, relative to the magnitude of the sums
+ENCODINGS = ("seed", "rising")  # input encodings whose reachable inputs on a fixed orbit are bounded here
 
 
 def supported(spec: Any, n_actions: int) -> bool:
     """True when episodes of ``spec`` (an EvalSpec) may end early here.
 
-    The GA on the pendulum (one actuated joint, the length, in target mode; no flywheel), seed
-    inputs, a binary output, and a fitness preset that is 0 without length changes.
+    The GA on the pendulum (one actuated joint, the length, in target mode; no flywheel), seed or
+    rising inputs, a binary output, and a fitness preset that is 0 without length changes.
     """
     rep = spec.representation or {}
     return (spec.algo == "ga" and spec.model == "pendulum" and n_actions == 1
-            and spec.fitness in ZERO_WITHOUT_CHANGES and rep.get("inputs") == "seed"
+            and spec.fitness in ZERO_WITHOUT_CHANGES and rep.get("inputs") in ENCODINGS
             and rep.get("output") == "binary")
 
 
@@ -139,6 +142,36 @@ def orbit_boxes(theta: np.ndarray, step0: float, bins: int = BINS) -> tuple[np.n
     return lo, hi
 
 
+def rising_orbit_boxes(theta: np.ndarray, theta_dot: np.ndarray, bins: int = BINS) -> tuple[np.ndarray, np.ndarray] | None:
+    """Boxes (lo, hi) of (|theta| rad, |theta_dot| rad/s) holding every future state of a fixed-length pendulum whose
+    window of states is ``theta``, ``theta_dot`` (one per control step, at least two crossings of the vertical).
+    None: no such window.
+
+    On one orbit the speed is a decreasing function of |theta| (energy conservation), and every sample is an exact
+    state. So a future state with |theta| in a bin [a, b] is no faster than any observed sample at |theta| <= a and
+    no slower than any at |theta| >= b (with the 5 % margins).
+    """
+    side = np.sign(theta)
+    side = side[side != 0]
+    if np.count_nonzero(np.diff(side)) < 2:
+        return None
+    x, v = np.abs(theta), np.abs(theta_dot)
+    amp = (1.0 + MARGIN) * float(x.max())
+    vmax = (1.0 + MARGIN) * float(v.max())
+    edges = np.linspace(0.0, amp, bins + 1)
+    a, b = edges[:-1], edges[1:]
+    up = np.full(bins, vmax)
+    down = np.zeros(bins)
+    for j in range(bins):
+        inner = v[x <= a[j]]
+        if inner.size:
+            up[j] = min(vmax, (1.0 + MARGIN) * float(inner.min()))
+        outer = v[x >= b[j]]
+        if outer.size:
+            down[j] = (1.0 - MARGIN) * float(outer.max())
+    return np.column_stack([a, down]), np.column_stack([b, up])
+
+
 class IdleStop:
     """Controller wrapper: ends the episode (EpisodeStopped) once the posture provably never changes.
 
@@ -149,7 +182,11 @@ class IdleStop:
     ``MAX_TRIES`` times per episode).
     """
 
-    def __init__(self, inner: Any, net: MLP, decoding: str, high: Sequence[float], scale: Sequence[float]) -> None:
+    def __init__(self, inner: Any, net: MLP, decoding: str, high: Sequence[float], scale: Sequence[float],
+                 encoding: str = "seed") -> None:
+        if encoding not in ENCODINGS:
+            raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+        self._encoding = encoding
         self._inner = inner
         self._net = net
         self._decoding = decoding
@@ -162,6 +199,7 @@ class IdleStop:
         if self._inner is not None:
             self._inner.reset()
         self._theta: list[float] = []
+        self._rate: list[float] = []
         self._length: list[float] = []
         self._first: np.ndarray | None = None
         self._changed = False
@@ -187,6 +225,7 @@ class IdleStop:
         k = len(self._theta)
         theta = float(obs[0])
         self._theta.append(theta)
+        self._rate.append(float(obs[1]))
         self._length.append(float(obs[2]))
         self._max = max(self._max, abs(theta))
         if self._changed:
@@ -217,6 +256,8 @@ class IdleStop:
             return None
         self._tries += 1
         th = np.asarray(self._theta[start:])
+        if self._encoding == "rising":
+            return self._rising_decision(th, np.asarray(self._rate[start:]))
         boxes = orbit_boxes(th, abs(self._theta[start] - self._theta[start - 1]))
         if boxes is None:
             return None
@@ -225,6 +266,20 @@ class IdleStop:
         top = max(m, float(hi3[:, 0].max()))
         lo = np.column_stack([lo3, np.full(len(lo3), m)]) * self._scale
         hi = np.column_stack([hi3, np.full(len(hi3), top)]) * self._scale
+        return decision_fixed(self._net, self._decoding, lo, hi)
+
+
+    def _rising_decision(self, th: np.ndarray, rate: np.ndarray) -> bool | None:
+        """:meth:`_decision` for the rising inputs (+-1, |theta|, |theta_dot|, max|theta|): every box with both signs."""
+        boxes = rising_orbit_boxes(th, rate)
+        if boxes is None:
+            return None
+        lo2, hi2 = boxes
+        m = self._max
+        top = max(m, float(hi2[:, 0].max()))
+        n = len(lo2)
+        lo = np.vstack([np.column_stack([np.full(n, r), lo2, np.full(n, m)]) for r in (-1.0, 1.0)]) * self._scale
+        hi = np.vstack([np.column_stack([np.full(n, r), hi2, np.full(n, top)]) for r in (-1.0, 1.0)]) * self._scale
         return decision_fixed(self._net, self._decoding, lo, hi)
 
 
