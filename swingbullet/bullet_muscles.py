@@ -27,7 +27,7 @@ class BulletMuscles:
 
     def __init__(self, client: BulletClient, body: int, layout: MuscleLayout, lower: np.ndarray, upper: np.ndarray,
                  servo: ServoConstants, substeps: int, dt: float, exact_work: bool,
-                 coupling: "LoopCoupling | None" = None) -> None:
+                 coupling: "LoopCoupling | None" = None, hold: bool = False) -> None:
         """``lower``/``upper``: the joints' ranges, rad (m); ``layout.tlo``/``thi`` (the PD's) are not used.
         ``coupling``: the references of a closed hand loop (:mod:`.hand_loop`), or None."""
         self.layout = layout
@@ -40,7 +40,7 @@ class BulletMuscles:
                                   ref_step / dt, np.array(servo.accel), substeps, dt, np.array(layout.pd_joint),
                                   np.array(layout.limp), list(zip(layout.fric_pos, [f for _, f in layout.fric])),
                                   layout.pivot_pos, layout.viscous, exact_work=exact_work,
-                                  eccentric=np.array(servo.eccentric), coupling=coupling)
+                                  eccentric=np.array(servo.eccentric), coupling=coupling, hold=hold)
         self._m.configure()
         self._lo, self._span = self.tlo.tolist(), (self.thi - self.tlo).tolist()
         self._cap_l = self._cap.tolist()

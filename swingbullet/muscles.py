@@ -23,19 +23,11 @@ sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last
 physics step's impulse / control step, i.e. the torque / substeps (both
 corrected here).
 
-Work. PyBullet reports only the last physics step's torque T_n, and Python
-sees the state only at the ends of the control step. The work of the step is
-taken as
-
-    W = T_n * (q_end - q_start + (v_start - v_end) * dt / 2),
-
-which is the exact trapezoid sum_i T (v_i + v_{i+1}) / 2 dt over the physics
-steps (semi-implicit Euler: q_{i+1} = q_i + v_{i+1} dt) when the torque is
-constant over the control step (a saturated muscle, or a held posture). How
-exact it is overall is measured by the energy-balance checks of
-``swingbullet validate`` (``energy_*``) and by ``tools/bench.py --work-error``
-against the per-physics-step sum. The report's explicit PD stays as
-``sim.muscles = python`` (swingbullet.world) for validation and comparison.
+Work: ``sim.work_rule`` (:mod:`.work_rules`): ``physics`` sums it per physics step (exact),
+``hold`` too except in control steps in which every muscle holds still (one ``stepSimulation``
+then), ``control`` from each control step's last torque (wrong while pumping; for comparison).
+The report's explicit PD stays as ``sim.muscles = python`` (swingbullet.world) for validation
+and comparison.
 
 Eccentric capacity. A muscle that brakes (its torque opposes the joint's motion,
 the muscle lengthening) holds more than its isometric force: 1.5-1.9 times in
@@ -70,6 +62,7 @@ import numpy as np
 
 from ._bullet import BulletClient, pb
 from .errors import UserError
+from .work_rules import HOLD_DRIFT_SHARE, HOLD_RATE, HOLD_TORQUE_SHARE, WorkRuleSteps, is_power_of_two
 
 if TYPE_CHECKING:
     from .hand_loop import LoopCoupling
@@ -92,7 +85,7 @@ def check_rate(physics_hz: float, tau: float, what: str) -> None:
                         f"to at least {math.ceil(need):g}, or {what}, or use sim.muscles = python")
 
 
-class ImplicitMuscles:
+class ImplicitMuscles(WorkRuleSteps):
     """The muscles of one world: targets -> PyBullet motors, Python once per control step.
 
     Arrays are in the world's actuated-joint order. ``read`` lists the joints whose
@@ -101,14 +94,15 @@ class ImplicitMuscles:
     the dry-friction velocity motors. ``exact_work`` (``sim.work_rule = physics``):
     one ``stepSimulation`` per physics step with the work summed per physics step
     (the same motion: bit-identical for power-of-two substeps, else to rounding); otherwise one per control step
-    (``numSubSteps``) with the control-step work rule above.
+    (``numSubSteps``) with the control-step work rule. ``hold`` (with ``exact_work``, ``sim.work_rule = hold``):
+    a control step in which every servo holds (:mod:`.work_rules`) runs as one ``numSubSteps`` call.
     """
 
     def __init__(self, client: BulletClient, body: int, jidx: list[int], read: list[int], cap: np.ndarray,
                  tau: np.ndarray, speed: np.ndarray, accel: np.ndarray, substeps: int, dt: float,
                  pd_mask: np.ndarray, limp: np.ndarray, fric: list[tuple[int, float]], pivot_pos: int,
                  viscous: float, exact_work: bool = True, eccentric: np.ndarray | None = None,
-                 coupling: "LoopCoupling | None" = None) -> None:
+                 coupling: "LoopCoupling | None" = None, hold: bool = False) -> None:
         self._c = client
         # the standing rider's hand loop (swingbullet.hand_loop): leaders move in step, followers follow them
         self._coupling = coupling
@@ -163,6 +157,19 @@ class ImplicitMuscles:
         self._set_torque = partial(pb.setJointMotorControlArray, body, self._torque, pb.TORQUE_CONTROL,
                                    physicsClientId=cid)
         self._set_one = partial(pb.setJointMotorControl2, body, physicsClientId=cid)
+        # sim.work_rule = hold: only where numSubSteps moves the body bit-identically and only servos act
+        self._hold = bool(hold and self.exact_work and self._sub > 1 and is_power_of_two(self._sub) and not self._torque
+                          and not self._fric and not self._viscous > 0)
+        self._engine_held = partial(pb.setPhysicsEngineParameter, fixedTimeStep=self._T, numSubSteps=self._sub,
+                                    physicsClientId=cid)
+        self._engine_exact = partial(pb.setPhysicsEngineParameter, fixedTimeStep=self._dt, numSubSteps=0,
+                                     physicsClientId=cid)
+        self._hold_cap = [HOLD_TORQUE_SHARE * c for c in self._servo_cap]
+        self._hold_drift = [HOLD_DRIFT_SHARE * c for c in self._servo_cap]
+        self._last_sent = None  # the servo targets and rates sent for the last control step (hold rule)
+        self._tau_last = [0.0] * n  # torque of the last physics step per joint (hold rule), N m (N)
+        self._tau_mean = [0.0] * n  # mean torque of the last control step per joint (hold rule), N m (N)
+        self.held_steps = 0  # control steps run as one numSubSteps call since the last reset (hold rule)
 
     def configure(self) -> None:
         """Physics engine time step(s) and the ragdoll's motors off."""
@@ -188,6 +195,7 @@ class ImplicitMuscles:
                 self.ref[k] = v
         self.ref_rate = [0.0] * self._n
         self.states = None  # the caps sent here are the isometric ones (no rate to brake yet)
+        self._last_sent, self.held_steps = None, 0
         self._send(self.ref, self.ref_rate, [0.0] * self._n)
         self.send_friction()
         self.states = self._get_states()
@@ -272,23 +280,39 @@ class ImplicitMuscles:
         Returns (mean torque per joint, work per joint J, integral of torque^2 dt,
         friction work J), as ``SwingWorld.step``, as lists.
         """
-        self.send(target, direct)
+        if self.send(target, direct, self._hold):
+            return self._step_held()
         if self.exact_work:
             return self._step_exact(direct)
         return self._step_control(direct)
 
-    def send(self, target: list[float], direct: list[float]) -> None:
-        """The first half of :meth:`step`: the reference advanced and the motors sent, no physics step."""
+    def send(self, target: list[float], direct: list[float], hold: bool = False) -> bool:
+        """The first half of :meth:`step`: the reference advanced and the motors sent, no physics step.
+        ``hold``: True (motors sent for one numSubSteps call) when every servo holds (:meth:`_holding`)."""
         n, T = self._n, self._T
         dr = self._advance_reference(target)
         ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
         if self._coupling is not None:
-            dr, mid = self._follow_step(dr)
-            self._send(mid, [d / T for d in dr], direct)
+            dr, pos = self._follow_step(dr)
         else:
-            self._send([ref[k] + 0.5 * dr[k] for k in range(n)], [d / T for d in dr], direct)
+            pos = [ref[k] + 0.5 * dr[k] for k in range(n)]
+        vel = [d / T for d in dr]
+        held = hold and self._holding(pos, vel)
+        self._send(pos, vel, direct)  # (the impulse cap is force x the engine's step when the motor is sent)
         self.ref = [ref[k] + dr[k] for k in range(n)]
+        return held
+
+    def _holding(self, pos: list[float], vel: list[float]) -> bool:
+        """Hold rule (:mod:`.work_rules`): the servos are sent what they were sent for the last step, at rest,
+        every servo joint slower than HOLD_RATE and its last torque below HOLD_TORQUE_SHARE of its cap."""
+        sent = [pos[k] for k in self._servo_k]
+        last, self._last_sent = self._last_sent, sent
+        if last != sent or any(vel[k] != 0.0 for k in self._servo_k):
+            return False
+        st, tl, tm = self.states, self._tau_last, self._tau_mean
+        return all(-HOLD_RATE < st[k][1] < HOLD_RATE and abs(tl[k]) < c and abs(tl[k] - tm[k]) < d
+                   for k, c, d in zip(self._servo_k, self._hold_cap, self._hold_drift))
 
     def read_states(self) -> None:
         """After the caller stepped the client ``substeps`` times (a shared client's lockstep): the states."""
@@ -300,25 +324,6 @@ class ImplicitMuscles:
         :meth:`step`: one physics step per stepSimulation, servo joints only, no friction motors."""
         return (self.exact_work and not self._torque and not self._limp_j and not self._fric
                 and self._viscous == 0 and not self._any_ecc and self._coupling is None)
-
-    def _step_control(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
-        n, sub, dt, T = self._n, self._sub, self._dt, self._T
-        before = self.states
-        tv = 0.0
-        if self._viscous > 0:  # explicit at the control step: -c v of the step's start
-            tv = -self._viscous * before[self._pivot_pos][1]
-            self._set_one(self._read[self._pivot_pos], pb.TORQUE_CONTROL, force=tv)
-        self._step_sim()
-        after = self.states = self._get_states()
-
-        def w(k: int, t: float) -> float:
-            s0, s1 = before[k], after[k]
-            return t * ((s1[0] - s0[0]) + (s0[1] - s1[1]) * 0.5 * dt)
-        kind = self._kind
-        tau = [after[k][3] * sub if kind[k] == 0 else (direct[k] if kind[k] == 1 else 0.0) for k in range(n)]
-        work = [w(k, tau[k]) for k in range(n)]
-        fwork = sum(w(k, after[k][3] * sub) for k, _ in self._fric) + (w(self._pivot_pos, tv) if tv else 0.0)
-        return tau, work, [t * t * T for t in tau], fwork
 
     def _step_exact(self, direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
         """The control step as ``substeps`` stepSimulation calls, work summed per physics step (trapezoid).
@@ -390,4 +395,6 @@ class ImplicitMuscles:
                 wk += t * (v0 + v1) * half_dt
                 v0 = v1
             tau_mean[k], work[k], tau_sq[k] = ts / sub, wk, tq
+            self._tau_last[k] = t
+        self._tau_mean = tau_mean
         return tau_mean, work, tau_sq, 0.0

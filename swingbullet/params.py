@@ -67,9 +67,11 @@ class SimParams:
                          "(swingbullet.muscles); python: the explicit PD law in Python at every physics step",
                          choices=("bullet", "python"))
     work_rule: str = param("physics", "-", "sim.muscles = bullet: physics = one stepSimulation per physics step, muscle "
-                           "work summed per physics step (exact trapezoid); control = one stepSimulation per control "
-                           "step (numSubSteps), work from the step's end states and last torque (faster, "
-                           "energy balance several times worse)", choices=("physics", "control"))
+                           "work summed per physics step (exact trapezoid); hold = the same, except that a control "
+                           "step in which every muscle holds still runs as one stepSimulation (numSubSteps), its torque "
+                           "taken linear in time (same motion at power-of-two substeps; swingbullet.work_rules); "
+                           "control = one stepSimulation per control step, work from its last torque (wrong by kJ "
+                           "while pumping; for comparison)", choices=("physics", "control", "hold"))
 
     @property
     def substeps(self) -> int:

@@ -156,7 +156,7 @@ class SwingWorld:
             coupling = rider.reference_coupling(p, self.geometry, self.joint_names, lo_a + margin, hi_a - margin)
             self._muscles: PDMuscles | BulletMuscles = BulletMuscles(
                 self._client, self.body, layout, lo_a, hi_a, servo, self.substeps,
-                self.dt, exact_work=p.sim.work_rule == "physics", coupling=coupling)
+                self.dt, exact_work=p.sim.work_rule != "control", coupling=coupling, hold=p.sim.work_rule == "hold")
             self._alo, self._ahi = self._muscles.tlo, self._muscles.thi  # the range action_for maps onto [-1, 1]
             if rider.swing_angle_from_com:
                 self._setup_kinematics()

@@ -37,6 +37,40 @@ def test_substep_loop_is_the_same_motion(model, over):
         assert np.abs(a.theta - b.theta).max() < 1e-11 and np.abs(a.q - b.q).max() < 1e-11
 
 
+def _run_held(model: str, seconds: float, **over: str):
+    with SwingWorld(load_params(model, overrides=over)) as world:
+        rec = run_episode(world, make_controller("heuristic", world), seconds, energy=False)
+        return rec, world._muscles._m.held_steps
+
+
+@pytest.mark.parametrize("model,over", [("pendulum", {}), ("seated", {}), ("seated", {"seated.arms": "true"}),
+                                        ("standing", {"sim.physics_hz": "240"}), ("standing", {})])
+def test_hold_rule_is_the_same_motion_and_nearly_the_same_work(model, over):
+    """sim.work_rule = hold: the same motion bit for bit as the exact rule (the held steps' numSubSteps calls
+    at power-of-two substeps); the work per joint within 0.01 J plus 1e-5 of the exact work's size, the
+    integral of tau^2 within 0.1 %. At 300 Hz (5 substeps) nothing is held: bit-identical throughout."""
+    a, held_a = _run_held(model, 4.0, **over, **{"sim.work_rule": "physics"})
+    b, held_b = _run_held(model, 4.0, **over, **{"sim.work_rule": "hold"})
+    assert a.ok and b.ok and held_a == 0
+    assert np.array_equal(a.theta, b.theta) and np.array_equal(a.q, b.q) and np.array_equal(a.qd, b.qd)
+    sub = round(a.meta["parameters"]["sim"]["physics_hz"] / a.meta["parameters"]["sim"]["control_hz"])
+    if sub & (sub - 1):
+        assert held_b == 0 and np.array_equal(a.work, b.work) and np.array_equal(a.tau_sq, b.tau_sq)
+        return
+    assert held_b > 0.1 * (len(a.t) - 1), held_b  # the heuristic holds its postures between switches
+    size = np.abs(a.work).sum(axis=0)
+    assert np.all(np.abs(np.cumsum(b.work - a.work, axis=0)).max(axis=0) < 0.01 + 1e-5 * size)
+    assert np.allclose(b.tau_sq.sum(axis=0), a.tau_sq.sum(axis=0), rtol=1e-3)
+
+
+def test_hold_rule_only_where_the_motion_stays_the_same():
+    """Friction motors or torque-driven joints: no held steps (their commands last one stepSimulation)."""
+    for over in ({"seated.joint_friction": "0.5"}, {"sim.control_mode": "torque", "sim.physics_hz": "960"}):
+        a, _ = _run_held("seated", 1.0, **over, **{"sim.work_rule": "physics"})
+        b, held = _run_held("seated", 1.0, **over, **{"sim.work_rule": "hold"})
+        assert held == 0 and np.array_equal(a.work, b.work) and np.array_equal(a.theta, b.theta)
+
+
 @pytest.mark.parametrize("over", [{}, {"swing.kind": "rod"}, {"seated.arms": "true"}])
 def test_kinematic_swing_angle_matches_link_states(over):
     """The fitted planar kinematics give PyBullet's own centre-of-mass angle to rounding."""

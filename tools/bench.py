@@ -14,7 +14,7 @@ the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz with 25 solver i
 run matter more than absolute numbers on a shared machine: a model's eight measurements (four runs, both
 muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest of each counts.
 
-    python tools/bench.py [--seconds 20] [--repeat 3] [--json FILE]
+    python tools/bench.py [--seconds 20] [--repeat 3] [--rules physics,hold] [--json FILE]
     python tools/bench.py --chains [--seconds 20] [--repeat 3]
     python tools/bench.py --work-error [--seconds 20]
 
@@ -23,8 +23,11 @@ muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest o
 each at the least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU
 s and in CPU us per link and physics step.
 
-``--work-error`` prints how far ``sim.work_rule = control`` (Python once per control step) logs the
-muscles' work from the exact per-physics-step sum on the heuristic's episode, per joint.
+``--rules`` times the bullet muscles once per ``sim.work_rule`` listed (default physics and hold), in the
+same run, each with its own speed-up over python (the JSON's top-level numbers are the first rule's).
+
+``--work-error`` prints how far ``sim.work_rule = control`` and ``hold`` log the muscles' work from the
+exact per-physics-step sum (``physics``) on the heuristic's episode, per joint (swingbullet.work_rules).
 
 Not imported by the package.
 """
@@ -52,6 +55,7 @@ CASES = [
     ("seated", {"seated.arms": "true"}),
 ]
 MUSCLES = {"bullet": {}, "python": {"sim.muscles": "python"}}
+RULES = {"physics": {}, "hold": {"sim.work_rule": "hold"}, "control": {"sim.work_rule": "control"}}  # --rules
 PYTHON_HUMANOID_HZ = "960"  # Hz: the rate sim.muscles = python needs for the humanoids (params)
 
 
@@ -82,10 +86,11 @@ def _best_interleaved(runs: dict, repeat: int) -> dict[str, float]:
     return best
 
 
-def _runs(model: str, over: dict, muscles: str, seconds: float) -> tuple[SwingWorld, dict]:
-    """A world of one model and muscle setting, and its four timed runs (raw, world, episode, record), each
-    from the state 10 deg out, returned to with ``restore`` as evolution does (swingbullet.evolution)."""
-    o = {**over, **MUSCLES[muscles]}
+def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "physics") -> tuple[SwingWorld, dict]:
+    """A world of one model and muscle setting (``rule``: its sim.work_rule, bullet only), and its four timed
+    runs (raw, world, episode, record), each from the state 10 deg out, returned to with ``restore`` as
+    evolution does (swingbullet.evolution)."""
+    o = {**over, **MUSCLES[muscles], **(RULES[rule] if muscles == "bullet" else {})}
     if muscles == "python" and model != "pendulum":
         o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
     params = load_params(model, overrides=o)
@@ -122,13 +127,22 @@ def _runs(model: str, over: dict, muscles: str, seconds: float) -> tuple[SwingWo
     return world, {"raw": raw, "world": hold, "episode": episode, "record": lambda: episode(True)}
 
 
-def bench_model(model: str, over: dict, seconds: float, repeat: int = 3) -> dict[str, dict[str, float]]:
-    """One model, both muscle settings, every run interleaved: per setting raw, world, episode, record
-    (simulated s per CPU s), episode / raw and 10 s evaluations per CPU s."""
+def _setting(m: str, rule: str) -> str:
+    """Row name of a muscle setting: ``bullet`` (default work rule), ``bullet/hold``, ..., ``python``."""
+    return m if m == "python" or rule == "physics" else f"{m}/{rule}"
+
+
+def bench_model(model: str, over: dict, seconds: float, repeat: int = 3,
+                rules: tuple[str, ...] = ("physics",)) -> dict[str, dict[str, float]]:
+    """One model, both muscle settings (bullet once per work rule in ``rules``), every run interleaved:
+    per setting raw, world, episode, record (simulated s per CPU s), episode / raw and 10 s evaluations per
+    CPU s."""
     worlds, runs = {}, {}
     for m in MUSCLES:
-        worlds[m], r = _runs(model, over, m, seconds)
-        runs.update({(m, k): f for k, f in r.items()})
+        for rule in (rules if m == "bullet" else ("physics",)):
+            key = _setting(m, rule)
+            worlds[key], r = _runs(model, over, m, seconds, rule)
+            runs.update({(key, k): f for k, f in r.items()})
     cpu = _best_interleaved(runs, repeat)
     out = {}
     for m, world in worlds.items():
@@ -176,35 +190,41 @@ WORK_CASES = [("standing", {}), ("seated", {}), ("seated", {"seated.arms": "true
 
 
 def work_error(seconds: float) -> dict[str, dict]:
-    """``sim.work_rule = control`` (one stepSimulation per control step, work from its last torque) against
-    the default per-physics-step sum, on the heuristic's episode from 10 deg: per joint the net, positive
-    and negative work of each (J), and the largest swing-angle difference between the two runs (deg; the
-    motion is the same to rounding)."""
+    """The inexact work rules (``sim.work_rule`` = control, hold) against the exact per-physics-step sum
+    (physics), on the heuristic's episode from 10 deg: per joint the net, positive and negative work (J) and
+    the integral of tau^2 (N^2 m^2 s), the largest |cumulative work difference| (J), the share of control
+    steps run as one call (hold), and the largest swing-angle difference (deg; the same motion: 0 at
+    power-of-two substeps, to rounding otherwise)."""
     out = {}
+    rules = ("physics", "control", "hold")
     for model, over in WORK_CASES:
-        recs = {}
-        for rule in ("physics", "control"):
+        recs, held = {}, {}
+        for rule in rules:
             world = SwingWorld(load_params(model, overrides={**over, "sim.work_rule": rule}))
             world.reset(math.radians(10))
             recs[rule] = run_episode(world, make_controller("heuristic", world), seconds, energy=False)
+            held[rule] = world._muscles._m.held_steps / max(1, len(recs[rule].t) - 1)
             world.close()
         label = _label(model, over)
-        dtheta = float(np.degrees(np.max(np.abs(recs["physics"].theta - recs["control"].theta))))
-        row = {"max_theta_difference_deg": dtheta, "joints": {}}
-        print(f"{label}: {seconds:g} s heuristic, swing angles differ by at most {dtheta:.2g} deg")
-        print(f"  {'joint':<9} {'net exact':>10} {'net control':>12} {'W+ exact':>9} {'W+ control':>11} "
-              f"{'W- exact':>9} {'W- control':>11}  (J)")
-        for k, name in enumerate(recs["physics"].joint_names):
-            vals = {}
-            for rule, rec in recs.items():
+        ex = recs["physics"]
+        row = {"hz": ex.meta["parameters"]["sim"]["physics_hz"], "rules": {}}
+        print(f"{label} ({row['hz']:g} Hz): {seconds:g} s heuristic, work per joint (J) net / positive / negative, "
+              f"integral of tau^2 (N^2 m^2 s)")
+        for rule, rec in recs.items():
+            dtheta = float(np.degrees(np.max(np.abs(ex.theta - rec.theta))))
+            cum = float(np.max(np.abs(np.cumsum((rec.work - ex.work).sum(axis=1)))))
+            joints = {}
+            for k, name in enumerate(ex.joint_names):
                 w = rec.work[:, k]
-                vals[rule] = (float(w.sum()), float(w[w > 0].sum()), float(w[w < 0].sum()))
-            row["joints"][name] = {"net": [vals["physics"][0], vals["control"][0]],
-                                   "positive": [vals["physics"][1], vals["control"][1]],
-                                   "negative": [vals["physics"][2], vals["control"][2]]}
-            e, c = vals["physics"], vals["control"]
-            print(f"  {name:<9} {e[0]:>10.1f} {c[0]:>12.1f} {e[1]:>9.1f} {c[1]:>11.1f} {e[2]:>9.1f} {c[2]:>11.1f}",
-                  flush=True)
+                joints[name] = {"net": float(w.sum()), "positive": float(w[w > 0].sum()),
+                                "negative": float(w[w < 0].sum()), "tau_sq": float(rec.tau_sq[:, k].sum())}
+            row["rules"][rule] = {"max_theta_difference_deg": dtheta, "max_cumulative_work_difference_J": cum,
+                                  "held_share": held[rule], "joints": joints}
+            print(f"  {rule:<8} held {held[rule]:5.1%}  |sum W - exact| <= {cum:9.4f} J  theta differs "
+                  f"<= {dtheta:.2g} deg")
+            for name, j in joints.items():
+                print(f"    {name:<9} {j['net']:>10.3f} {j['positive']:>10.3f} {j['negative']:>10.3f} "
+                      f"{j['tau_sq']:>13.1f}", flush=True)
         out[label] = row
     return out
 
@@ -216,10 +236,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
     ap.add_argument("--work-error", action="store_true",
-                    help="instead: the work sim.work_rule=control logs against the default per-physics-step sum")
+                    help="instead: the work sim.work_rule = control / hold log against the exact per-physics-step sum")
+    ap.add_argument("--rules", default="physics,hold", metavar="RULE[,RULE]",
+                    help="sim.work_rule settings of the bullet muscles to time, each in the same run (physics, hold, "
+                         "control; default physics,hold); speed-up = each over python")
     args = ap.parse_args(argv)
-    if not args.seconds > 0 or args.repeat < 1:
-        sys.stderr.write("--seconds must be > 0 and --repeat at least 1\n")
+    rules = tuple(r.strip() for r in args.rules.split(",") if r.strip())
+    if not args.seconds > 0 or args.repeat < 1 or not rules or any(r not in RULES for r in rules):
+        sys.stderr.write(f"--seconds must be > 0, --repeat at least 1, --rules a comma list of {', '.join(RULES)}\n")
         return 2
     if args.work_error:
         doc = work_error(args.seconds)
@@ -235,19 +259,21 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     print(f"simulated s per CPU s ({args.seconds:g} s each, fastest of {args.repeat}; "
           f"10 s evaluations/s = episode / 10; speed-up = episode bullet / python)")
-    print(f"{'model':<24} {'muscles':<7} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
+    print(f"{'model':<24} {'muscles':<14} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
           f"{'ep/raw':>6} {'ev/s':>6} {'speed-up':>8}")
     doc: dict[str, dict] = {}
     for model, over in CASES:
         label = _label(model, over)
-        rows = bench_model(model, over, args.seconds, args.repeat)
-        gain = rows["bullet"]["episode"] / rows["python"]["episode"]
+        rows = bench_model(model, over, args.seconds, args.repeat, rules)
+        first = _setting("bullet", rules[0])
+        gain = rows[first]["episode"] / rows["python"]["episode"]
         for m, r in rows.items():
-            print(f"{label:<24} {m:<7} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
+            r["speed_up"] = r["episode"] / rows["python"]["episode"]
+            print(f"{label:<24} {m:<14} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
                   f"{r['episode']:>8.1f} {r['record']:>8.1f} {r['episode_over_raw']:>6.2f} "
-                  f"{r['evaluations_per_s_10s']:>6.2f} {gain if m == 'bullet' else 1.0:>8.2f}", flush=True)
-        doc[label] = {"raw": rows["bullet"]["raw"], "episode": rows["bullet"]["episode"],
-                      "episode_over_raw": rows["bullet"]["episode_over_raw"],
+                  f"{r['evaluations_per_s_10s']:>6.2f} {r['speed_up']:>8.2f}", flush=True)
+        doc[label] = {"raw": rows[first]["raw"], "episode": rows[first]["episode"],
+                      "episode_over_raw": rows[first]["episode_over_raw"],
                       "muscles": rows, "bullet_over_python_episode": gain}
     if args.json:
         with open(args.json, "w") as fh:
