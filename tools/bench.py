@@ -23,7 +23,7 @@ muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest o
 each at the least physics rate the chain check allows (swingbullet.chain_modes), in simulated s per CPU
 s and in CPU us per link and physics step.
 
-``--rules`` times the bullet muscles once per ``sim.work_rule`` listed (default physics and hold), in the
+``--rules`` times the bullet muscles once per ``sim.work_rule`` listed (default: physics), in the
 same run, each with its own speed-up over python (the JSON's top-level numbers are the first rule's).
 
 ``--work-error`` prints how far ``sim.work_rule = control`` and ``hold`` log the muscles' work from the
@@ -237,9 +237,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
     ap.add_argument("--work-error", action="store_true",
                     help="instead: the work sim.work_rule = control / hold log against the exact per-physics-step sum")
-    ap.add_argument("--rules", default="physics,hold", metavar="RULE[,RULE]",
+    ap.add_argument("--rules", default="physics", metavar="RULE[,RULE]",
                     help="sim.work_rule settings of the bullet muscles to time, each in the same run (physics, hold, "
-                         "control; default physics,hold); speed-up = each over python")
+                         "control; default physics), each in the same run; speed-up = each over python")
     args = ap.parse_args(argv)
     rules = tuple(r.strip() for r in args.rules.split(",") if r.strip())
     if not args.seconds > 0 or args.repeat < 1 or not rules or any(r not in RULES for r in rules):

@@ -3,7 +3,7 @@
     python tools/bench_evolution.py [--models pendulum standing seated] [--genomes 8] [--episode 10]
                                     [--workers 2] [--dask]
     python tools/bench_evolution.py --seed-experiment [--seeds 9] [--generations 30]
-    python tools/bench_evolution.py --per-core [--models ...] [--genomes 8] [--episode 10]
+    python tools/bench_evolution.py --per-core [--models ...] [--genomes 8] [--episode 10] [--rules physics,hold]
     python tools/bench_evolution.py --generation-time [--population 200] [--episode 20]
 
 Evaluates the same random GA genomes (the seed's MLP) serially, on a process
@@ -93,26 +93,32 @@ def _cpu_rate(ev, tasks) -> float:
     return len(tasks) / (time.process_time() - t0)
 
 
-def per_core(models, n, episode, rounds: int = 3) -> None:
-    """Evaluations per CPU second on one core, both muscle settings; ``rounds`` rounds alternating the two
-    (a load change falls on both alike), the fastest round of each counts."""
-    print(f"{'model':10s} {'bullet ev/s/core':>17s} {'python ev/s/core':>17s} {'ratio':>6s}  ({episode:g} s episodes, "
-          f"{n} genomes, fastest of {rounds} alternating rounds)")
+def per_core(models, n, episode, rounds: int = 3, rules: tuple[str, ...] = ("physics",)) -> None:
+    """Evaluations per CPU second on one core, both muscle settings (bullet once per ``sim.work_rule`` in
+    ``rules``); ``rounds`` rounds alternating them (a load change falls on all alike), the fastest round of
+    each counts; ratio = each bullet setting over python."""
+    names = [("bullet" if r == "physics" else f"bullet/{r}", r) for r in rules] + [("python", None)]
+    print(f"{'model':10s} " + " ".join(f"{k + ' ev/s/core':>22s}" for k, _ in names) + " "
+          + " ".join(f"{'ratio ' + k:>18s}" for k, _ in names[:-1])
+          + f"  ({episode:g} s episodes, {n} genomes, fastest of {rounds} alternating rounds)")
     for model in models:
         evs = {}
-        for m in MUSCLES:
-            spec, tasks = _tasks(model, n, episode, _muscle_overrides(model, m))
-            evs[m] = (Evaluator(spec), tasks)
-        rates = {m: 0.0 for m in MUSCLES}
+        for key, rule in names:
+            over = _muscle_overrides(model, "python" if rule is None else "bullet")
+            if rule is not None and rule != "physics":
+                over["sim.work_rule"] = rule
+            spec, tasks = _tasks(model, n, episode, over)
+            evs[key] = (Evaluator(spec), tasks)
+        rates = {k: 0.0 for k in evs}
         try:
             for _ in range(rounds):
-                for m, (ev, tasks) in evs.items():
-                    rates[m] = max(rates[m], _cpu_rate(ev, tasks))
+                for k, (ev, tasks) in evs.items():
+                    rates[k] = max(rates[k], _cpu_rate(ev, tasks))
         finally:
             for ev, _ in evs.values():
                 ev.close()
-        print(f"{model:10s} {rates['bullet']:17.2f} {rates['python']:17.2f} {rates['bullet'] / rates['python']:6.2f}",
-              flush=True)
+        print(f"{model:10s} " + " ".join(f"{rates[k]:22.2f}" for k, _ in names) + " "
+              + " ".join(f"{rates[k] / rates['python']:18.2f}" for k, _ in names[:-1]), flush=True)
 
 
 def generation_time(population: int, episode: float) -> None:
@@ -168,12 +174,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=9)
     ap.add_argument("--generations", type=int, default=30)
     ap.add_argument("--rounds", type=int, default=3, help="--per-core: alternating rounds, the fastest counts")
+    ap.add_argument("--rules", default="physics", metavar="RULE[,RULE]",
+                    help="--per-core: the bullet muscles' sim.work_rule settings to time in the same run "
+                         "(physics, hold, control)")
     a = ap.parse_args(argv)
     if a.genomes < 1 or a.population < 1 or a.rounds < 1 or not a.episode > 0:
         sys.stderr.write("--genomes, --population and --rounds must be at least 1, --episode > 0\n")
         return 2
+    rules = tuple(r.strip() for r in a.rules.split(",") if r.strip())
+    if not rules or any(r not in ("physics", "hold", "control") for r in rules):
+        sys.stderr.write("--rules must be a comma list of physics, hold, control\n")
+        return 2
     if a.per_core:
-        per_core(a.models, a.genomes, a.episode, a.rounds)
+        per_core(a.models, a.genomes, a.episode, a.rounds, rules)
     elif a.generation_time:
         generation_time(a.population, 20.0 if a.episode == 10.0 else a.episode)
     elif a.seed_experiment:
