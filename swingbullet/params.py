@@ -109,19 +109,26 @@ class StandingSwingParams(SwingParams):
 
 @dataclass(frozen=True)
 class StandingSimParams(HumanoidSimParams):
-    """The standing rider's time stepping: 300 Hz, since PyBullet's joint stops act only once a joint is past
-    them: with the hands on the rope the loop presses the shoulder against its stop, and each re-impact runs
-    in by about the closing speed x the physics step (0.28 deg at 240 Hz, 0.14 at 300; limit 0.25).
+    """The standing rider's time stepping: 600 Hz. Bullet's semi-implicit Euler step loses energy in
+    proportion to the step while the joints move fast (which term, the hand loop's velocity-level
+    constraint or the velocity forces taken at the step's start, is not isolated): the swing gets less of
+    the muscles' work the coarser the step (12 s of the heuristic from 20 deg, its 1200 Hz decisions
+    replayed: 27 / 15 / 7.8 / 2.0 J of 540 J at 300 / 600 / 1200 / 4800 Hz), first order. Half-cycle amplitudes over 12 s, the default rate vs 4x, worst share of the
+    allowance (2 % or 0.5 deg) from 2 / 5 / 10 / 20 / 30 deg (``swingbullet validate --only convergence``):
+    at 300 Hz 0.18 / 0.85 / 0.55 / 1.23 / 0.90 closed loop and 0.13 / 0.75 / 1.20 / 1.44 / 1.54 with the
+    decisions held fixed; at 600 Hz 0.24 / 0.30 / 0.66 / 0.32 / 0.59 and 0.10 / 0.35 / 0.67 / 0.77 / 0.82
+    (480 Hz: open loop 0.97 from 30 deg; 600 Hz from 35 deg: 1.30 / 1.15, not converged). The joint stops
+    act only once a joint is past them, and each re-impact runs in by about the closing speed x the step
+    (the shoulder pressed by the loop: 0.28 deg at 240 Hz, 0.14 at 300; limit 0.25).
 
     25 constraint-solver iterations per step (the other riders: 100). The closed hand loop keeps Bullet's
     sequential-impulse solver (Coumans, Bullet Physics SDK, btSequentialImpulseConstraintSolver: it stops
     early once its least-squares residual is below ``solver_residual``) iterating to the cap at every
-    step; the seated rider's solver stops early, so its cap does not matter. Measured (issue 9): 25
-    iterations step the standing rider 1.18x as fast as 100 (``tools/bench.py``), and over 12 s of the
-    heuristic from 2-30 deg its half-cycle amplitudes differ from 1000 iterations by 0.02-0.32 of the
-    convergence allowance (``swingbullet validate --only solver``); at 10-12 iterations the joint-stop
-    row under full torque fails (4 deg past the stop)."""
-    physics_hz: float = param(300.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
+    step; the seated rider's solver stops early, so its cap does not matter. Measured (issue 9): at 300 Hz
+    25 iterations stepped the standing rider 1.18x as fast as 100 (``tools/bench.py``); at 600 Hz 15 pass
+    every row too and 10 and 20 fail a joint-stop row (4.0 deg past under full torque; the chain's shoulder
+    0.41 deg once pressed), for 7 % less CPU than 25, so 25 stay."""
+    physics_hz: float = param(600.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
                               maximum=MAX_PHYSICS_HZ)
     solver_iterations: int = param(25, "-", "constraint solver iterations per step (the hand loop uses them all)",
                                    positive=True, maximum=MAX_SOLVER_ITERATIONS)

@@ -20,7 +20,9 @@ The standing rows re-measured on branch s9 (issue 9) when the standing rider's d
 constraint-solver iterations (the ``solver`` row of ``swingbullet validate``). On branch
 s11 (issue 11) neat_pendulum.ini's representation became the report's inputs with a sign output: the
 ``neat_pendulum`` run states the former full / continuous one (its numbers unchanged), ``neat_pendulum_seed``
-is the shipped config, measured at s11.
+is the shipped config, measured at s11. The standing rows (standing_heuristic, standing_chain, neat_standing and
+its replay) re-measured on branch s9c (issue 9) when the standing rider's default rate became 600 Hz (the
+``convergence`` rows of ``swingbullet validate`` from 2-30 deg).
 A change
 that is meant to change the physics, the controllers or evolution (not a
 refactoring) re-measures them the same way and says so in its commit.
@@ -103,82 +105,84 @@ def replay_summary(run_dir: Path, tmp: Path) -> dict:
 
 # Measured on branch i9 after the default change (see the module docstring).
 REFERENCE: dict = {'evolve': {'ga_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps\n'
-                           '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
-                           '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
-            'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
-                         '0,4,9.679940402408194,6.119218283086671,3.4897691595666473,3,0.4534161301984828,2.1908543717518194,4.797011734081824,7.171758299870001,8.493964848874848,9.205550180994855,0,9.800917346450577,6.4051353430957025,-0.008458065174988337,-0.01069092323098812,-0.1125188788673938,-0.22258497895967883,-0.0,-0.052641157818364266,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n'
-                         '1,8,9.679940402408194,5.38136091968098,3.3127052121772915,3,0.44560353562143307,1.8259200594435638,3.896394845176759,5.699949870347146,7.184915944851367,8.681930619385463,0,9.800917346450577,5.523365021635421,-0.008458065174988337,-0.006635884658477515,-0.1125188788673938,-0.11672386935836038,-0.0,-0.018644347937602918,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n',
-            'neat_pendulum_seed': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n0,8,0.0,-7.790349116194944e-06,2.061132638782365e-05,1,-6.232279292955955e-05,-1.8696837878867862e-05,0.0,0.0,0.0,0.0,0,0.0,-7.790349116194944e-06,9.989650401936947,10.0,0.0,1,1:8\n1,16,0.0,0.0,0.0,8,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0,1,1:8\n',
-            'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
-                             '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
-                             '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
-            'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
-                             '0,4,23.195382772473312,22.559467528158464,0.9809025185010747,3,20.86467385337322,21.509340517160926,22.476340512842484,23.088906743393665,23.172033758709645,23.186043166967846,0,26.122655455256197,25.07573427168212,-0.3385936987516545,-0.22143982226258754,-2.4958974529413336,-2.102565258782316,-0.09278153108989326,-0.1922616624787514,0.0,0.0,5.111032719055533,5.0000000002087885,5.0,5838.9844577770755,10760.320178476612,2.0,12620.066292920881,1,1:4\n'},
- 'replay': {'final_energy_J': 965.0841702785486,
-            'fitness_replayed': 23.188691501619875,
-            'initial_energy_J': 1155.293426769199,
-            'max_amplitude_deg': 5.12675705836222,
-            'max_energy_balance_error_J': 58.46997256001734,
-            'model_effort_J': 5872.95365158813,
-            'negative_work_J': -1555.9834605113238,
-            'positive_work_J': 1423.15085416054,
-            'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -0.9673751238912426,
-                                     'count': 1,
-                                     'phase_mean_deg': 174.99063249167818},
-                           'stand': {'angle_past_bottom_mean_deg': -2.1101481563074254,
-                                     'count': 1,
-                                     'phase_mean_deg': 169.80678850362935}},
-            'pumps': 5,
-            'reference_max_deg': 6.253527880135397},
- 'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
-                                    'initial_energy_J': 1399.801977965579,
-                                    'max_amplitude_deg': 35.25022668216763,
-                                    'max_energy_balance_error_J': 490.95829372428307,
-                                    'negative_work_J': -6727.865718420652,
-                                    'positive_work_J': 7036.485221836495,
-                                    'pumps': 6},
-              'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
-                                    'initial_energy_J': 1599.727876539335,
-                                    'max_amplitude_deg': 15.192102022553222,
-                                    'max_energy_balance_error_J': 255.22693891393072,
-                                    'negative_work_J': -3595.50989997732,
-                                    'positive_work_J': 3678.0433009746193,
-                                    'pumps': 3},
-              'seated_arms': {'final_energy_J': 673.3818958613028,
-                              'initial_energy_J': 607.185682984628,
-                              'max_amplitude_deg': 9.943641436078646,
-                              'max_energy_balance_error_J': 0.8663783232501316,
-                              'negative_work_J': -203.89667361621926,
-                              'positive_work_J': 270.7971183894305,
-                              'pumps': 1},
-              'seated_heuristic': {'final_energy_J': 549.5414161975917,
-                                   'initial_energy_J': 578.3317223959456,
-                                   'max_amplitude_deg': 10.965235469012821,
-                                   'max_energy_balance_error_J': 28.017851671542182,
-                                   'negative_work_J': -268.7433280887203,
-                                   'positive_work_J': 267.6476298115278,
-                                   'pumps': 3},
-              'standing_chain': {'final_energy_J': 1188.8433434209649,
-                                 'initial_energy_J': 1164.49201247562,
-                                 'max_amplitude_deg': 12.78020770941064,
-                                 'max_energy_balance_error_J': 45.64928521520305,
-                                 'negative_work_J': -1918.5756699820095,
-                                 'positive_work_J': 1970.57005549102,
-                                 'pumps': 4},
-              'standing_heuristic': {'final_energy_J': 1165.3034824662202,
-                                     'initial_energy_J': 1164.4920124294893,
-                                     'max_amplitude_deg': 10.659342694478935,
-                                     'max_energy_balance_error_J': 2.177458390548381,
-                                     'negative_work_J': -1781.3355351621371,
-                                     'positive_work_J': 1783.7526421203024,
-                                     'pumps': 4},
-              'standing_rod_torque': {'final_energy_J': 1010.8094877085113,
-                                      'initial_energy_J': 1164.4920124294893,
-                                      'max_amplitude_deg': 11.212824333783166,
-                                      'max_energy_balance_error_J': 2989.219311334031,
-                                      'negative_work_J': -1829.8823323833321,
-                                      'positive_work_J': 4663.592389577568,
-                                      'pumps': 3}}}
+                                             '0,8,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n'
+                                             '1,16,0.0,0.0,0.0,0,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0\n',
+                              'ga_seated': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J\n'
+                                           '0,4,9.679940402408194,6.119218283086671,3.4897691595666473,3,0.4534161301984828,2.1908543717518194,4.797011734081824,7.171758299870001,8.493964848874848,9.205550180994855,0,9.800917346450577,6.4051353430957025,-0.008458065174988337,-0.01069092323098812,-0.1125188788673938,-0.22258497895967883,-0.0,-0.052641157818364266,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n'
+                                           '1,8,9.679940402408194,5.38136091968098,3.3127052121772915,3,0.44560353562143307,1.8259200594435638,3.896394845176759,5.699949870347146,7.184915944851367,8.681930619385463,0,9.800917346450577,5.523365021635421,-0.008458065174988337,-0.006635884658477515,-0.1125188788673938,-0.11672386935836038,-0.0,-0.018644347937602918,0.0,0.0,3.1306416828584163,0.6755519972471248,0.0,349.5089772612288,1162.3922688553034,0.0,1249.7695131706107\n',
+                              'neat_pendulum': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                                               '0,8,0.11380600296446365,0.014731436044505072,0.03747129594955266,6,-3.7870581543218225e-05,-3.140040261671509e-05,-2.4284482139324074e-05,0.0,0.0010337050654583198,0.03703617507262238,0,0.11380600296446365,0.014731436044505072,10.504458084359923,10.0,5.0,1,1:8\n'
+                                               '1,16,0.5058286644039682,0.11917897588791711,0.15949480921034148,9,0.0,0.0,0.0031011151963749595,0.06501634569416512,0.1352619092445331,0.29148933898050944,0,0.5058286644039682,0.11917897588791711,11.196118520412723,10.0,8.0,1,1:8\n',
+                              'neat_pendulum_seed': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude_sq_per_sqrt_pump,mean_amplitude_sq_per_sqrt_pump,best_theta_max_deg,best_theta_init_deg,best_pumps,species,species_sizes\n'
+                                                    '0,8,0.0,-7.790349116194944e-06,2.061132638782365e-05,1,-6.232279292955955e-05,-1.8696837878867862e-05,0.0,0.0,0.0,0.0,0,0.0,-7.790349116194944e-06,9.989650401936947,10.0,0.0,1,1:8\n'
+                                                    '1,16,0.0,0.0,0.0,8,0.0,0.0,0.0,0.0,0.0,0.0,0,0.0,0.0,9.989650401936947,10.0,0.0,1,1:8\n',
+                              'neat_standing': 'generation,evaluations,best_fitness,mean_fitness,stdev_fitness,best_genome,min_fitness,p10_fitness,p25_fitness,median_fitness,p75_fitness,p90_fitness,failures,best_amplitude,mean_amplitude,best_model_effort,mean_model_effort,best_metabolic,mean_metabolic,best_switches,mean_switches,best_effort_eq72,mean_effort_eq72,best_theta_max_deg,best_theta_init_deg,best_pumps,best_model_effort_J,best_metabolic_J,best_posture_switches,best_effort_J,species,species_sizes\n'
+                                               '0,4,23.084435716767622,22.32679082913556,0.8927150651166446,2,20.88121426425791,21.304350001771002,21.939053608040638,22.670756667758354,23.05849388885327,23.074058985601884,0,24.93945919052848,25.0606553806957,-0.21175277926236763,-0.25587307345679905,-1.5509329516314196,-2.261986576742876,-0.0923377428670705,-0.21600490136046666,0.0,0.0,4.993942249418637,5.0000000002087885,4.0,3669.1870117242456,6718.522257422489,2.0,8035.819010353551,1,1:4\n'},
+                   'replay': {'final_energy_J': 963.1366938702779,
+                              'fitness_replayed': 23.083360085762962,
+                              'initial_energy_J': 1155.293426769199,
+                              'max_amplitude_deg': 5.013239581994562,
+                              'max_energy_balance_error_J': 41.16031658907036,
+                              'model_effort_J': 3679.639850633487,
+                              'negative_work_J': -1030.5660907909864,
+                              'positive_work_J': 879.3207285684196,
+                              'pump_phase': {'squat': {'angle_past_bottom_mean_deg': -4.6713229381399115,
+                                                       'count': 1,
+                                                       'phase_mean_deg': 139.27798131887153},
+                                             'stand': {'angle_past_bottom_mean_deg': -4.968587166052561,
+                                                       'count': 1,
+                                                       'phase_mean_deg': 108.61579410557955}},
+                              'pumps': 4,
+                              'reference_max_deg': 6.353293010937679},
+                   'simulate': {'pendulum_bangbang': {'final_energy_J': 1220.8161555793135,
+                                                      'initial_energy_J': 1399.801977965579,
+                                                      'max_amplitude_deg': 35.25022668216763,
+                                                      'max_energy_balance_error_J': 490.95829372428307,
+                                                      'negative_work_J': -6727.865718420652,
+                                                      'positive_work_J': 7036.485221836495,
+                                                      'pumps': 6},
+                                'pendulum_flywheel': {'final_energy_J': 1435.014038305994,
+                                                      'initial_energy_J': 1599.727876539335,
+                                                      'max_amplitude_deg': 15.192102022553222,
+                                                      'max_energy_balance_error_J': 255.22693891393072,
+                                                      'negative_work_J': -3595.50989997732,
+                                                      'positive_work_J': 3678.0433009746193,
+                                                      'pumps': 3},
+                                'seated_arms': {'final_energy_J': 673.3818958613028,
+                                                'initial_energy_J': 607.185682984628,
+                                                'max_amplitude_deg': 9.943641436078646,
+                                                'max_energy_balance_error_J': 0.8663783232501316,
+                                                'negative_work_J': -203.89667361621926,
+                                                'positive_work_J': 270.7971183894305,
+                                                'pumps': 1},
+                                'seated_heuristic': {'final_energy_J': 549.5414161975917,
+                                                     'initial_energy_J': 578.3317223959456,
+                                                     'max_amplitude_deg': 10.965235469012821,
+                                                     'max_energy_balance_error_J': 28.017851671542182,
+                                                     'negative_work_J': -268.7433280887203,
+                                                     'positive_work_J': 267.6476298115278,
+                                                     'pumps': 3},
+                                'standing_chain': {'final_energy_J': 1185.9562129695692,
+                                                   'initial_energy_J': 1164.49201247562,
+                                                   'max_amplitude_deg': 12.632665898945609,
+                                                   'max_energy_balance_error_J': 26.39272704637748,
+                                                   'negative_work_J': -1886.943541531707,
+                                                   'positive_work_J': 1922.5851505970386,
+                                                   'pumps': 4},
+                                'standing_heuristic': {'final_energy_J': 1163.3964046887627,
+                                                       'initial_energy_J': 1164.4920124294893,
+                                                       'max_amplitude_deg': 10.51947886586313,
+                                                       'max_energy_balance_error_J': 1.3883197731789778,
+                                                       'negative_work_J': -1769.2582056524532,
+                                                       'positive_work_J': 1769.285176916389,
+                                                       'pumps': 4},
+                                'standing_rod_torque': {'final_energy_J': 1010.8094877085113,
+                                                        'initial_energy_J': 1164.4920124294893,
+                                                        'max_amplitude_deg': 11.212824333783166,
+                                                        'max_energy_balance_error_J': 2989.219311334031,
+                                                        'negative_work_J': -1829.8823323833321,
+                                                        'positive_work_J': 4663.592389577568,
+                                                        'pumps': 3}}}
 
 
 @pytest.mark.parametrize("name", sorted(SIMULATIONS))

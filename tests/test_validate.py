@@ -11,9 +11,11 @@ from swingbullet.validation import CHECKS, run_check
 
 
 # Rows that failed at the former defaults (issue 9) and pass since the defaults converge in the physics
-# step (seated: 960 Hz; standing: a rod at 300 Hz, with the heuristic's falling test working at any
-# amplitude). Each must be present and pass.
-FORMERLY_FAILING = ("convergence.seated", "convergence.standing", "joint_stops.standing.target.held")
+# step (seated: 960 Hz; standing: a rod, with the heuristic's falling test working at any amplitude, at
+# 600 Hz: at 300 Hz it failed from 10, 20 and 30 deg open loop, 20 deg closed loop). Each must be present
+# and pass.
+FORMERLY_FAILING = ("convergence.seated.5deg", "convergence.standing.20deg", "convergence.standing.20deg.open_loop",
+                    "joint_stops.standing.target.held")
 # Rows known to fail at the defaults (issue 9, measured and explained there and in the README). Each must
 # still fail: when a change makes one pass, this list is out of date and the test says so. None today:
 # the standing chain (not converged in the step, see swing.kind's help) is no longer a default.

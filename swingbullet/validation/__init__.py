@@ -17,7 +17,8 @@
 - ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
   variable pendulum cannot;
 - ``convergence`` / ``solver`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain(s)``: the
-  simulation's own fidelity (time step, solver, stops, long chains; :mod:`.fidelity_checks`).
+  simulation's own fidelity (time step, solver: :mod:`.convergence_checks`; stops, long chains:
+  :mod:`.fidelity_checks`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from typing import Callable, Iterable
 
 from ..errors import UserError
 from . import chain_checks
+from . import convergence_checks as cc
 from . import energy_checks as ec
 from . import fidelity_checks as fc
 from . import humanoid_checks as hc
@@ -61,12 +63,13 @@ _CHECKS: list[Check] = [
           pc.check_friction_coulomb),
     Check("seated_from_rest", "seated rider from rest gains amplitude", hc.check_seated_from_rest),
     Check("pendulum_rest", "variable pendulum at exactly 0 stays at 0", pc.check_pendulum_rest),
-    Check("convergence", "every built-in rider's half-cycle amplitudes over 12 s, default rate vs 4x (2 % or 0.5 deg)",
-          fc.check_convergence),
+    Check("convergence", "every built-in rider's half-cycle amplitudes over 12 s from 2, 5, 10, 20 and 30 deg, default "
+          "rate vs 4x, closed and open loop (2 % or 0.5 deg)",
+          cc.check_convergence),
     Check("solver", "every built-in rider's half-cycle amplitudes over 12 s, default solver iterations vs 1000 "
-          "(2 % or 0.5 deg)", fc.check_solver),
+          "(2 % or 0.5 deg)", cc.check_solver),
     Check("convergence_genome", "an evolved pendulum GA genome's fitness, default rate vs 4x (5 %)",
-          fc.check_convergence_genome),
+          cc.check_convergence_genome),
     Check("joint_stops", "joints pushed into their stops: 3 deg past at most, 0.25 deg once pressed (3 / 1 cm)",
           fc.check_joint_stops),
     Check("long_chain", "a 16-link chain, hands on it, at the least rate the chain check allows: stable, "
