@@ -11,6 +11,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
+import numpy as np
+
 from .plots import plot_angle, plot_energy
 from .energy_budget import energy_budget
 from .inspection.phase_amplitude import phase_vs_amplitude
@@ -139,6 +141,11 @@ def log_budget(summ: dict[str, Any]) -> None:
                  f(m["switches_per_half_cycle_median"]), pa["kind"], f(pa["mean_deg"], ".1f"),
                  f(pa["sd_deg"], ".1f"), f(m["mean_mechanical_power_W"], ".0f"),
                  f(m["mean_metabolic_power_W"], ".0f"), f(m["effort_per_joule_gained"]))
+        ladder = m.get("effort_to_amplitude") or []
+        if ladder:
+            log.info("  effort per joule gained from the start until the swing first reaches: %s",
+                     ", ".join(f"{x['amplitude_deg']:g} deg {f(x['effort_per_joule'])} (at {x['t_s']:.1f} s)"
+                               for x in ladder))
         if m.get("transferred_between_joints_J") is not None:
             log.info("  positive work: %.1f J by the whole body, %.1f J more passed from joint to joint "
                      "(absorbed by another joint in the same step)", m["body_positive_work_J"],
@@ -153,6 +160,12 @@ def log_budget(summ: dict[str, Any]) -> None:
         log.info("  %s angle against amplitude: slope %+.3f deg/deg over %d half cycles (seated people: "
                  "negative, Hirata et al. 2023; standing optimum: 0 at the bottom, Wirkus et al. 1998)",
                  pva["kind"], pva["slope_deg_per_deg"], len(pva["points"]))
+    if pva and pva.get("cycle_phase_slope_deg_per_deg") is not None:
+        ph = np.array([p["cycle_phase_deg"] for p in pva["points"]], dtype=float)
+        ph = ph[np.isfinite(ph)]
+        log.info("  %s cycle phase %.1f +- %.1f deg (0 at the bottom going forward, -90 at the backward extreme, "
+                 "+90 at the forward extreme), slope %+.3f deg/deg against amplitude", pva["kind"], ph.mean(),
+                 ph.std(), pva["cycle_phase_slope_deg_per_deg"])
 
 
 __all__ = ["COMPARE_FILES", "EPISODE_FILES", "MODEL_FILES", "REPLAY_FILES", "RESULT_FILES", "check_results_dir",
