@@ -45,9 +45,24 @@ with quiet_native_output():
 
 
 def connect(gui: bool = False) -> BulletClient:
-    """A new physics client: DIRECT (headless) or GUI."""
+    """A new physics client: DIRECT (headless) or GUI.
+
+    PyBullet allows one GUI connection per process: a second one is a UserError
+    (and the half-made client is left with no connection for its ``__del__`` to trip on).
+    """
+    client = BulletClient.__new__(BulletClient)
+    client._client = -1  # BulletClient.__del__ reads it; a failed connect would leave it unset
     with quiet_native_output():
-        return BulletClient(connection_mode=pb.GUI if gui else pb.DIRECT)
+        try:
+            BulletClient.__init__(client, connection_mode=pb.GUI if gui else pb.DIRECT)
+        except pb.error:
+            if not gui:
+                raise
+            from .errors import UserError
+            raise UserError("PyBullet opens one GUI window per process and one is already open: close the "
+                            "other GUI world or render_mode='human' env first (env.close()), or use "
+                            "render_mode='rgb_array' / no --gui") from None
+    return client
 
 
 __all__ = ["pb", "BulletClient", "connect", "quiet_native_output"]

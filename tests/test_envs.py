@@ -261,3 +261,40 @@ def test_human_render_opens_the_window_and_keeps_the_physics(tmp_path):
             runs[mode] = json.loads(result.read_text())
     assert np.array_equal(np.array(runs["human"]["obs"]), np.array(runs["rgb_array"]["obs"]))
     assert runs["human"]["wall"] >= 0.95  # a 1 s episode shown in real time takes at least 1 s
+
+
+TWO_WINDOWS = """
+import gymnasium
+import swingbullet.envs
+from swingbullet.envs import ENV_IDS
+from swingbullet.errors import UserError
+first = gymnasium.make(ENV_IDS["pendulum"], episode_s=1.0, render_mode="human")
+first.reset(seed=1)
+try:
+    gymnasium.make(ENV_IDS["pendulum"], episode_s=1.0, render_mode="human")
+except UserError as exc:
+    print("REFUSED:", exc)
+first.close()
+again = gymnasium.make(ENV_IDS["pendulum"], episode_s=1.0, render_mode="human")  # the window was closed
+again.reset(seed=1)
+again.close()
+print("REOPENED")
+"""
+
+
+def test_a_second_human_window_is_one_user_error(tmp_path):
+    """PyBullet allows one GUI connection per process: the second human-mode env gets one UserError line
+    (not pybullet.error plus BulletClient.__del__'s AttributeError noise), and closing the first frees it."""
+    import os
+    import subprocess
+    import sys
+    from xvfb_helpers import INSTALL_HINT, missing_tools, virtual_display
+    assert not missing_tools(("Xvfb",)), INSTALL_HINT
+    with virtual_display() as display:
+        out = subprocess.run([sys.executable, "-c", TWO_WINDOWS], env=dict(os.environ, DISPLAY=display),
+                             capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    refused = [line for line in out.stdout.splitlines() if line.startswith("REFUSED:")]
+    assert len(refused) == 1 and "one GUI window per process" in refused[0] and "rgb_array" in refused[0]
+    assert "REOPENED" in out.stdout
+    assert "Exception ignored" not in out.stderr and "AttributeError" not in out.stderr

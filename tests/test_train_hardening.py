@@ -64,14 +64,20 @@ def test_extended_run_is_the_uninterrupted_longer_run(short_run, tmp_path, with_
 
 
 @pytest.mark.parametrize("algo,algo_settings,message", [
-    ("ppo", "n_steps = 120\nbatch_size = 0", "batch_size must be a whole number >= 2"),  # SB3's PPO asserts
-    ("dqn", "batch_size = 0", "batch_size must be a whole number >= 2"),  # SB3's DQN trained silently
-    ("dqn", "learning_rate = -1.0", "learning_rate must be positive"),
+    ("ppo", "n_steps = 120\nbatch_size = 0", "batch_size must be a whole number from 2"),  # SB3's PPO asserts
+    ("dqn", "batch_size = 0", "batch_size must be a whole number from 2"),  # SB3's DQN trained silently
+    ("dqn", "learning_rate = -1.0", "learning_rate must be in (0, 1]"),
+    ("ppo", "learning_rate = 50.0", "learning_rate must be in (0, 1]"),  # trained, then NaN in torch
+    ("ppo", "learning_rate = 1e308", "learning_rate must be in (0, 1]"),
+    ("ddpg", "action_noise = 100.0", "action_noise must be in [0, 2]"),
     ("dqn", "gamma = 2.0", "gamma must be in (0, 1]"),
-    ("ppo", "n_steps = 0", "n_steps must be a whole number >= 2"),
+    ("ppo", "n_steps = 0", "n_steps must be a whole number from 2"),
+    ("ppo", "batch_size = 100000000", "batch_size must be a whole number from 2 to 65536"),  # SB3 warned
+    ("ppo", "n_steps = 120\nbatch_size = 200", "batch_size 200 is larger than a rollout (120 steps"),
+    ("dqn", "buffer_size = 100\nbatch_size = 200", "batch_size 200 is larger than buffer_size 100"),
     ("dqn", "hidden = [0]", "hidden must list layer sizes"),
     ("dqn", "hidden = [100000, 100000, 100000]", "hidden must list layer sizes"),
-    ("dqn", "buffer_size = 1000000000000", "cannot build the dqn model"),  # numpy cannot allocate it
+    ("dqn", "buffer_size = 1000000000000", "buffer_size must be a whole number from 1 to 10000000"),
 ])
 def test_settings_refused_by_sb3_leave_nothing(tmp_path, capsys, algo, algo_settings, message):
     cfg = tmp_path / "bad.toml"
@@ -283,3 +289,42 @@ def test_steps_and_workers_bounds_name_only_what_train_has(tmp_path, capsys):
     err = _one_line(capsys)
     assert "give 1 to" in err and "--cluster" not in err
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_training_that_diverges_is_one_line_and_leaves_no_half_run(tmp_path, capsys, monkeypatch, existing):
+    """A learning rate inside the bounds can still blow the networks up: torch then fails inside SB3 with a
+    many-line message about NaN distributions. One line instead, and a new run's files removed (resuming
+    it would diverge again); a user's own files in --out stay."""
+    import stable_baselines3
+    import torch as th
+
+    def diverge(self, *args, **kwargs):
+        with th.no_grad():
+            for p in self.policy.parameters():
+                p.fill_(float("nan"))
+        raise ValueError("Expected parameter loc (Tensor of shape (64, 1)) ... found invalid values: tensor([[nan]])")
+
+    monkeypatch.setattr(stable_baselines3.DQN, "learn", diverge)
+    out = tmp_path / "run"
+    if existing:
+        out.mkdir()
+        (out / "notes.txt").write_text("keep me")
+    assert main(["train", *QUICK, "--steps", "100", "--out", str(out)]) == 2
+    line = _one_line(capsys)
+    assert "training diverged at step 0" in line and "lower [algo] learning_rate" in line
+    if existing:
+        assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    else:
+        assert not out.exists()
+
+
+def test_an_error_with_finite_weights_is_not_called_divergence(tmp_path, capsys, monkeypatch):
+    import stable_baselines3
+
+    def fail(self, *args, **kwargs):
+        raise ValueError("something else")
+
+    monkeypatch.setattr(stable_baselines3.DQN, "learn", fail)
+    assert main(["train", *QUICK, "--steps", "100", "--out", str(tmp_path / "run")]) == 2
+    assert "diverged" not in _one_line(capsys)

@@ -160,6 +160,7 @@ def check(cfg: TrainConfig) -> TrainConfig:
         if type(val) is not type(known[key]) and not (isinstance(known[key], float) and isinstance(val, int)):
             raise UserError(f"[algo] {key} must be like {known[key]!r}, got {val!r}")
     _check_ranges(cfg.hyper)
+    _check_batch(cfg)
     if cfg.hyper.get("activation", "relu") not in ACTIVATIONS:
         raise UserError(f"[algo] activation {cfg.hyper['activation']!r}: choose one of {', '.join(ACTIVATIONS)}")
     FitnessWeights.from_mapping(cfg.weights)
@@ -170,10 +171,16 @@ def check(cfg: TrainConfig) -> TrainConfig:
 _UNIT = {"gamma": (0.0, 1.0, False), "gae_lambda": (0.0, 1.0, True), "tau": (0.0, 1.0, False),
          "lr_decay": (0.0, 1.0, False), "eps_decay": (0.0, 1.0, False),
          "exploration_initial_eps": (0.0, 1.0, True), "exploration_final_eps": (0.0, 1.0, True)}
-_POSITIVE = ("learning_rate", "lr_min", "clip_range")
-_NON_NEGATIVE = ("ent_coef", "action_noise")
+# positive / non-negative values and the most each may be: an Adam step above 1 (learning rate) drives the
+# networks to NaN within a few updates; actions lie in [-1, 1], so noise of sd 2 drowns them
+_POSITIVE = {"learning_rate": 1.0, "lr_min": 1.0, "clip_range": 10.0}
+_NON_NEGATIVE = {"ent_coef": 10.0, "action_noise": 2.0}
 _COUNTS = {"buffer_size": 1, "learning_starts": 0, "batch_size": 2, "train_freq": 1, "target_update_interval": 1,
            "n_steps": 2, "n_epochs": 1}
+# the most a count may be (memory and run time: a replay buffer of 10^7 steps is ~1 GB of observations)
+_COUNT_MAX = {"buffer_size": 10_000_000, "learning_starts": 1_000_000_000, "batch_size": 65_536,
+              "train_freq": 1_000_000, "target_update_interval": 1_000_000_000, "n_steps": 1_000_000,
+              "n_epochs": 1_000}
 
 
 def _check_ranges(hyper: dict[str, Any]) -> None:
@@ -185,15 +192,32 @@ def _check_ranges(hyper: dict[str, Any]) -> None:
             lo, hi, lo_in = _UNIT[key]
             if not ((lo <= val if lo_in else lo < val) and val <= hi):
                 raise UserError(f"[algo] {key} must be in {'[' if lo_in else '('}{lo:g}, {hi:g}], got {val!r}")
-        elif key in _POSITIVE and not val > 0:
-            raise UserError(f"[algo] {key} must be positive, got {val!r}")
-        elif key in _NON_NEGATIVE and not val >= 0:
-            raise UserError(f"[algo] {key} must be >= 0, got {val!r}")
-        elif key in _COUNTS and not val >= _COUNTS[key]:
-            raise UserError(f"[algo] {key} must be a whole number >= {_COUNTS[key]}, got {val!r}")
+        elif key in _POSITIVE and not 0 < val <= _POSITIVE[key]:
+            raise UserError(f"[algo] {key} must be in (0, {_POSITIVE[key]:g}], got {val!r}")
+        elif key in _NON_NEGATIVE and not 0 <= val <= _NON_NEGATIVE[key]:
+            raise UserError(f"[algo] {key} must be in [0, {_NON_NEGATIVE[key]:g}], got {val!r}")
+        elif key in _COUNTS and not _COUNTS[key] <= val <= _COUNT_MAX[key]:
+            raise UserError(f"[algo] {key} must be a whole number from {_COUNTS[key]} to {_COUNT_MAX[key]}, "
+                            f"got {val!r}")
         elif key == "hidden" and not (val and all(isinstance(n, int) and not isinstance(n, bool)
                                                   and 1 <= n <= MAX_HIDDEN for n in val)):
             raise UserError(f"[algo] hidden must list layer sizes from 1 to {MAX_HIDDEN}, got {val!r}")
+
+
+def _check_batch(cfg: TrainConfig) -> None:
+    """UserError when a minibatch is larger than what it is drawn from (SB3 warns, then trains on less)."""
+    hyper = cfg.hyperparameters()
+    batch = hyper.get("batch_size")
+    if batch is None:
+        return
+    if "n_steps" in hyper:  # on-policy: minibatches of one rollout (n_steps over all workers, >= 8 each)
+        rollout = max(8, int(hyper["n_steps"]) // cfg.workers) * cfg.workers
+        if batch > rollout:
+            raise UserError(f"[algo] batch_size {batch} is larger than a rollout ({rollout} steps with n_steps "
+                            f"{hyper['n_steps']} over {cfg.workers} workers): lower batch_size or raise n_steps")
+    elif "buffer_size" in hyper and batch > hyper["buffer_size"]:
+        raise UserError(f"[algo] batch_size {batch} is larger than buffer_size {hyper['buffer_size']}: "
+                        f"lower batch_size or raise buffer_size")
 
 
 MAX_HIDDEN = 4096  # units per hidden layer: [100000] * 3 asks torch for 40 GB

@@ -16,6 +16,7 @@ import logging
 import math
 import platform
 import random
+import shutil
 import sys
 import time
 from dataclasses import replace
@@ -279,8 +280,15 @@ class Trainer:
             remaining = cfg.steps - model.num_timesteps
             if remaining > 0:
                 self._warn_rollout_rounding(remaining)
-                model.learn(total_timesteps=remaining, callback=_RunCallback.make(self),
-                            reset_num_timesteps=not resume)
+                try:
+                    model.learn(total_timesteps=remaining, callback=_RunCallback.make(self),
+                                reset_num_timesteps=not resume)
+                except (ValueError, RuntimeError) as exc:
+                    if _finite(model):
+                        raise
+                    raise Diverged(f"training diverged at step {model.num_timesteps}: the {cfg.algo} networks "
+                                   f"hold non-finite weights (learning_rate {cfg.hyperparameters()['learning_rate']:g});"
+                                   f" start again with a lower [algo] learning_rate") from exc
             if model.num_timesteps > self.last_ckpt and (self._boundary or self.last_ckpt == 0):
                 # so --resume --steps MORE extends a finished run: exactly from an episode boundary; from
                 # mid-episode (warned on resume) only when the run has no checkpoint at all
@@ -395,6 +403,16 @@ class Trainer:
                             f"model or run?): {str(exc).split(':')[0]}") from None
 
 
+class Diverged(UserError):
+    """Training produced non-finite network weights (too large a learning rate)."""
+
+
+def _finite(model) -> bool:
+    """Whether every parameter of the model's policy (and target networks) is finite."""
+    import torch as th
+    return all(bool(th.isfinite(p).all()) for p in model.policy.parameters())
+
+
 def prepare(cfg: TrainConfig | None, out: Path, resume: bool, steps: int | None = None,
             workers: int | None = None) -> TrainConfig:
     """The run's configuration: a new one checked against ``out``, or the resumed run's own."""
@@ -436,16 +454,24 @@ def train(cfg: TrainConfig | None, out: Path, resume: bool = False, steps: int |
         try:
             trainer = Trainer(cfg, out, command or ["swingbullet"] + sys.argv[1:], progress)
             return trainer.run(resume)
+        except Diverged:
+            if not resume:  # a new run that diverged has nothing worth resuming (it would diverge again)
+                _remove_unstarted(out, created, RUN_FILES)
+            raise
         except BaseException:
             if not resume and not (out / "run.json").exists():  # failed before it started: leave nothing
                 _remove_unstarted(out, created)
             raise
 
 
-def _remove_unstarted(out: Path, created: bool) -> None:
-    """Remove what a new run wrote before it failed to start (its run.json not yet written)."""
-    for name in ("learning.csv", "eval.csv"):
-        (out / name).unlink(missing_ok=True)
+def _remove_unstarted(out: Path, created: bool, names: tuple[str, ...] = ("learning.csv", "eval.csv")) -> None:
+    """Remove what a new run wrote before it failed (``names``, files or directories), and ``out`` if created."""
+    for name in names:
+        path = out / name
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
     if created:
         try:
             out.rmdir()
