@@ -13,8 +13,10 @@ random", pendulum, eq. 71) serially in three ways, alternated ``--repeat`` times
 - ``early+batch``: the same, ``--batch`` genomes per worker stepped in lockstep
   (swingbullet.evolution.batch).
 
-(``--checkpoint``: the population of one generation of an existing GA run, evaluated once in each
-way, fitness compared genome by genome) and prints CPU seconds per generation of each (this process, one core), the ratios to ``full``,
+(``--checkpoint``: the population of one generation of an existing GA run, of any representation,
+evaluated once in each way and once more as ``alone``: one genome at a time through
+``run_episode``, no shortcut, the evaluator's path before batching, ratios to ``alone``; fitness
+compared genome by genome) and prints CPU seconds per generation of each (this process, one core), the ratios to ``full``,
 the share of episodes that ended early per generation, and whether the three stats.csv files are
 byte-identical (they must be). CPU time on a shared machine is noisy; the ratios within one run less.
 Not imported by the package.
@@ -76,6 +78,13 @@ def population(path: Path, batch: int, repeat: int) -> int:
     scores: dict[str, dict] = {}
     early = 0.0
     for _ in range(repeat):
+        spec = dataclasses.replace(runner.spec_for(rc, algo.eval_network()), early_stop=False, batch=1)
+        evaluate.evaluate_task(spec, *tasks[0])  # the world built
+        t0 = time.process_time()
+        res = dict(evaluate.evaluate_task(spec, k, p) for k, p in tasks)  # one genome at a time, run_episode
+        cpu = time.process_time() - t0
+        best["alone"] = min(cpu, best.get("alone", cpu))
+        scores["alone"] = {k: (repr(r.fitness), r.terms) for k, r in res.items()}
         for name, mode in MODES.items():
             spec = dataclasses.replace(runner.spec_for(rc, algo.eval_network()), **mode)
             with evaluate.Evaluator(spec) as ev:
@@ -89,8 +98,8 @@ def population(path: Path, batch: int, repeat: int) -> int:
     print(f"{out}, generation {algo.generation}: {len(tasks)} genomes, {early:.0%} of episodes ended early "
           f"(best of {repeat}, one core)")
     for name, cpu in best.items():
-        print(f"{name:12s} {cpu:8.1f} s CPU  {best['full'] / cpu:5.2f} x")
-    same = all(v == scores["full"] for v in scores.values())
+        print(f"{name:12s} {cpu:8.1f} s CPU  {best['alone'] / cpu:5.2f} x")
+    same = all(v == scores["alone"] for v in scores.values())
     print(f"every genome's fitness and terms identical in every mode: {'yes' if same else 'NO'}")
     return 0 if same else 1
 
