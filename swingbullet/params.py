@@ -141,7 +141,10 @@ class SeatedSimParams(HumanoidSimParams):
     way and strikes the hip's stop: events whose timing is first order in the step with a large constant.
     Half-cycle amplitudes over 12 s of the heuristic, default rate vs 4x, worst as a share of the allowance
     (2 % or 0.5 deg), from 13 start angles 2-35 deg: 0.48-2.76 at 480 Hz (0.49-2.33 without the braking
-    muscles, seated.eccentric_ratio = 1), 0.22-1.05 at 960 Hz (0.25 from the default 10 deg)."""
+    muscles, seated.eccentric_ratio = 1), 0.22-1.05 at 960 Hz (0.25 from the default 10 deg). Over completed
+    half cycles only (issue 9, later) from 9 starts 2-35 deg: 0.35-2.59 at 480 Hz, 0.18-1.05 at 960 Hz,
+    0.08-0.98 at 1920 Hz. On a rod (``swing.kind = rod``) 0.15-0.39 at 480 Hz and 0.33-0.86 at 240 Hz
+    from 2, 5, 10, 20 and 30 deg."""
     physics_hz: float = param(960.0, "Hz", "physics rate (stepSimulation calls per second)", positive=True,
                               maximum=MAX_PHYSICS_HZ)
 
