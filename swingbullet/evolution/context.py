@@ -104,8 +104,9 @@ class _Context:
 
     @property
     def batchable(self) -> bool:
-        """GA genomes without energy read-outs can be stepped in lockstep (.batch; full, seed and rising inputs)."""
-        return self.spec.algo == "ga" and not self.needs_com
+        """GA genomes without energy read-outs can be stepped in lockstep (.batch; full, seed and rising inputs; the
+        phase inputs are evaluated one genome at a time)."""
+        return self.spec.algo == "ga" and not self.needs_com and self.inputs.get("encoding", "full") != "phase"
 
     def _watcher(self, net: Any, inner: Any = None):
         from .representation import encoder_from
