@@ -128,9 +128,10 @@ def remove_temporaries(directory: str | Path, recursive: bool = True) -> list[Pa
 
 
 # directories of the operating system: results written straight into them would mix with its own files
+# (/proc and /sys are left to the write probe: nothing can be written there, and it says so)
 SYSTEM_DIRS = frozenset(Path(d) for d in ("/", "/bin", "/boot", "/dev", "/etc", "/home", "/lib", "/lib32", "/lib64",
-                                          "/opt", "/proc", "/run", "/sbin", "/srv", "/sys", "/usr", "/usr/bin",
-                                          "/usr/lib", "/usr/local", "/var"))
+                                          "/opt", "/run", "/sbin", "/srv", "/usr", "/usr/bin", "/usr/lib",
+                                          "/usr/local", "/var"))
 # file names other commands write into their directories (evolve, train, sweep, pareto, simulate, replay,
 # compare, model): an output FILE never takes one of these names over
 OTHER_COMMANDS_FILES = frozenset((
