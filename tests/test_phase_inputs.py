@@ -35,6 +35,7 @@ def test_shipped_phase_config_and_a_network_reading_the_phase_pumps_from_rest():
     rc = load_run_config(config_dir() / "neat_seated_phase.ini")
     assert rc.model == "seated" and rc.fitness == "effort" and rc.param_overrides == {"sim.physics_hz": "960"}
     assert rc.representation.inputs == "phase" and rc.representation.output == "continuous"
+    assert rc.weights.amplitude_cap_deg == 45.0  # the README's comparison (met) is at this cap
     with SwingWorld(load_params("seated", overrides={"sim.theta0_deg": "0"})) as world:
         centre, scale = input_transform(world)
         ins, outs = io_blocks(Representation("phase", "unit", "continuous", "sign"), world, centre, scale)
