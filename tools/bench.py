@@ -239,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="instead: the work sim.work_rule = control / hold log against the exact per-physics-step sum")
     ap.add_argument("--rules", default="physics", metavar="RULE[,RULE]",
                     help="sim.work_rule settings of the bullet muscles to time, each in the same run (physics, hold, "
-                         "control; default physics), each in the same run; speed-up = each over python")
+                         "control; default physics); speed-up = each over python")
     args = ap.parse_args(argv)
     rules = tuple(r.strip() for r in args.rules.split(",") if r.strip())
     if not args.seconds > 0 or args.repeat < 1 or not rules or any(r not in RULES for r in rules):
