@@ -49,6 +49,8 @@ def connect(gui: bool = False) -> BulletClient:
 
     PyBullet allows one GUI connection per process: a second one is a UserError
     (and the half-made client is left with no connection for its ``__del__`` to trip on).
+    Opening a new window after closing one in the same process is not offered as the remedy:
+    measured under Xvfb, 1 reopen in 8 ended the process with exit code 1 from PyBullet's C side.
     """
     client = BulletClient.__new__(BulletClient)
     client._client = -1  # BulletClient.__del__ reads it; a failed connect would leave it unset
@@ -59,9 +61,9 @@ def connect(gui: bool = False) -> BulletClient:
             if not gui:
                 raise
             from .errors import UserError
-            raise UserError("PyBullet opens one GUI window per process and one is already open: close the "
-                            "other GUI world or render_mode='human' env first (env.close()), or use "
-                            "render_mode='rgb_array' / no --gui") from None
+            raise UserError("PyBullet opens one GUI window per process and one is already open: use "
+                            "render_mode='rgb_array' (or no --gui) for the others, or give each window its own "
+                            "process") from None
     return client
 
 
