@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from swingbullet.validation import CHECKS, run_check
-from swingbullet.validation.convergence_checks import (CONVERGENCE_QUICK_ANGLES_DEG, OPEN_LOOP_CHECKED, _run,
-                                                       amplitude_share, complete_peaks_deg, decision_steps)
+from swingbullet.validation.convergence_checks import (CONVERGENCE_LIMITS, CONVERGENCE_QUICK_ANGLES_DEG, OPEN_LOOP_CHECKED,
+                                                       _run, amplitude_share, complete_peaks_deg, decision_steps,
+                                                       start_rows)
 
 
 def test_the_half_cycle_under_way_at_the_end_is_not_compared():
@@ -65,3 +66,13 @@ def test_convergence_rows_from_every_start():
             assert (opened.tolerance == 1.0) == (model in OPEN_LOOP_CHECKED)
             assert closed.passed and opened.passed, (closed.notes, opened.notes)
     assert len(rows) == 2 * 3 * len(CONVERGENCE_QUICK_ANGLES_DEG)
+
+
+def test_the_known_limits_are_information_rows_that_measure_the_limit():
+    """Standing from 35 deg at the default 600 Hz is not converged (measured 1.30 closed / 1.15 open loop of the
+    allowance against 2400 Hz): its rows say so as information, with the cause, not as a pass. When a change makes
+    it converge this test fails: then make the rows checked."""
+    closed, opened = start_rows("standing", "heuristic", 35.0, 12.0, CONVERGENCE_LIMITS["standing"][35.0])[0]
+    assert closed.tolerance is None and opened.tolerance is None
+    assert closed.error > 1.2 and opened.error > 1.1, (closed.notes, opened.notes)
+    assert "not converged at the default rate" in closed.notes and "first order" in opened.notes

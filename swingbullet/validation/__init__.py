@@ -16,8 +16,8 @@
 - ``friction_viscous`` / ``friction_coulomb``: pivot friction decay vs the laws;
 - ``seated_from_rest`` / ``pendulum_rest``: a seated rider starts from rest, a
   variable pendulum cannot;
-- ``convergence`` / ``solver`` / ``convergence_genome`` / ``joint_stops`` / ``long_chain(s)``: the
-  simulation's own fidelity (time step, solver: :mod:`.convergence_checks`; stops, long chains:
+- ``convergence`` / ``solver`` / ``convergence_genome`` / ``convergence_evolved`` / ``joint_stops`` / ``long_chain(s)``: the
+  simulation's own fidelity (time step, solver: :mod:`.convergence_checks`; evolved riders: :mod:`.genome_checks`; stops, long chains:
   :mod:`.fidelity_checks`).
 """
 
@@ -32,6 +32,7 @@ from . import chain_checks
 from . import convergence_checks as cc
 from . import energy_checks as ec
 from . import fidelity_checks as fc
+from . import genome_checks as gc
 from . import humanoid_checks as hc
 from . import pendulum_checks as pc
 from .base import Check, CheckResult, Plot, Row
@@ -64,12 +65,16 @@ _CHECKS: list[Check] = [
     Check("seated_from_rest", "seated rider from rest gains amplitude", hc.check_seated_from_rest),
     Check("pendulum_rest", "variable pendulum at exactly 0 stays at 0", pc.check_pendulum_rest),
     Check("convergence", "every built-in rider's half-cycle amplitudes over 12 s from 2, 5, 10, 20 and 30 deg, default "
-          "rate vs 4x, closed and open loop (2 % or 0.5 deg)",
+          "rate vs 4x, closed and open loop (2 % or 0.5 deg); the known limits (standing 35 / 40, seated 18 deg) "
+          "as information",
           cc.check_convergence),
     Check("solver", "every built-in rider's half-cycle amplitudes over 12 s, default solver iterations vs 1000 "
           "(2 % or 0.5 deg)", cc.check_solver),
     Check("convergence_genome", "an evolved pendulum GA genome's fitness, default rate vs 4x (5 %)",
           cc.check_convergence_genome),
+    Check("convergence_evolved", "evolved standing and seated NEAT riders (shipped genomes) closed loop over their "
+          "15 s episode, default rate vs 4x: half-cycle amplitudes (2 % or 0.5 deg) and fitness (5 %)",
+          gc.check_convergence_evolved),
     Check("joint_stops", "joints pushed into their stops: 3 deg past at most, 0.25 deg once pressed (3 / 1 cm)",
           fc.check_joint_stops),
     Check("long_chain", "a 16-link chain, hands on it, at the least rate the chain check allows: stable, "

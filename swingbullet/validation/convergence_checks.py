@@ -12,6 +12,9 @@
     differs is the integration alone. Checked for the riders in ``OPEN_LOOP_CHECKED``; for the seated
     rider on its chain an information row (any perturbation grows there, at every rate: see below).
 
+  Full mode adds the starts measured not converged at the default rate (``CONVERGENCE_LIMITS``: standing 35
+  and 40 deg, seated 18 deg) as information rows with their cause in the notes.
+
   What diverges, measured (issue 9): the standing rider's integration, not its decisions. Replayed open
   loop from 20 deg its amplitudes converge at first order (half-cycle 10, vs 4800 Hz: -2.71 / -1.36 /
   -0.54 / -0.18 deg at 300 / 600 / 1200 / 2400 Hz), and the energy the muscles put in but the swing does
@@ -49,6 +52,15 @@ CONVERGENCE_S = 12.0  # s of simulated pumping (quick: 6)
 CONVERGENCE_CASES = {"pendulum": "bangbang", "standing": "heuristic", "seated": "heuristic"}
 CONVERGENCE_ANGLES_DEG = (2.0, 5.0, 10.0, 20.0, 30.0)  # deg: start angles of the ``convergence`` rows
 CONVERGENCE_QUICK_ANGLES_DEG = (5.0, 20.0)  # deg: the same in quick mode (the test suite)
+_STANDING_HIGH = ("the 12 s reach 125-133 deg; no stop strike, no one event: from 40 deg open loop each half cycle's "
+                  "gain in 1 - cos theta is 0.25-0.42 % short at 600 Hz vs 9600 Hz (2400 Hz: 0.04-0.09 %, first "
+                  "order), 2.5 % of the energy by the 8th half cycle, and above 90 deg an amplitude is more "
+                  "sensitive to energy than the 2 % allowance grows; 2400 vs 9600 Hz: 0.78 closed loop from 40 deg")
+CONVERGENCE_LIMITS = {  # model -> {start deg: cause}: starts measured not converged at the default rate (information)
+    "standing": {35.0: _STANDING_HIGH, 40.0: _STANDING_HIGH},
+    "seated": {18.0: "the 2-link chain's pitch mode and the trunk's strikes on the hip stop, events whose timing the "
+                     "step decides (the solver is not the cause; at 1920 vs 7680 Hz 0.56)"},
+}
 OPEN_LOOP_CHECKED = ("pendulum", "standing")  # riders whose open-loop rows are checked (the others: information)
 SOLVER_STRICT_ITERATIONS = 1000  # the ``solver`` check's reference: this many constraint-solver iterations
 SOLVER_STRICT_RESIDUAL = 1e-9  # and this least-squares residual (PyBullet's default 1e-7)
@@ -126,30 +138,43 @@ def _decision_note(coarse: np.ndarray, fine: np.ndarray) -> str:
     return f"{len(coarse)} vs {len(fine)} decisions, {moved} of the first {n} moved{most}"
 
 
+def start_rows(model: str, controller: str, a: float, duration: float, cause: str = "") -> tuple[list[Row], list[Curve]]:
+    """The closed- and open-loop rows of ``model`` under ``controller`` from ``a`` deg, ``duration`` s at the default
+    rate vs 4x, and their plot curves. ``cause``: a known limitation, measured: both rows are information, the
+    cause in their notes."""
+    hz = load_params(model).sim.physics_hz
+    fine_hz = CONVERGENCE_FACTOR * hz
+    fine = _run(model, controller, duration, fine_hz, a)
+    coarse = _run(model, controller, duration, hz, a)
+    replay = _run(model, controller, duration, hz, a, actions=fine.action)
+    pf, pc, po = (complete_peaks_deg(r.theta) for r in (fine, coarse, replay))
+    what = f"{controller} from {a:g} deg, {duration:g} s at {hz:g} vs {fine_hz:g} Hz"
+    why = f" (information, not converged at the default rate: {cause})" if cause else ""
+    rows = [_amplitude_row(f"convergence.{model}.{a:g}deg", pc, pf,
+                           f"{what}, closed loop ({_decision_note(decision_steps(coarse.action), decision_steps(fine.action))})"
+                           f"{why}", checked=not cause),
+            _amplitude_row(f"convergence.{model}.{a:g}deg.open_loop", po, pf,
+                           f"{what}, open loop: the {fine_hz:g} Hz run's decisions replayed{why}",
+                           checked=model in OPEN_LOOP_CHECKED and not cause)]
+    curves = [Curve(f"{a:g} deg, {hz:g} Hz", np.arange(1, len(pc) + 1), pc),
+              Curve(f"{a:g} deg, {fine_hz:g} Hz", np.arange(1, len(pf) + 1), pf, reference=True)]
+    return rows, curves
+
+
 def check_convergence(quick: bool) -> CheckResult:
     """Half-cycle amplitudes at the default physics rate vs 4x it, every built-in rider, from several starts:
-    closed loop, and open loop with the fine run's decisions."""
+    closed loop, and open loop with the fine run's decisions; full mode adds the known limits
+    (``CONVERGENCE_LIMITS``) as information rows."""
     duration = CONVERGENCE_S / 2 if quick else CONVERGENCE_S
     angles = CONVERGENCE_QUICK_ANGLES_DEG if quick else CONVERGENCE_ANGLES_DEG
     rows, plots = [], []
     for model, controller in CONVERGENCE_CASES.items():
-        hz = load_params(model).sim.physics_hz
-        fine_hz = CONVERGENCE_FACTOR * hz
         curves = []
-        for a in angles:
-            fine = _run(model, controller, duration, fine_hz, a)
-            coarse = _run(model, controller, duration, hz, a)
-            replay = _run(model, controller, duration, hz, a, actions=fine.action)
-            pf, pc, po = (complete_peaks_deg(r.theta) for r in (fine, coarse, replay))
-            what = f"{controller} from {a:g} deg, {duration:g} s at {hz:g} vs {fine_hz:g} Hz"
-            rows.append(_amplitude_row(f"convergence.{model}.{a:g}deg", pc, pf,
-                                       f"{what}, closed loop ({_decision_note(decision_steps(coarse.action), decision_steps(fine.action))})"))
-            rows.append(_amplitude_row(f"convergence.{model}.{a:g}deg.open_loop", po, pf,
-                                       f"{what}, open loop: the {fine_hz:g} Hz run's decisions replayed",
-                                       checked=model in OPEN_LOOP_CHECKED))
-            k = np.arange(1, len(pf) + 1)
-            curves += [Curve(f"{a:g} deg, {hz:g} Hz", np.arange(1, len(pc) + 1), pc),
-                       Curve(f"{a:g} deg, {fine_hz:g} Hz", k, pf, reference=True)]
+        limits = {} if quick else CONVERGENCE_LIMITS.get(model, {})
+        for a in (*angles, *limits):
+            r, c = start_rows(model, controller, a, duration, limits.get(a, ""))
+            rows += r
+            curves += c
         plots.append(Plot(f"convergence.{model}: half-cycle amplitudes", "half cycle", "deg", curves, markers=True))
     return CheckResult(rows, plots)
 
