@@ -122,18 +122,14 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         if _stdout_closed():  # e.g. `swingbullet params | head -1`: the reader left; end quietly, as cat does
             return 141  # 128 + SIGPIPE, the shell's code for a pipe closed by its reader
-        message, code = describe_error(BrokenPipeError(errno.EPIPE, "Broken pipe"))
-        print(f"swingbullet: error: {message}", file=sys.stderr)
-        return code
+        return report_error("swingbullet", BrokenPipeError(errno.EPIPE, "Broken pipe"))
     except KeyboardInterrupt:
         print("swingbullet: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - the one place every failure becomes one line
         if args.debug and not isinstance(exc, UserError):
             raise
-        message, code = describe_error(exc)
-        print(f"swingbullet: error: {message}", file=sys.stderr)
-        return code
+        return report_error("swingbullet", exc)
     finally:
         sys.stdout = real_stdout
 
@@ -187,6 +183,15 @@ def _one_line(text: str) -> str:
     """``text`` on one line, each overlong word cut to its start and its length."""
     return " ".join(w if len(w) <= _LONGEST_WORD else f"{w[:60]}...({len(w)} characters)"
                     for w in str(text).split())
+
+
+def report_error(prog: str, exc: BaseException) -> int:
+    """Write ``exc`` to stderr as the one line ``PROG: error: ...`` and return its exit code (2 for bad input).
+
+    The command line's own reporting, shared with the scripts in ``tools/``."""
+    message, code = describe_error(exc)
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return code
 
 
 def describe_error(exc: BaseException) -> tuple[str, int]:

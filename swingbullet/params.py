@@ -19,7 +19,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 from .errors import UserError
 
@@ -266,6 +266,11 @@ def parse_override(text: str) -> tuple[str, str]:
         raise UserError(f"--param {text!r} is not KEY=VALUE (e.g. --param swing.length=2.2)")
     key, value = text.split("=", 1)
     return key.strip(), value.strip()
+
+
+def parse_overrides(texts: Iterable[str]) -> dict[str, str]:
+    """Every ``--param KEY=VALUE`` as {key: value} (a later key wins); UserError on the first that is not."""
+    return dict(parse_override(t) for t in texts)
 
 
 def episode_overrides(param_overrides: Any, episode_s: float,

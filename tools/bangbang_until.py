@@ -40,7 +40,9 @@ def run(stop_deg: float, duration: float = 60.0, theta0: float = 5.0, overrides:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swingbullet.cli import report_error
     from swingbullet.errors import UserError
+    from swingbullet.params import parse_overrides
     from swingbullet.pump_metrics import joint_transfer, pumping_metrics
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -50,13 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="parameter override")
     args = ap.parse_args(argv)
     try:
-        bad = [p for p in args.param if "=" not in p]
-        if bad:
-            raise UserError(f"--param {bad[0]!r}: give KEY=VALUE")
-        rec = run(args.stop_deg, args.duration, args.theta0, dict(p.split("=", 1) for p in args.param))
+        rec = run(args.stop_deg, args.duration, args.theta0, parse_overrides(args.param))
     except UserError as exc:
-        print(f"bangbang_until: error: {exc}", file=sys.stderr)
-        return 2
+        return report_error("bangbang_until", exc)
     p, t = pumping_metrics(rec), joint_transfer(rec.work)
     pa = p["pump_angle"]
     print(f"{math.degrees(float(np.abs(rec.theta).max())):.1f} deg in {args.duration:g} s; switches per half cycle "

@@ -62,6 +62,7 @@ def cross_score(run_a: str | Path, run_b: str | Path) -> tuple[float, float, flo
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swingbullet.cli import report_error
     from swingbullet.errors import UserError
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_a", help="run directory whose best rider is replayed")
@@ -74,8 +75,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise UserError(f"{run} has no best.json: give two evolve run directories")
         total, effort_j, own = cross_score(args.run_a, args.run_b)
     except UserError as exc:
-        print(f"cross_score: error: {exc}", file=sys.stderr)
-        return 2
+        return report_error("cross_score", exc)
     print(f"{args.run_a} under {args.run_b}'s fitness: {total:.2f} (E = {effort_j:.0f} J); "
           f"{args.run_b}'s own best: {own:.2f}")
     return 0

@@ -53,8 +53,10 @@ def run(f: float, theta0_deg: float, duration: float, overrides: dict[str, str] 
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swingbullet.cli import report_error
     from swingbullet.errors import UserError
     from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
+    from swingbullet.params import parse_overrides
     from swingbullet.pump_metrics import posture_switches, pumping_metrics
     from swingbullet.recording import half_cycle_peaks
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -65,15 +67,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="parameter override")
     args = ap.parse_args(argv)
     try:
-        bad = [p for p in args.param if "=" not in p]
-        if bad:
-            raise UserError(f"--param {bad[0]!r}: give KEY=VALUE")
+        over = parse_overrides(args.param)
         try:
             starts = [float(x) for x in args.theta0.split(",")]
             fs = [float(x) for x in args.f.split(",")]
         except ValueError:
             raise UserError("--theta0 and --f take comma-separated numbers") from None
-        over = dict(p.split("=", 1) for p in args.param)
         for th0 in starts:
             for f in fs:
                 rec = run(f, th0, args.duration, over)
@@ -88,8 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                       f"{'-' if epj is None else format(epj, '.1f'):>6} J/J, lean-back cycle phase "
                       f"{np.mean(ph) if ph else float('nan'):6.1f} deg, stops {stops:.0f} J", flush=True)
     except UserError as exc:
-        print(f"seated_lean_timing: error: {exc}", file=sys.stderr)
-        return 2
+        return report_error("seated_lean_timing", exc)
     return 0
 
 

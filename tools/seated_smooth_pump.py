@@ -54,6 +54,7 @@ def run(gain: float, duration: float, phi_deg: float = 270.0, overrides: dict[st
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swingbullet.cli import report_error
     from swingbullet.errors import UserError
     from swingbullet.pump_metrics import effort_to_amplitude, pumping_metrics
     from swingbullet.recording import half_cycle_peaks
@@ -97,8 +98,7 @@ def main(argv: list[str] | None = None) -> int:
                              f"at {100 * (amp / ref_amp - 1):+.1f} % amplitude")
             print(line, flush=True)
     except UserError as exc:
-        print(f"seated_smooth_pump: error: {exc}", file=sys.stderr)
-        return 2
+        return report_error("seated_smooth_pump", exc)
     return 0
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from ..errors import UserError
 from . import int_at_least
 from ..workers import check_workers
-from ..params import parse_override
+from ..params import parse_override, parse_overrides
 from ..riders import model_help, rider_names
 from ..evolution.fitness import PRESETS
 from ..evolution.neat_run import NETWORKS
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         if diff:
             raise UserError(f"--resume continues {args.out} as it was started; these differ from it: "
                             f"{'; '.join(diff)}. Drop them (only --generations, --workers, --cluster may change)")
-    params = dict(parse_override(t) for t in args.param)
+    params = parse_overrides(args.param)
     run = api.evolve(args.out, model=args.model, algo=args.algo, config=args.config, generations=args.generations,
                      episode=args.episode, fitness=args.fitness, seed=args.seed, workers=args.workers,
                      params=params, network=args.network, resume=args.resume, swing=args.swing,

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import UserError
 from ..theory import MODELS, build_params, describe_params
 from ..outputs import MODEL_FILES, check_results_dir, results_dir
-from ..params import parse_override
+from ..params import parse_overrides
 from ..rundir import write_json_atomic, write_with
 
 log = logging.getLogger(__name__)
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError("--out DIR is required: the directory for trajectory.csv and the plots")
     out = Path(args.out)
     check_results_dir(out, args.overwrite, MODEL_FILES)
-    overrides = dict(parse_override(text) for text in args.param)
+    overrides = parse_overrides(args.param)
     params = build_params(spec.params, overrides)
     log.debug("running %s", spec.name)
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..params import load_params, parse_override
+from ..params import load_params, parse_overrides
 from ..riders import get_rider, model_help, rider_names
 from ..rundir import check_file_writable, write_atomic
 
@@ -23,7 +23,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    overrides = dict(parse_override(t) for t in args.param)
+    overrides = parse_overrides(args.param)
     out = Path(args.out)
     check_file_writable(out, "--out", args.overwrite)
     geometry = get_rider(args.model).build(load_params(args.model, args.config, overrides))

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UserError
-from ..params import parse_override
+from ..params import parse_overrides
 from ..resources import data_dir
 from ..riders import RIDERS
 from .fitness import FitnessWeights, get_preset
@@ -152,7 +152,7 @@ def parse_run_config(text: str, where: str) -> RunConfig:
         theta0 = float(th) if th else None
     except ValueError as exc:
         raise UserError(f"{where}: [swingbullet] has a bad number ({exc})") from None
-    overrides = dict(parse_override(tok) for tok in run.get("params", "").split())
+    overrides = parse_overrides(run.get("params", "").split())
     weights = FitnessWeights.from_mapping(dict(parser["fitness"]) if "fitness" in sections else {},
                                           where=f"{where} [fitness]")
     # configparser lower-cases keys: map back the capital weight names (A, B, C, D, W_model, W_work)

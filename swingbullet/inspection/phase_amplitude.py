@@ -79,7 +79,8 @@ def _fit(points: list[dict[str, Any]], key: str) -> tuple[float | None, float | 
 def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None = None) -> dict[str, Any]:
     """Per event of ``kind`` (default: the rider's ``pump_event``).
 
-    Returns ``kind``; ``points``: list of {t_s, amplitude_deg, angle_past_bottom_deg, phase_deg,
+    Returns ``kind``; ``event_count``: the events of ``kind`` in the episode (before the pairing below);
+    ``points``: list of {t_s, amplitude_deg, angle_past_bottom_deg, phase_deg,
     cycle_phase_deg}, the amplitude being that of the last turning point before the event (the first
     event of a half cycle only, so chatter cannot outweigh the rest); ``slope_deg_per_deg`` and
     ``intercept_deg`` of the least-squares line angle = slope * A + intercept, and
@@ -91,10 +92,11 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
     kind = kind or rider.pump_event
     tt, amp = turning_points(rec)
     omega = swing_omega(rec)
-    points, used = [], set()
+    points, used, count = [], set(), 0
     for e in events:
         if e.kind != kind:
             continue
+        count += 1
         i = int(np.searchsorted(tt, e.t, side="right")) - 1
         if i < 0 or i in used:
             continue
@@ -106,20 +108,42 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
     _unwrap_cycle_phase(points)
     slope, intercept = _fit(points, "angle_past_bottom_deg")
     cslope, cintercept = _fit(points, "cycle_phase_deg")
-    return {"kind": kind, "points": points, "slope_deg_per_deg": slope, "intercept_deg": intercept,
+    return {"kind": kind, "event_count": count, "points": points,
+            "slope_deg_per_deg": slope, "intercept_deg": intercept,
             "cycle_phase_slope_deg_per_deg": cslope, "cycle_phase_intercept_deg": cintercept,
             "statement": rider.phase_statement.text if rider.phase_statement else "", "post_2007": POST_2007}
 
 
+def _events_axes(ax: Any, data: dict[str, Any], model: str, key: str) -> tuple[np.ndarray, np.ndarray, float,
+                                                                              np.ndarray, str]:
+    """(amplitudes deg, ``key`` values deg, the x axis' top deg, its ends, the rider's published trend) of the
+    points with a finite ``key``; with none, a line on ``ax`` says so, so an empty rider is not read as a
+    drawing fault."""
+    pts = [p for p in data["points"] if math.isfinite(p.get(key, math.nan))]
+    a = np.array([p["amplitude_deg"] for p in pts], dtype=float)
+    y = np.array([p[key] for p in pts], dtype=float)
+    top = max(float(a.max()) if a.size else 10.0, 10.0) * 1.05
+    statement = get_rider(model).phase_statement
+    if not pts:
+        ax.text(0.5, 0.55, no_events_text(data), transform=ax.transAxes, ha="center", va="center", fontsize=9,
+                color="#1f5fbf", zorder=5, bbox=dict(boxstyle="round", fc="white", ec="#1f5fbf"))
+    return a, y, top, np.array([0.0, top]), statement.trend if statement else ""
+
+
+def no_events_text(data: dict[str, Any]) -> str:
+    """What the panels say when ``data`` (from :func:`phase_vs_amplitude`) has no point to draw."""
+    kind, n = data["kind"], int(data.get("event_count", 0))
+    if n == 0:
+        return f"this rider: no {kind} events"
+    events = f"{n} {kind} event" + ("" if n == 1 else "s")
+    if data["points"]:
+        return f"this rider: {events}, none with a cycle phase (no half period recorded)"
+    return f"this rider: {events}, none after a turning point (no amplitude to plot them against)"
+
+
 def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
     """One panel: our events (angle past the bottom vs amplitude) beside the published statements."""
-    pts = data["points"]
-    a = np.array([p["amplitude_deg"] for p in pts]) if pts else np.zeros(0)
-    y = np.array([p["angle_past_bottom_deg"] for p in pts]) if pts else np.zeros(0)
-    top = max(float(a.max()) if a.size else 10.0, 10.0) * 1.05
-    x = np.array([0.0, top])
-    statement = get_rider(model).phase_statement
-    trend = statement.trend if statement else ""
+    a, y, top, x, trend = _events_axes(ax, data, model, "angle_past_bottom_deg")
     ax.axhline(0.0, color="tab:green", lw=1.5, label="at the bottom" + (" (exact-map optimum, WRR 1998)"
                                                                        if trend == "bottom" else ""))
     ax.plot(x, -x, color="0.5", ls="--", lw=1, label="at the turning point the swing comes from (angle = -A)")
@@ -142,13 +166,7 @@ def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
 
 def draw_cycle_phase(ax: Any, data: dict[str, Any], model: str) -> None:
     """One panel: our events' cycle phase against amplitude (continuous across turning points)."""
-    pts = [p for p in data["points"] if math.isfinite(p.get("cycle_phase_deg", math.nan))]
-    a = np.array([p["amplitude_deg"] for p in pts]) if pts else np.zeros(0)
-    y = np.array([p["cycle_phase_deg"] for p in pts]) if pts else np.zeros(0)
-    top = max(float(a.max()) if a.size else 10.0, 10.0) * 1.05
-    x = np.array([0.0, top])
-    statement = get_rider(model).phase_statement
-    trend = statement.trend if statement else ""
+    a, y, top, x, trend = _events_axes(ax, data, model, "cycle_phase_deg")
     for level, text in ((0.0, "bottom, going forward"), (-90.0, "backward extreme"), (90.0, "forward extreme")):
         ax.axhline(level, color="0.6", lw=0.8, ls=":")
         ax.text(top, level, text, fontsize=7, color="0.4", ha="right", va="bottom")
