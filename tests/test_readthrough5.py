@@ -114,3 +114,21 @@ def test_a_tool_error_is_one_line_with_overlong_words_cut(capsys):
     assert _tool("bangbang_until").main(["--duration", "1", "--param", "x" * 100_000]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and len(err) < 400 and "(100002 characters)" in err
+
+
+def test_the_shipped_rising_config_is_the_measured_uniform_cell():
+    """neat_configs/ga_pendulum_rising.ini resolves to exactly the run config of the sweep cell whose numbers the
+    README and the file give (ga_pendulum.ini, --grid GA.inputs=rising --set GA.crossover_method=uniform: 9 of 9
+    seeds at 90 deg, median 10). Its config hash is the one of everything that decides a run but its length, so
+    with deterministic runs the sweep's numbers are this file's; the average cell (8 of 9) is a different hash."""
+    from swingbullet.evolution.documents import config_hash
+    from swingbullet.evolution.run_config import load_run_config
+    from swingbullet.sweep.grid import build
+    ini = ROOT / "neat_configs"
+    shipped = load_run_config(ini / "ga_pendulum_rising.ini")
+    assert shipped.ga.crossover_method == "uniform" and shipped.ga.inputs == "rising"
+    _, _, cells = build(ini / "ga_pendulum.ini", ["GA.inputs=rising"], ["GA.crossover_method=uniform"])
+    (_, _, measured), = cells
+    assert config_hash(shipped) == config_hash(measured)
+    _, _, (( _, _, average),) = build(ini / "ga_pendulum.ini", ["GA.inputs=rising"], [])
+    assert config_hash(shipped) != config_hash(average)
