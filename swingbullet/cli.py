@@ -114,6 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(message)s", stream=sys.stderr, force=True)
     real_stdout = sys.stdout
+    if real_stdout is None:  # fd 1 closed (`cmd >&-`): Python gives no stdout; what would be printed is dropped
+        real_stdout = sys.stdout = open(os.devnull, "w")
     sys.stdout = _NamedStdout(real_stdout)
     try:
         code = int(args.func(args))

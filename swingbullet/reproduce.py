@@ -2,8 +2,9 @@
 
 Items (``--only``): ``validation`` (the validation table), ``energy`` (the energy table: swing
 energy, balance and drift of each held rider), ``controllers`` (the built-in controllers' table),
-``evolution`` (the default evolution run's result), ``ga_study`` (Table 4 and Figure 40 from
-``swingbullet sweep``), ``speed`` (the speed table, from ``tools/bench.py``) and ``models`` (every
+``evolution`` (the default evolution run's result), ``ga_study`` (the README's heavily reduced run of
+Table 4's grid, population 20 x 5 generations x 2 seeds, from ``swingbullet sweep``; not the full-size
+Table 4), ``speed`` (the speed table, from ``tools/bench.py``) and ``models`` (every
 scipy model's figures, from ``swingbullet model``). Each item runs the same command a user would, in-process, into
 ``OUT/<item>/``; ``OUT/report.md`` holds the numbers and images with the README's beside them.
 ``quick`` shortens every run (seconds instead of minutes): its numbers show that everything is

@@ -1,4 +1,5 @@
-"""The reproduce items beyond the first four: the energy table, the speed table and the GA study (Table 4, Figure 40).
+"""The reproduce items beyond the first four: the energy table, the speed table and the GA study (the README's
+reduced run of Table 4's grid and its figure).
 
 Each item runs what the README says made its numbers (``swingbullet validate``'s energy check,
 ``tools/bench.py``, ``swingbullet sweep``) and returns report lines with the README's numbers beside.
@@ -141,5 +142,8 @@ def run_ga_study(out: Path, quick: bool, text: str) -> list[str]:
     start = next((m.start() for m in re.finditer(r"(?m)^\| method \|.*here: average", text)), -1)
     readme = text[start:text.find("\n\n", start)] if start >= 0 else "(not found in the README)"
     return [f"`swingbullet {' '.join(args[:-2])} --out DIR` (exit code {rc}):", "",
-            table, "The README's Table 4 (the report's, and its own reduced run):", "", readme, "",
+            table, "The README's heavily reduced run of the grid (population 20, 5 generations, 2 seeds: the run "
+                   "this item repeats; not the full-size Table 4 of population 200, 30 generations and 9 seeds, "
+                   "whose `swingbullet sweep` command stands under that table and takes about 2 h on 2 cores), "
+                   "beside the report's Table 4:", "", readme, "",
             f"![Figure 40]({(d / 'sweep.png').relative_to(out.parent)})"]

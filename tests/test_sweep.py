@@ -55,12 +55,12 @@ def test_resume_skips_finished_and_finishes_a_killed_run(done, tmp_path, monkeyp
     real = sr.evolve
     calls = {"n": 0}
 
-    def killing(rc, opts, generations=None):
+    def killing(rc, opts, cb=None, generations=None):  # cb: the sweep's progress lines
         calls["n"] += 1
         if calls["n"] == 3:
             cb = Callbacks(generation_end=lambda row: (_ for _ in ()).throw(KeyboardInterrupt()))
             return real(rc, opts, cb=cb, generations=generations)
-        return real(rc, opts, generations=generations)
+        return real(rc, opts, cb=cb, generations=generations)
 
     monkeypatch.setattr(sr, "evolve", killing)
     assert sweep(*GRID, "--seeds", "2", *TINY, "--out", str(out)) == 130

@@ -40,6 +40,8 @@ from ..workers import check_workers
 log = logging.getLogger(__name__)
 SCALE = "effort_scale"  # --weight value that scales every effort weight together
 EFFORT_WEIGHTS = ("W_model", "W_work", "W_switch", "W_step")  # the effort preset's effort weights
+MEASURE_SETTINGS = {"smooth_s": "the turning points' smoothing window, s",
+                    "amplitude_cap_deg": "the amplitude counted, deg"}  # [fitness] keys that are no cost
 MANIFEST = "pareto.json"  # the sweep's settings, checked by --resume
 MANIFEST_FORMAT = "swingbullet-pareto/1"
 
@@ -68,7 +70,7 @@ def number_or_nan(x: float | None) -> float:
 
 def check_resumable(out: Path, manifest: dict) -> None:
     """``--resume``: ``out`` must be a pareto sweep (its pareto.json) started with the same config, weight,
-    seed and evaluation episode; UserError naming what differs otherwise. New --values may be added."""
+    seed, evaluation episode and generations; UserError naming what differs otherwise. New --values may be added."""
     import json
     path = out / MANIFEST
     if not path.is_file():
@@ -81,9 +83,11 @@ def check_resumable(out: Path, manifest: dict) -> None:
     if not isinstance(have, dict) or have.get("format") != MANIFEST_FORMAT:
         raise UserError(f"--resume: {path} is not a {MANIFEST_FORMAT} file: give a pareto sweep's directory")
     flags = {"config_text": "--config (its contents)", "weight": "--weight", "seed": "--seed",
-             "eval_duration": "--eval-duration"}
-    diff = [f"{flag} (the sweep's: {have.get(k)!r})" if k != "config_text" else flag
-            for k, flag in flags.items() if have.get(k) != manifest[k]]
+             "eval_duration": "--eval-duration", "generations": "--generations"}
+    shown = {None: "the config's episode"}  # eval_duration None: the evaluation episode is the config's
+    diff = [f"{flag} (the sweep's: {shown.get(have.get(k), repr(have.get(k)))})" if k != "config_text" else flag
+            for k, flag in flags.items() if have.get(k) != manifest[k]
+            and not (k == "generations" and k not in have)]  # a pareto.json from before it kept generations
     if diff:
         raise UserError(f"--resume continues {out} as it was started; these differ: {'; '.join(diff)}. Give "
                         f"the same settings, or a new directory")
@@ -150,6 +154,10 @@ def check_has_effect(rc, weight: str, where: str) -> None:
             raise UserError(f"--weight {SCALE}: every effort weight of {where} ({', '.join(EFFORT_WEIGHTS)}) is 0, "
                             f"so scaling them changes nothing: sweep one of them with --weight")
         return
+    if weight in MEASURE_SETTINGS:
+        raise UserError(f"--weight {weight} is not a weight but how the fitness measures the swing "
+                        f"({MEASURE_SETTINGS[weight]}): sweep an effort weight ({', '.join(EFFORT_WEIGHTS)}) or "
+                        f"{SCALE}")
     FitnessWeights.from_mapping({weight: 0.0}, where=f"--weight {weight}")  # an unknown weight: refused here
     why = unused_weight(rc.fitness, rc.weights, weight)
     if why is not None:
@@ -266,7 +274,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file: give a directory")
     manifest = {"format": MANIFEST_FORMAT, "config": str(args.config), "config_text": rc.text, "weight": args.weight,
-                "seed": args.seed, "eval_duration": args.eval_duration}
+                "seed": args.seed, "eval_duration": args.eval_duration,
+                "generations": args.generations if args.generations is not None else rc.generations}
     if args.resume:
         check_resumable(out, manifest)
     elif out.exists() and any(out.iterdir()):
@@ -320,8 +329,13 @@ def run(args: argparse.Namespace) -> int:
         log.info("pareto: %s -> %.1f deg, %.1f J per J gained", name, points[-1].max_amplitude_deg,
                  points[-1].effort_per_joule)
     points = with_common_amplitude(points, recs)
-    for line in comparison_lines(points, args.weight, recs):
-        log.info("pareto: %s", line)
+    if args.weight in (SCALE,) + EFFORT_WEIGHTS:
+        for line in comparison_lines(points, args.weight, recs):
+            log.info("pareto: %s", line)
+    elif any(p.weight == 0 for p in points):
+        log.info("pareto: %s = 0 is not the amplitude-only rider (it is not an effort weight), so no point is "
+                 "held against it (issue 12's comparison sweeps %s or an effort weight: %s)", args.weight, SCALE,
+                 ", ".join(EFFORT_WEIGHTS))
     write_with(out / "pareto.csv", lambda p: write_csv(points, p))
     write_with(out / "pareto.png", lambda p: plot(points, p, args.weight,
                                                    title=f"{rc.model}: amplitude against effort, seed {args.seed}"))

@@ -2,7 +2,8 @@
 
 Items: validation (the validation table), energy (the energy table: swing energy, balance and
 drift of each held rider), controllers (the built-in controllers' amplitudes), evolution (the
-default evolution run), ga_study (Table 4 and Figure 40 from swingbullet sweep), speed (the speed
+default evolution run), ga_study (the README's reduced run of Table 4's grid from swingbullet sweep: population 20,
+5 generations, 2 seeds; the full-size Table 4 is the sweep command under it), speed (the speed
 table from tools/bench.py; a source checkout only) and models (every scipy model's figures).
 Writes DIR/<item>/ and DIR/report.md. --quick shortens every run to seconds (CI uses it): it
 shows that every item is produced, not the README's values.

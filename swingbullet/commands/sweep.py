@@ -74,6 +74,10 @@ def _plan(args: argparse.Namespace):
     if len(cells) * args.seeds > MAX_RUNS:
         raise UserError(f"sweep: {len(cells)} cells x {args.seeds} seeds is {len(cells) * args.seeds} runs, more than "
                         f"{MAX_RUNS}: give fewer seeds or grid values")
+    set_gens = next((v for k, v in fixed if k == "swingbullet.generations"), None)
+    if set_gens is not None and args.generations is not None and args.generations != cells[0][2].generations:
+        raise UserError(f"sweep: --set swingbullet.generations={set_gens} and --generations {args.generations} "
+                        f"disagree: give the budget once (--generations N)")
     gens = args.generations if args.generations is not None else cells[0][2].generations
     if gens < 1:
         raise UserError(f"--generations must be at least 1, got {gens}")
@@ -111,6 +115,10 @@ class _Cluster:
             self._cluster = None
 
 
+def _runs(n: int) -> str:
+    return f"{n} run" + ("" if n == 1 else "s")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..sweep.run import check_out, run_sweep
     from ..sweep.summary import write_summary
@@ -121,17 +129,19 @@ def run(args: argparse.Namespace) -> int:
     reach: dict = {}  # finished runs' length changes to 90 deg, each replayed once
     try:
         counts = run_sweep(plan, args.workers, cluster.address, args.resume,
-                           after_run=lambda: write_summary(plan, preset, reach))
+                           after_run=lambda: write_summary(plan, preset, reach), progress=True)
     finally:
         cluster.close()
     summary = write_summary(plan, preset, reach)
-    log.info("sweep: %d runs run, %d already finished; %s", counts["done"], counts["skipped"],
+    log.info("sweep: %s run, %d already finished; %s", _runs(counts["done"]), counts["skipped"],
              f"table {plan.out / 'table.md'}")
     from ..sweep.run import cost_summary
     cost = cost_summary(plan.out / "cost.csv")
     if cost["runs"]:
-        log.info("cost.csv: %d runs (or resumed parts) took %.0f CPU s (%.0f CPU s per core on %d cores) and "
-                 "%.0f s of wall time", cost["runs"], cost["cpu_s"], cost["cpu_s"] / (os.cpu_count() or 1),
-                 os.cpu_count() or 1, cost["wall_s"])
+        cores = os.cpu_count() or 1
+        share = (f" ({cost['cpu_s'] / cores:.0f} CPU s per core of this machine's {cores})"
+                 if (args.workers or cores) > 1 and cores > 1 else "")
+        log.info("cost.csv: %s (or resumed parts) took %.0f CPU s%s and %.0f s of wall time",
+                 _runs(cost["runs"]), cost["cpu_s"], share, cost["wall_s"])
     sys.stdout.write(summary["table"])
     return 0

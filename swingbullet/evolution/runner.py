@@ -54,6 +54,7 @@ class RunOptions:
     resume: bool = False
     command: list[str] = field(default_factory=list)
     overrides: dict[str, Any] = field(default_factory=dict)  # command-line overrides of the config (run.json)
+    restart_hint: str = "start a new run with another --out"  # the advice when a resumed run's checkpoints are lost
 
 
 @dataclass
@@ -155,7 +156,7 @@ class _Start:
             self.cp = ckpt.latest_checkpoint(out, self.run)
             if self.cp is None and self.run.checkpoints:
                 raise UserError(f"--resume: {out}/run.json records checkpoints ({', '.join(sorted(self.run.checkpoints))}) "
-                                f"that are not in checkpoints/: restore them, or start a new run with another --out")
+                                f"that are not in checkpoints/: restore them, or {opts.restart_hint}")
             if self.cp is not None and rc.generations < self.cp.generation:
                 raise UserError(f"--generations {rc.generations} is below the {self.cp.generation} generations {out} "
                                 f"has already run: give a total of at least {self.cp.generation}, or start a new run "

@@ -72,6 +72,11 @@ class Graph:
         return Graph(self.kind, nodes, conns, dict(self.meta, pruned=True))
 
 
+def _n(count: int, noun: str) -> str:
+    """``count noun``, the noun plural unless the count is 1."""
+    return f"{count} {noun}" + ("" if count == 1 else "s")
+
+
 def _used_nodes(outputs: list[int], conns: list[tuple[int, int, bool]]) -> set[int]:
     """Nodes from which an enabled path leads to an output (outputs included)."""
     back: dict[int, list[int]] = {}
@@ -198,8 +203,8 @@ def format_table(info: dict[str, Any]) -> str:
                      f"the first from the start posture {'included' if lc['first_move'] else 'not needed'}: "
                      f"as the exact half-cycle map counts)")
     lines += [
-        f"nodes       {c['nodes']}: {c['inputs']} inputs, {c['hidden']} hidden ({c['unused_hidden']} unused), "
-        f"{c['outputs']} outputs; {c['unused_inputs']} inputs reach no output",
+        f"nodes       {c['nodes']}: {_n(c['inputs'], 'input')}, {c['hidden']} hidden ({c['unused_hidden']} unused), "
+        f"{_n(c['outputs'], 'output')}; {_n(c['unused_inputs'], 'input')} reach no output",
         f"connections {c['connections']}: {c['enabled']} enabled, {c['disabled']} disabled, "
         f"{c['unused_connections']} enabled but unused",
         "activations " + ", ".join(f"{k} x{v}" for k, v in info["activations"].items()),

@@ -43,7 +43,7 @@ def parse_assignment(text: str, flag: str, many: bool) -> tuple[str, list[str]]:
     """``SECTION.key=V1,V2`` -> (key, values); one line UserError when malformed."""
     if "=" not in text:
         raise UserError(f"{flag} {text!r}: expected SECTION.key=VALUE{'1,VALUE2' if many else ''}, "
-                        f"e.g. GA.crossover_method=uniform,average")
+                        f"e.g. {'GA.crossover_method=uniform,average' if many else 'GA.population_size=100'}")
     key, _, vals = text.partition("=")
     key = key.strip()
     values = [v.strip() for v in vals.split(",")] if many else [vals.strip()]
@@ -84,6 +84,24 @@ def check_key(text: str, key: str, flag: str = "--grid") -> None:
     if not parser.has_option(section, name) and name not in _KNOWN_FIELDS.get(section, ()):
         known = sorted(set(parser.options(section)) | _KNOWN_FIELDS.get(section, set()))
         raise UserError(f"unknown {flag} key {key!r}: [{section}] has no key {name!r} (known: {', '.join(known)})")
+    spelled = _spellings(text, section) | _KNOWN_FIELDS.get(section, set())
+    if name not in spelled:  # configparser reads keys in any case; the cells and the duplicate check would not
+        right = next((k for k in sorted(spelled) if k.lower() == name.lower()), name.lower())
+        raise UserError(f"{flag} key {key!r}: write it as the config does, {section}.{right}")
+
+
+def _spellings(text: str, section: str) -> set[str]:
+    """The keys of ``[section]`` in ``text`` as written there."""
+    out, inside = set(), False
+    for ln in text.splitlines():
+        st = ln.strip()
+        if st.startswith("["):
+            inside = st == f"[{section}]"
+        elif inside and st and not st.startswith(("#", ";")):
+            m = re.match(r"([^=:\s]+)\s*[=:]", st)
+            if m:
+                out.add(m.group(1))
+    return out
 
 
 def cells_of(grid: list[tuple[str, list[str]]]) -> list[Cell]:
@@ -140,19 +158,34 @@ def build(base_path: Path, grid_args: list[str], set_args: list[str]) -> tuple[l
     n_cells = math.prod(len(v) for _, v in grid)
     if n_cells > MAX_CELLS:
         raise UserError(f"sweep: the grid has {n_cells} cells, more than {MAX_CELLS}: give fewer values per --grid")
-    keys = [k for k, _ in grid] + [k for k, _ in fixed]
+    for k, _ in grid + fixed:
+        check_key(text, k, "--grid" if any(k == g for g, _ in grid) else "--set")  # spelled as the config does
+    keys = [k.lower() for k, _ in grid] + [k.lower() for k, _ in fixed]
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:
         raise UserError(f"sweep: {', '.join(dup)} given more than once in --grid / --set")
     for k, _ in grid:
+        if k.lower() == "swingbullet.generations":
+            raise UserError(f"sweep: --grid {k}: the generations are the sweep's budget, the same for every run "
+                            f"(its table compares the cells at the last one): give --generations N")
         if k.lower() in ("swingbullet.model",):
             raise UserError(f"sweep: --grid {k} crosses models, but a sweep's table, plot and length-change counts "
-                            f"are for one model: run one sweep per model (--set {k}=NAME)")
-        check_key(text, k)
-    for k, _ in fixed:
-        check_key(text, k, "--set")
+                            f"are for one model: run one sweep per model (--model NAME)")
+    for k, v in fixed:
+        if k.lower() == "swingbullet.model":
+            base_model = load_run_config(base_path).model
+            if v != base_model:
+                raise UserError(f"sweep: --set {k}={v} would run the {v} rider on {base_path.name}, a {base_model} "
+                                f"config (its episode, fitness and network are the {base_model}'s): give --model {v} "
+                                f"(its shipped config) or a --config written for {v}")
     cells = []
+    named: dict[str, Cell] = {}
     for cell in cells_of(grid):
+        other = named.setdefault(cell.name, cell)
+        if other is not cell:
+            raise UserError(f"sweep: two cells ({other.label}, and another) would share the run directory "
+                            f"runs/{cell.name}: a directory name keeps only letters, digits and . + -, so values that "
+                            f"differ only in spaces or other characters name the same cell; give each value once")
         ctext, rc = cell_config(text, fixed, cell, f"{base_path} + {cell.label}")
         cells.append((cell, ctext, rc))
     models = sorted({rc.model for _, _, rc in cells})

@@ -20,13 +20,15 @@ import logging
 import os
 import resource
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import UserError
 from ..evolution import checkpoint as ckpt
-from ..evolution.runner import RunOptions, evolve
+from ..evolution.runner import Callbacks, RunOptions, evolve
+from ..progress import Progress
 from ..rundir import DirLock, check_writable, write_json_atomic
 from .grid import Cell
 
@@ -73,7 +75,7 @@ def check_out(plan: SweepPlan, resume: bool) -> None:
             old = json.loads(doc_path.read_text())
         except (OSError, ValueError) as exc:
             raise UserError(f"--out {out}: sweep.json is unreadable ({exc}); choose another directory") from None
-        if old.get("format") != FORMAT:
+        if not isinstance(old, dict) or old.get("format") != FORMAT:
             raise UserError(f"--out {out} holds a sweep.json that is not a swingbullet sweep; choose another directory")
         new = plan.document()
         differ = [k for k in _SPEC_KEYS if json.dumps(old.get(k)) != json.dumps(new[k])]
@@ -128,8 +130,9 @@ def finished(run_dir: Path, generations: int) -> bool:
 
 def run_sweep(plan: SweepPlan, workers: int | None, cluster: str | None, resume: bool,
               on_run: Callable[[int, int, str], None] | None = None,
-              after_run: Callable[[], None] | None = None) -> dict[str, int]:
-    """Run every (cell, seed) not finished yet; returns counts of runs done / skipped."""
+              after_run: Callable[[], None] | None = None, progress: bool = False) -> dict[str, int]:
+    """Run every (cell, seed) not finished yet; returns counts of runs done / skipped. ``progress``: each run's
+    generation and evaluation bars on a terminal, else a log line per generation (as ``evolve`` shows them)."""
     check_out(plan, resume)
     check_run_lengths(plan)  # before any run: a run extended on its own is named, not mixed in
     plan.out.mkdir(parents=True, exist_ok=True)
@@ -151,10 +154,13 @@ def run_sweep(plan: SweepPlan, workers: int | None, cluster: str | None, resume:
                 rd.parent.mkdir(parents=True, exist_ok=True)
                 again = (rd / "run.json").is_file()
                 opts = RunOptions(out=rd, seed=seed, workers=workers, cluster=cluster, resume=again,
-                                  command=plan.command + [f"# cell {cell.label}, seed {seed}"])
+                                  command=plan.command + [f"# cell {cell.label}, seed {seed}"],
+                                  restart_hint=f"delete {rd} and repeat the sweep with --resume to rerun that seed")
                 log.info("sweep run %d/%d: %s, seed %d%s", k, total, cell.label, seed, " (resumed)" if again else "")
                 before = run_cost()
-                evolve(None if again else rc, opts, generations=plan.generations)
+                with Progress() if progress else nullcontext() as bars:
+                    evolve(None if again else rc, opts, cb=bars.callbacks(Callbacks) if bars else None,
+                           generations=plan.generations)
                 _log_cost(plan.out / "cost.csv", cell.name, seed, again, before, run_cost(), cluster is not None)
                 done += 1
                 if after_run:

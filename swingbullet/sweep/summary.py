@@ -124,13 +124,20 @@ _METHOD = {("false", "false"): "Base", ("true", "false"): "Elitist Selection",
            ("false", "true"): "Random Individuals", ("true", "true"): "Both"}
 
 
+def _unfinished(plan: SweepPlan, last: dict[tuple[str, int], dict[str, Any]]) -> str:
+    """The header's note while runs are missing: n of each row counts only the finished seeds."""
+    n, total = len(last), len(plan.cells) * len(plan.seeds)
+    return "" if n >= total else (f"; only {n} of the {total} runs finished so far: each row's n counts its "
+                                  f"finished seeds")
+
+
 def table_md(plan: SweepPlan, rows: list[dict[str, Any]], reach: dict[tuple[str, int], float]) -> str:
     last = _final(rows, plan.generations)
     per_cell = {c.name: [last[(c.name, s)]["best_so_far"] for s in plan.seeds if (c.name, s) in last]
                 for c, _, _ in plan.cells}
     out = [f"Best fitness so far at generation {plan.generations - 1} (the last; generations counted from 0, the "
            f"random start, as stats.csv counts them), mean ± sd/sqrt(n) over seeds "
-           f"{plan.seeds[0]}..{plan.seeds[-1]} ({plan.algo.upper()}, {plan.model}).", ""]
+           f"{plan.seeds[0]}..{plan.seeds[-1]} ({plan.algo.upper()}, {plan.model}){_unfinished(plan, last)}.", ""]
     keys = [k for k, _ in plan.grid]
     ek, rk = "GA.elitist_enabled", "GA.random_enabled"
     if ek in keys and rk in keys:
@@ -192,7 +199,8 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     from matplotlib.ticker import MaxNLocator
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (0 = the random start, as stats.csv counts)")
-    ax.set_ylabel("best fitness so far (mean over seeds, error bars sd/sqrt(n))")
+    preset = plan.cells[0][2].fitness if plan.cells else ""
+    ax.set_ylabel(f"best fitness so far, {preset} (mean over seeds, error bars sd/sqrt(n))")
     ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, seeds {plan.seeds[0]}-{plan.seeds[-1]}: each cell's "
                  f"finished runs (n in the legend)")
     # beside the axes, so the cells' lines (which converge toward the same ceiling) are never covered
