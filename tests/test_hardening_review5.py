@@ -4,6 +4,7 @@ with a test that fails on the code before it."""
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 from shlex import quote as shlex_quote
@@ -181,3 +182,17 @@ def test_closed_stdout_is_not_an_unexpected_error():
     p = subprocess.run(["bash", "-c", f"{shlex_quote(sys.executable)} -m swingbullet params --model pendulum >&-"],
                        capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0 and p.stderr == "", p.stderr
+
+
+def test_pareto_png_note_does_not_cover_the_points(tmp_path, monkeypatch):
+    """F23: with no rider gaining energy the note sat on the highest point (axis top 1.1 x amplitude, note at 0.9)."""
+    from matplotlib.figure import Figure
+    from swingbullet.evolution.pareto import ParetoPoint, plot
+    figs = []
+    monkeypatch.setattr(Figure, "savefig", lambda self, *a, **k: figs.append(self))
+    pts = [ParetoPoint(w, 1, "", 0.0, amp, math.inf, 0.0, -39.6, 0.0, 2.0, 0.0, 0.0) for w, amp in ((0, 8.2), (1, 6.0))]
+    plot(pts, tmp_path / "p.png", "effort_scale")
+    (ax,) = figs[0].axes
+    (note,) = [t for t in ax.texts if t.get_text().startswith("no rider gained")]
+    top = 8.2 / ax.get_ylim()[1]  # the highest point, in axes fraction
+    assert note.get_position()[1] - top > 0.1

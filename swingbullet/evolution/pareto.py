@@ -78,6 +78,9 @@ def write_csv(points: Sequence[ParetoPoint], path: str | Path) -> None:
                        + [int(nd[i]), int(i == knee)])
 
 
+NOTE_HEADROOM = 1.35  # y axis top / the largest amplitude when pareto.png has only the no-gain note: points <= 0.74
+
+
 def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, title: str = "") -> None:
     """pareto.png: final amplitude against effort per joule, one labelled point per run, the knee marked."""
     from ..mpl import pyplot
@@ -115,8 +118,8 @@ def plot(points: Sequence[ParetoPoint], path: str | Path, weight_name: str, titl
         ax.scatter([0.5] * len(amps), amps, color="0.6", s=36, zorder=3)
         ax.set_xlim(0.0, 1.0)
         ax.set_xticks([])
-        ax.set_ylim(0.0, max(amps + [1.0]) * 1.1)
-        ax.text(0.5, 0.9, "no rider gained swing energy (at least 1 J): no effort per joule, no knee",
-                transform=ax.transAxes, ha="center")
+        ax.set_ylim(0.0, max(amps + [1.0]) * NOTE_HEADROOM)  # the points stay below the note
+        ax.text(0.5, 0.93, "no rider gained swing energy (at least 1 J): no effort per joule, no knee",
+                transform=ax.transAxes, ha="center", va="center")
     fig.savefig(path, dpi=110)
     plt.close(fig)
