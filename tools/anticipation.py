@@ -12,9 +12,10 @@ the time, and eq. 71's n over the episode. Lead 0, 0 is plain bang-bang. Not imp
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -23,7 +24,13 @@ from swingbullet.params import load_params
 from swingbullet.recording import count_length_moves, count_pumps
 from swingbullet.world import SwingWorld
 
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import SECONDS, ToolParser, number, returns_code  # noqa: E402
+
 W0_SQ = 9.81 / 3.0  # 1/s^2: g over the mean of the 2.5 / 3.5 m lengths
+HALF_PERIOD_S = math.pi / math.sqrt(W0_SQ)  # s: half a period of that oscillator (1.74 s); a lead is shorter
 
 
 class LeadBangBang:
@@ -55,15 +62,27 @@ def changes_to_90(tau_squat: float, tau_stand: float, episode: float) -> tuple[f
     return float(count_length_moves(rec.action[: hit[0] + 1], start)), float(rec.t[hit[0]]), count_pumps(rec.action)
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--leads", type=float, nargs="+", default=[0.0, 0.05, 0.1, 0.15, 0.2], help="leads, s")
-    ap.add_argument("--episode", type=float, default=14.0, help="s (default 14)")
+    from swingbullet.cli import report_error
+    from swingbullet.errors import UserError
+    ap = ToolParser("anticipation", __doc__)
+    ap.add_argument("--leads", type=number(0.0, HALF_PERIOD_S, high_open=True, unit="seconds"), nargs="+",
+                    default=[0.0, 0.05, 0.1, 0.15, 0.2], metavar="S",
+                    help=f"leads tau, s, each in [0, {HALF_PERIOD_S:.2f}) (half a period); every pair is run, "
+                         f"squat lead x stand lead (default 0 0.05 0.1 0.15 0.2)")
+    ap.add_argument("--episode", type=SECONDS, default=14.0, help="episode length, s, in (0, 600] (default 14)")
     a = ap.parse_args(argv)
+    try:
+        load_params("pendulum", overrides={"sim.duration": a.episode})  # e.g. shorter than a control step
+    except UserError as exc:
+        return report_error("anticipation", UserError(f"--episode: {exc}"))
     print(f"{'squat lead s':>12s} {'stand lead s':>12s} {'changes to 90':>13s} {'at s':>6s} {'n in episode':>12s}")
     for tq, ts in itertools.product(a.leads, a.leads):
         moves, t, n = changes_to_90(tq, ts, a.episode)
-        print(f"{tq:12.3f} {ts:12.3f} {moves:13.0f} {t:6.2f} {n:12d}")
+        reached = not math.isnan(moves)  # "-": 90 deg not reached within --episode
+        print(f"{tq:12.3f} {ts:12.3f} {format(moves, '.0f') if reached else '-':>13s} "
+              f"{format(t, '.2f') if reached else '-':>6s} {n:12d}", flush=True)
     return 0
 
 

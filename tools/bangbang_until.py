@@ -10,11 +10,16 @@ the report's 15 %, and the positive work per joint, by the whole body and passed
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import SECONDS, ToolParser, number, returns_code, show  # noqa: E402
 
 
 def run(stop_deg: float, duration: float = 60.0, theta0: float = 5.0, overrides: dict[str, str] | None = None):
@@ -39,28 +44,33 @@ def run(stop_deg: float, duration: float = 60.0, theta0: float = 5.0, overrides:
         return run_episode(world, Until(world), duration)
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
     from swingbullet.cli import report_error
     from swingbullet.errors import UserError
     from swingbullet.params import parse_overrides
     from swingbullet.pump_metrics import joint_transfer, pumping_metrics
 
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--stop-deg", type=float, default=62.0, help="stop pumping once |theta| reaches this, deg")
-    ap.add_argument("--duration", type=float, default=60.0, help="episode, s (default 60)")
-    ap.add_argument("--theta0", type=float, default=5.0, help="start angle, deg (default 5)")
-    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="parameter override")
+    ap = ToolParser("bangbang_until", __doc__)
+    ap.add_argument("--stop-deg", type=number(0.0, 180.0, low_open=True, unit="degrees"), default=62.0,
+                    help="stop pumping once |theta| reaches this, deg, in (0, 180] (default 62)")
+    ap.add_argument("--duration", type=SECONDS, default=60.0, help="episode, s, in (0, 600] (default 60)")
+    ap.add_argument("--theta0", type=number(-180.0, 180.0, unit="degrees"), default=5.0,
+                    help="start angle, deg, in [-180, 180] (default 5)")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a model parameter override, e.g. sim.physics_hz=480 (repeatable; swingbullet params "
+                         "lists them)")
     args = ap.parse_args(argv)
     try:
         rec = run(args.stop_deg, args.duration, args.theta0, parse_overrides(args.param))
     except UserError as exc:
         return report_error("bangbang_until", exc)
     p, t = pumping_metrics(rec), joint_transfer(rec.work)
-    pa = p["pump_angle"]
+    pa = p["pump_angle"]  # "-": none measured (an episode without a complete half cycle, or no stand-up)
     print(f"{math.degrees(float(np.abs(rec.theta).max())):.1f} deg in {args.duration:g} s; switches per half cycle "
-          f"(median) {p['switches_per_half_cycle_median']:g}; stand-up {pa['mean_deg']:.1f} +- {pa['sd_deg']:.1f} deg "
-          f"past the bottom ({pa['count']}); {p['mean_metabolic_power_W']:.0f} W metabolic at 15 %, "
-          f"{p['mean_mechanical_power_W']:.0f} W mechanical; positive work {t['joint_positive_J']:.0f} J by the "
+          f"(median) {show(p['switches_per_half_cycle_median'], 'g')}; stand-up {show(pa['mean_deg'])} +- "
+          f"{show(pa['sd_deg'])} deg past the bottom ({pa['count']}); {show(p['mean_metabolic_power_W'], '.0f')} W "
+          f"metabolic at 15 %, {show(p['mean_mechanical_power_W'], '.0f')} W mechanical; positive work {t['joint_positive_J']:.0f} J by the "
           f"joints, {t['body_positive_J']:.0f} J by the whole body, {t['transferred_J']:.0f} J passed between joints")
     return 0
 

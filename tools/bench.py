@@ -34,11 +34,11 @@ Not imported by the package.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -46,6 +46,11 @@ from swingbullet.controllers import make_controller
 from swingbullet.episode import run_episode
 from swingbullet.params import load_params
 from swingbullet.world import SwingWorld
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import ToolParser, check_output, names, number, returns_code, whole, write_output  # noqa: E402
 
 CASES = [
     ("pendulum", {}),
@@ -229,33 +234,38 @@ def work_error(seconds: float) -> dict[str, dict]:
     return out
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
-    ap.add_argument("--repeat", type=int, default=3, help="runs per measurement; the fastest counts")
-    ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    from swingbullet.cli import report_error
+    from swingbullet.errors import UserError
+    ap = ToolParser("bench", __doc__)
+    ap.add_argument("--seconds", type=number(0.0, 3600.0, low_open=True, unit="seconds"), default=20.0,
+                    help="simulated seconds per measurement, in (0, 3600] (default 20)")
+    ap.add_argument("--repeat", type=whole(1, 1000), default=3,
+                    help="runs per measurement, at least 1; the fastest counts (default 3)")
+    ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON to FILE (checked before the "
+                    "benchmark starts; an existing file is replaced)")
     ap.add_argument("--chains", action="store_true", help="long chains instead: cost per link at the rate each needs")
     ap.add_argument("--work-error", action="store_true",
                     help="instead: the work sim.work_rule = control / hold log against the exact per-physics-step sum")
-    ap.add_argument("--rules", default="physics", metavar="RULE[,RULE]",
+    ap.add_argument("--rules", type=names(tuple(RULES)), default=("physics",), metavar="RULE[,RULE]",
                     help="sim.work_rule settings of the bullet muscles to time, each in the same run (physics, hold, "
                          "control; default physics); speed-up = each over python")
     args = ap.parse_args(argv)
-    rules = tuple(r.strip() for r in args.rules.split(",") if r.strip())
-    if not args.seconds > 0 or args.repeat < 1 or not rules or any(r not in RULES for r in rules):
-        sys.stderr.write(f"--seconds must be > 0, --repeat at least 1, --rules a comma list of {', '.join(RULES)}\n")
-        return 2
+    rules = args.rules
+    try:
+        check_output(args.json, "--json")
+    except UserError as exc:
+        return report_error("bench", exc)
     if args.work_error:
         doc = work_error(args.seconds)
         if args.json:
-            with open(args.json, "w") as fh:
-                json.dump({"seconds": args.seconds, "work_error": doc}, fh, indent=2)
+            write_output(args.json, json.dumps({"seconds": args.seconds, "work_error": doc}, indent=2))
         return 0
     if args.chains:
         doc = chains(args.seconds, args.repeat)
         if args.json:
-            with open(args.json, "w") as fh:
-                json.dump({"seconds": args.seconds, "chains": doc}, fh, indent=2)
+            write_output(args.json, json.dumps({"seconds": args.seconds, "chains": doc}, indent=2))
         return 0
     print(f"simulated s per CPU s ({args.seconds:g} s each, fastest of {args.repeat}; "
           f"10 s evaluations/s = episode / 10; speed-up = episode bullet / python)")
@@ -276,8 +286,7 @@ def main(argv: list[str] | None = None) -> int:
                       "episode_over_raw": rows[first]["episode_over_raw"],
                       "muscles": rows, "bullet_over_python_episode": gain}
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"seconds": args.seconds, "models": doc}, fh, indent=2)
+        write_output(args.json, json.dumps({"seconds": args.seconds, "models": doc}, indent=2))
     return 0
 
 

@@ -22,7 +22,6 @@ Not imported by the package.
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import sys
@@ -38,6 +37,12 @@ from swingbullet.evolution.runner import RunOptions, evolve, spec_for
 from swingbullet.params import load_params
 from swingbullet.world import SwingWorld
 
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import ToolParser, names, number, returns_code, whole  # noqa: E402
+
+MODELS = ("pendulum", "standing", "seated")  # the models with a shipped GA config (neat_configs/ga_<model>.ini)
 
 MUSCLES = {"bullet": {"sim.muscles": "bullet"}, "python": {"sim.muscles": "python"}}
 PYTHON_HUMANOID_HZ = "960"  # Hz: the rate sim.muscles = python needs for the humanoids
@@ -160,39 +165,61 @@ def seed_experiment(seeds: int, generations: int, workers: int) -> None:
           f"length changes ({minimum.half_cycles} half cycles); seed report: 17")
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--models", nargs="+", default=["pendulum", "standing", "seated"])
-    ap.add_argument("--genomes", type=int, default=8)
-    ap.add_argument("--episode", type=float, default=10.0, help="s")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--dask", action="store_true")
-    ap.add_argument("--seed-experiment", action="store_true")
+    from swingbullet.cli import report_error
+    from swingbullet.errors import UserError
+    from swingbullet.evolution.evaluate import require_dask
+    ap = ToolParser("bench_evolution", __doc__)
+    ap.add_argument("--models", nargs="+", choices=MODELS, default=list(MODELS), metavar="MODEL",
+                    help=f"models to measure, of {', '.join(MODELS)} (default all three; each with its shipped GA "
+                         f"config's network)")
+    ap.add_argument("--genomes", type=whole(1, 100000), default=8,
+                    help="random GA genomes evaluated per measurement, at least 1 (default 8)")
+    ap.add_argument("--episode", type=number(0.0, 600.0, low_open=True, unit="seconds"), default=None,
+                    help="episode length, s, in (0, 600] (default 10; --generation-time: 20)")
+    ap.add_argument("--workers", type=whole(1, 256), default=2,
+                    help="processes of the pool (and of --dask's local cluster) compared with serial, and of "
+                         "--seed-experiment's evolutions (default 2)")
+    ap.add_argument("--dask", action="store_true",
+                    help="also measure a local Dask cluster of --workers processes and its overhead per "
+                         "generation (needs the dask extra)")
+    ap.add_argument("--seed-experiment", action="store_true",
+                    help="instead: the seed's GA experiment (pendulum, eq. 71, population 200, 20 s episodes) "
+                         "over --seeds seeds for --generations generations, against the exact-map minimum")
     ap.add_argument("--per-core", action="store_true", help="evaluations/s per core, both sim.muscles settings")
     ap.add_argument("--generation-time", action="store_true", help="one seed-experiment generation, one core")
-    ap.add_argument("--population", type=int, default=200)
-    ap.add_argument("--seeds", type=int, default=9)
-    ap.add_argument("--generations", type=int, default=30)
-    ap.add_argument("--rounds", type=int, default=3, help="--per-core: alternating rounds, the fastest counts")
-    ap.add_argument("--rules", default="physics", metavar="RULE[,RULE]",
+    ap.add_argument("--population", type=whole(1, 100000), default=200,
+                    help="--generation-time: genomes in the generation (default 200)")
+    ap.add_argument("--seeds", type=whole(1, 1000), default=9,
+                    help="--seed-experiment: seeds 1..N, one evolution each (default 9)")
+    ap.add_argument("--generations", type=whole(1, 100000), default=30,
+                    help="--seed-experiment: generations of each evolution (default 30)")
+    ap.add_argument("--rounds", type=whole(1, 1000), default=3,
+                    help="--per-core: alternating rounds, the fastest counts (default 3)")
+    ap.add_argument("--rules", type=names(("physics", "hold", "control")), default=("physics",),
+                    metavar="RULE[,RULE]",
                     help="--per-core: the bullet muscles' sim.work_rule settings to time in the same run "
-                         "(physics, hold, control)")
+                         "(physics, hold, control; default physics)")
     a = ap.parse_args(argv)
-    if a.genomes < 1 or a.population < 1 or a.rounds < 1 or not a.episode > 0:
-        sys.stderr.write("--genomes, --population and --rounds must be at least 1, --episode > 0\n")
-        return 2
-    rules = tuple(r.strip() for r in a.rules.split(",") if r.strip())
-    if not rules or any(r not in ("physics", "hold", "control") for r in rules):
-        sys.stderr.write("--rules must be a comma list of physics, hold, control\n")
-        return 2
-    if a.per_core:
-        per_core(a.models, a.genomes, a.episode, a.rounds, rules)
-    elif a.generation_time:
-        generation_time(a.population, 20.0 if a.episode == 10.0 else a.episode)
-    elif a.seed_experiment:
-        seed_experiment(a.seeds, a.generations, a.workers)
-    else:
-        throughput(a.models, a.genomes, a.episode, a.workers, a.dask)
+    if a.episode is None:
+        a.episode = 20.0 if a.generation_time else 10.0
+    try:
+        if a.dask:
+            try:
+                require_dask()
+            except UserError as exc:
+                raise UserError(str(exc).replace("--cluster", "--dask", 1)) from None
+        if a.per_core:
+            per_core(a.models, a.genomes, a.episode, a.rounds, a.rules)
+        elif a.generation_time:
+            generation_time(a.population, a.episode)
+        elif a.seed_experiment:
+            seed_experiment(a.seeds, a.generations, a.workers)
+        else:
+            throughput(a.models, a.genomes, a.episode, a.workers, a.dask)
+    except UserError as exc:
+        return report_error("bench_evolution", exc)
     return 0
 
 

@@ -24,7 +24,6 @@ Not imported by the package.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import tempfile
@@ -34,6 +33,11 @@ from pathlib import Path
 from swingbullet.evolution import evaluate, runner
 from swingbullet.evolution.run_config import default_config_path, load_run_config
 from swingbullet.evolution.runner import RunOptions, evolve
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import ToolParser, number, returns_code, whole  # noqa: E402
 
 MODES = {"full": dict(early_stop=False, batch=1), "early": dict(early_stop=True, batch=1),
          "early+batch": dict(early_stop=True, batch=None)}
@@ -68,8 +72,17 @@ def population(path: Path, batch: int, repeat: int) -> int:
     from swingbullet.evolution import checkpoint as ckpt
     from swingbullet.evolution.algorithms import make_algorithm
     from swingbullet.evolution.documents import RunDocument, read_json_doc
+    from swingbullet.errors import UserError
     out = path.parent.parent
+    if not path.is_file():
+        raise UserError(f"--checkpoint {path} {'is a directory' if path.is_dir() else 'does not exist'}: give a "
+                        f"checkpoint file of a GA run, e.g. RUN/checkpoints/gen-0004.pkl")
+    if path.parent.name != "checkpoints" or not (out / "run.json").is_file():
+        raise UserError(f"--checkpoint {path} is not in a run's checkpoints/ directory (RUN/checkpoints/gen-NNNN.pkl "
+                        f"with RUN/run.json): give a checkpoint of a swingbullet evolve --algo ga run")
     run = RunDocument.from_dict(read_json_doc(out / "run.json", "run document"), str(out / "run.json"))
+    if run.algo != "ga":
+        raise UserError(f"--checkpoint {path} is a checkpoint of a {run.algo} run: give one of a GA run")
     rc = run.run_config(str(out / "run.json"))
     algo = make_algorithm(rc, runner._model_io(rc), run.seed, ckpt.load_checkpoint(path, run).algo_state)
     tasks = algo.tasks()
@@ -104,21 +117,30 @@ def population(path: Path, batch: int, repeat: int) -> int:
     return 0 if same else 1
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--generations", type=int, default=4)
-    ap.add_argument("--population", type=int, default=200)
-    ap.add_argument("--episode", type=float, default=20.0, help="s")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--batch", type=int, default=8)
-    ap.add_argument("--repeat", type=int, default=1)
-    ap.add_argument("--checkpoint", type=Path, help="a GA run's checkpoint: time its population")
+    from swingbullet.cli import report_error
+    from swingbullet.errors import UserError
+    ap = ToolParser("bench_ga_study", __doc__)
+    ap.add_argument("--generations", type=whole(1, 100000), default=4,
+                    help="generations of the timed GA run, at least 1 (default 4)")
+    ap.add_argument("--population", type=whole(2, 100000), default=200,
+                    help="genomes per generation, at least 2 (default 200)")
+    ap.add_argument("--episode", type=number(0.0, 600.0, low_open=True, unit="seconds"), default=20.0,
+                    help="episode length, s, in (0, 600] (default 20)")
+    ap.add_argument("--seed", type=whole(0), default=1, help="the GA run's seed (default 1)")
+    ap.add_argument("--batch", type=whole(1, 100000), default=8,
+                    help="genomes per worker stepped in lockstep in the early+batch mode (default 8)")
+    ap.add_argument("--repeat", type=whole(1, 1000), default=1,
+                    help="rounds of the modes, alternated; the least CPU time of each counts (default 1)")
+    ap.add_argument("--checkpoint", type=Path, metavar="RUN/checkpoints/gen-NNNN.pkl",
+                    help="instead: time the population of this checkpoint of a GA run (--batch, --repeat apply)")
     a = ap.parse_args(argv)
-    if a.generations < 1 or a.population < 2 or a.batch < 1 or a.repeat < 1 or not a.episode > 0:
-        sys.stderr.write("--generations, --batch, --repeat must be >= 1, --population >= 2, --episode > 0\n")
-        return 2
     if a.checkpoint is not None:
-        return population(a.checkpoint, a.batch, a.repeat)
+        try:
+            return population(a.checkpoint, a.batch, a.repeat)
+        except UserError as exc:
+            return report_error("bench_ga_study", exc)
     rc = load_run_config(default_config_path("ga", "pendulum")).with_overrides(
         episode_s=a.episode, generations=a.generations)
     rc = dataclasses.replace(rc, ga=dataclasses.replace(rc.ga, population_size=a.population))

@@ -25,13 +25,17 @@ range, and its mean; a policy collapsed to one side (the seed's DDPG with joint 
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
 import sys
 from pathlib import Path
 from typing import Any
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import SECONDS, ToolParser, check_output, number, returns_code, write_output  # noqa: E402
 
 COLUMNS = ("run", "algo", "model", "budget_s", "budget_to_target_s", "amplitude_deg", "t_to_target_s",
            "metabolic_per_J_gained", "switches_per_half_cycle")
@@ -116,14 +120,17 @@ def markdown(rows: list[dict[str, Any]], duration: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = ToolParser("compare_table", __doc__)
     ap.add_argument("runs", nargs="+", type=Path, help="evolution or RL run directories (or best.json / best.zip)")
-    ap.add_argument("--duration", type=float, default=60.0, help="replayed episode, s (default 60)")
-    ap.add_argument("--theta0", type=float, default=None, help="start angle of every replay, deg "
-                    "(default: each run's own)")
-    ap.add_argument("--target", type=float, default=None, help="deg (default: 30 seated, 60 standing)")
-    ap.add_argument("--csv", type=Path, help="also write the rows as CSV here")
+    ap.add_argument("--duration", type=SECONDS, default=60.0, help="replayed episode, s, in (0, 600] (default 60)")
+    ap.add_argument("--theta0", type=number(-180.0, 180.0, unit="degrees"), default=None,
+                    help="start angle of every replay, deg, in [-180, 180] (default: each run's own)")
+    ap.add_argument("--target", type=number(0.0, 180.0, low_open=True, unit="degrees"), default=None,
+                    help="target amplitude, deg, in (0, 180] (default: 30 seated, 60 standing)")
+    ap.add_argument("--csv", type=Path, help="also write the rows as CSV to this file (checked before the replays; "
+                    "an existing file is replaced)")
     ap.add_argument("--actions", action="store_true", help="also print each run's action histogram per joint")
     ap.add_argument("--sample", type=int, metavar="SEED", help="replay RL policies sampled (torch and numpy "
                     "seeded with SEED before each run) instead of their deterministic action")
@@ -133,8 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     from swingbullet.inspection.comparison import compare
     from swingbullet.inspection.source import load_genome
     try:
-        if not args.duration > 0:
-            raise UserError(f"--duration must be positive (s), got {args.duration}")
+        check_output(args.csv, "--csv")
         genomes = [load_genome(p) for p in args.runs]
         results = []
         for path, g in zip(args.runs, genomes):
@@ -161,10 +167,12 @@ def main(argv: list[str] | None = None) -> int:
         hists = [action_histogram(r["replay"].rec) for r in results]
         sys.stdout.write("\n" + actions_markdown([r["label"] for r in results], hists))
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(COLUMNS))
-            w.writeheader()
-            w.writerows(rows)
+        import io
+        text = io.StringIO(newline="")
+        w = csv.DictWriter(text, fieldnames=list(COLUMNS))
+        w.writeheader()
+        w.writerows(rows)
+        write_output(args.csv, text.getvalue())
     return 0
 
 

@@ -11,10 +11,14 @@ preset's fitness), turning-point amplitude, and the time the swing first reached
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import ToolParser, returns_code  # noqa: E402
 
 
 def run_episodes(run: Path, which: str, stochastic: bool, seed: int, episodes: int) -> list[dict[str, float]]:
@@ -46,19 +50,26 @@ def run_episodes(run: Path, which: str, stochastic: bool, seed: int, episodes: i
     return out
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = ToolParser("rl_eval", __doc__)
     ap.add_argument("run", type=Path, help="a swingbullet train --out directory")
-    ap.add_argument("--which", choices=("best", "last"), default="best")
+    ap.add_argument("--which", choices=("best", "last"), default="best",
+                    help="the policy to evaluate: best.zip (the best evaluation's) or last.zip (training's end); "
+                         "default best")
     ap.add_argument("--stochastic", action="store_true", help="sample actions instead of the policy's mode")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--episodes", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=1,
+                    help="episode k (0, 1, ...) resets the environment, and with --stochastic seeds torch and "
+                         "numpy, with S + k (default 1)")
+    ap.add_argument("--episodes", type=int, default=1, help="episodes to run, at least 1 (default 1)")
     args = ap.parse_args(argv)
     from swingbullet.cli import describe_error
     from swingbullet.errors import UserError
+    from swingbullet.rl import require
     try:
         if args.episodes < 1:
             raise UserError(f"--episodes must be at least 1, got {args.episodes}")
+        require()  # the rl extra (torch, stable-baselines3, gymnasium): one line naming it when missing
         rows = run_episodes(args.run, args.which, args.stochastic, args.seed, args.episodes)
     except (UserError, OSError, ValueError) as exc:
         message, code = describe_error(exc)

@@ -13,11 +13,16 @@ gained at 25 % muscle efficiency, the lean-back cycle phase and the energy lost 
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import SECONDS, ToolParser, number, numbers, returns_code, show  # noqa: E402
 
 
 def run(f: float, theta0_deg: float, duration: float, overrides: dict[str, str] | None = None):
@@ -52,6 +57,7 @@ def run(f: float, theta0_deg: float, duration: float, overrides: dict[str, str] 
         return run_episode(world, Timed(world), duration)
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
     from swingbullet.cli import report_error
     from swingbullet.errors import UserError
@@ -59,20 +65,20 @@ def main(argv: list[str] | None = None) -> int:
     from swingbullet.params import parse_overrides
     from swingbullet.pump_metrics import posture_switches, pumping_metrics
     from swingbullet.recording import half_cycle_peaks
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--theta0", default="10,40", help="start angles, deg, comma-separated (default 10,40)")
-    ap.add_argument("--f", default="-1,-0.8,-0.6,-0.4,-0.2,0,0.2,0.4,0.6,0.8",
-                    help="lean-back points f, comma-separated (default -1 ... 0.8)")
-    ap.add_argument("--duration", type=float, default=12.0, help="episode, s (default 12)")
-    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="parameter override")
+    ap = ToolParser("seated_lean_timing", __doc__)
+    ap.add_argument("--theta0", type=numbers(number(-180.0, 180.0, unit="degrees")), default=[10.0, 40.0],
+                    help="start angles, deg, comma-separated, each in [-180, 180] (default 10,40)")
+    ap.add_argument("--f", type=numbers(number(-1.0, 1.0, high_open=True)),
+                    default=[-1.0, -0.8, -0.6, -0.4, -0.2, 0.0, 0.2, 0.4, 0.6, 0.8],
+                    help="lean-back points f, comma-separated, each in [-1, 1) (default -1,-0.8,...,0.8)")
+    ap.add_argument("--duration", type=SECONDS, default=12.0, help="episode, s, in (0, 600] (default 12)")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a model parameter override, e.g. sim.physics_hz=1920 (repeatable; swingbullet params "
+                         "lists them)")
     args = ap.parse_args(argv)
     try:
         over = parse_overrides(args.param)
-        try:
-            starts = [float(x) for x in args.theta0.split(",")]
-            fs = [float(x) for x in args.f.split(",")]
-        except ValueError:
-            raise UserError("--theta0 and --f take comma-separated numbers") from None
+        starts, fs = args.theta0, args.f
         for th0 in starts:
             for f in fs:
                 rec = run(f, th0, args.duration, over)
@@ -85,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"theta0 {th0:4g} deg, f {f:+.1f}: amplitude {peaks[-2] if peaks.size > 1 else peaks[-1]:5.1f} "
                       f"deg, gained {m['swing_energy_gained_J']:7.1f} J, "
                       f"{'-' if epj is None else format(epj, '.1f'):>6} J/J, lean-back cycle phase "
-                      f"{np.mean(ph) if ph else float('nan'):6.1f} deg, stops {stops:.0f} J", flush=True)
+                      f"{show(float(np.mean(ph)) if ph else None):>6} deg, stops {stops:.0f} J", flush=True)
     except UserError as exc:
         return report_error("seated_lean_timing", exc)
     return 0

@@ -14,12 +14,16 @@ amplitude reaches the smaller of the two amplitudes (swingbullet.pump_metrics.ef
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import SECONDS, ToolParser, number, numbers, returns_code, show  # noqa: E402
 
 FLOOR = (math.radians(0.5), math.radians(3.0))  # rad, rad/s: least maxima of the phase inputs
 
@@ -53,30 +57,31 @@ def run(gain: float, duration: float, phi_deg: float = 270.0, overrides: dict[st
         return run_episode(world, SmoothPump(world, gain, phi_deg), duration)
 
 
+@returns_code
 def main(argv: list[str] | None = None) -> int:
     from swingbullet.cli import report_error
     from swingbullet.errors import UserError
     from swingbullet.pump_metrics import effort_to_amplitude, pumping_metrics
     from swingbullet.recording import half_cycle_peaks
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--gains", default="1.5,2,2.5,3", help="gains g, comma-separated (default 1.5,2,2.5,3)")
-    ap.add_argument("--phi", type=float, default=270.0, help="phase of the lean, deg (default 270)")
-    ap.add_argument("--duration", type=float, default=60.0, help="episode, s (default 60)")
-    ap.add_argument("--against", type=Path, help="an evolve run directory (seated) to compare with")
+    ap = ToolParser("seated_smooth_pump", __doc__)
+    ap.add_argument("--gains", type=numbers(number(0.0, 1000.0, low_open=True)), default=[1.5, 2.0, 2.5, 3.0],
+                    help="gains g, comma-separated, each in (0, 1000] (default 1.5,2,2.5,3)")
+    ap.add_argument("--phi", type=number(-360.0, 360.0, unit="degrees"), default=270.0,
+                    help="phase of the lean, deg, in [-360, 360] (default 270)")
+    ap.add_argument("--duration", type=SECONDS, default=60.0, help="episode, s, in (0, 600] (default 60)")
+    ap.add_argument("--against", type=Path, help="an evolve run directory of the seated model to compare with")
     args = ap.parse_args(argv)
     try:
-        try:
-            gains = [float(g) for g in args.gains.split(",")]
-        except ValueError:
-            raise UserError("--gains takes comma-separated numbers, e.g. 1.5,2") from None
-        if not all(math.isfinite(g) and g > 0 for g in gains):
-            raise UserError("--gains must be positive numbers")
-        if not (math.isfinite(args.duration) and 0 < args.duration <= 600):
-            raise UserError("--duration must be a number of seconds in (0, 600]")
+        gains = args.gains
         ref = ref_amp = None
         if args.against is not None:
             if not (args.against / "best.json").is_file():
                 raise UserError(f"--against {args.against} has no best.json: give an evolve run directory")
+            from swingbullet.inspection.source import load_genome
+            model = load_genome(args.against / "best.json").doc.get("model")
+            if model != "seated":
+                raise UserError(f"--against {args.against} is a {model} run: give an evolve run of the seated "
+                                f"model (this tool's rider)")
             from swingbullet.commands.pareto import evaluate_best
             ref, _ = evaluate_best(args.against, None)
             ref_amp = float(np.degrees(np.max(np.abs(half_cycle_peaks(ref.theta)))))
@@ -86,8 +91,8 @@ def main(argv: list[str] | None = None) -> int:
             m = pumping_metrics(rec, efficiency=0.25)
             stops = -float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0
             line = (f"g {g:g}: {amp:.1f} deg in {args.duration:g} s, whole episode "
-                    f"{m['effort_per_joule_gained'] or float('nan'):.1f} J/J, median "
-                    f"{m['switches_per_half_cycle_median']} switches per half cycle, stops "
+                    f"{show(m['effort_per_joule_gained'])} J/J, median "
+                    f"{show(m['switches_per_half_cycle_median'], 'g')} switches per half cycle, stops "
                     f"{100 * stops / max(rec.positive_work(), 1e-9):.1f} % of W+")
             if ref is not None:
                 common = min(amp, ref_amp)

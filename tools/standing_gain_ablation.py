@@ -15,21 +15,36 @@ default muscles, a smaller squat (less segment rotation), a chain instead of the
 
 from __future__ import annotations
 
-import argparse
 import logging
+import sys
+from pathlib import Path
 
 from swingbullet.validation.humanoid_checks import ABLATION_CASES, rigid_gain
 
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:  # tools/toolargs.py, also when a test imports this file
+    sys.path.insert(0, _HERE)
+from toolargs import ToolParser, returns_code  # noqa: E402
+
+
+@returns_code
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    from swingbullet.cli import report_error
+    from swingbullet.errors import UserError
+    ap = ToolParser("standing_gain_ablation", __doc__)
     ap.add_argument("--quick", action="store_true", help="10 s episodes instead of 20 s")
-    ap.add_argument("--only", nargs="*", default=[], help="run only the cases whose name contains one of these")
+    ap.add_argument("--only", nargs="*", default=[], metavar="TEXT",
+                    help=f"run only the cases whose name contains one of these (cases: {'; '.join(ABLATION_CASES)})")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
+    cases = {n: c for n, c in ABLATION_CASES.items() if not args.only or any(o in n for o in args.only)}
+    unmatched = [o for o in args.only if not any(o in n for n in ABLATION_CASES)]
+    if not cases or unmatched:
+        return report_error("standing_gain_ablation", UserError(
+            f"--only: no case matches {', '.join(map(repr, unmatched or args.only))} (cases: "
+            f"{'; '.join(ABLATION_CASES)})"))
     print(f"{'case':46s} {'measured':>9s} {'formula':>9s} {'gain share':>10s} {'cycles':>6s}")
-    for name, (over, lead_s) in ABLATION_CASES.items():
-        if args.only and not any(o in name for o in args.only):
-            continue
+    for name, (over, lead_s) in cases.items():
         r = rigid_gain(over, lead_s=lead_s, duration=10.0 if args.quick else 20.0)
         print(f"{name:46s} {r['measured']:9.4f} {r['reference']:9.4f} {r['gain_share']:10.3f} {r['cycles']:6d}",
               flush=True)
