@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                 pva = phase_vs_amplitude(rec, posture_switches(rec))
                 ph = [p["cycle_phase_deg"] for p in pva["points"]]
                 epj = m["effort_per_joule_gained"]
-                stops = -float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0
+                stops = 0.0 - float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0  # 0.0 -: no "-0"
                 print(f"theta0 {th0:4g} deg, f {f:+.1f}: amplitude {peaks[-2] if peaks.size > 1 else peaks[-1]:5.1f} "
                       f"deg, gained {m['swing_energy_gained_J']:7.1f} J, "
                       f"{'-' if epj is None else format(epj, '.1f'):>6} J/J, lean-back cycle phase "

@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
             rec = run(g, args.duration, args.phi)
             amp = float(np.degrees(np.max(np.abs(half_cycle_peaks(rec.theta)))))
             m = pumping_metrics(rec, efficiency=0.25)
-            stops = -float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0
+            stops = 0.0 - float(np.sum(rec.stop_work)) if rec.stop_work.size else 0.0  # 0.0 -: no "-0"
             line = (f"g {g:g}: {amp:.1f} deg in {args.duration:g} s, whole episode "
                     f"{show(m['effort_per_joule_gained'])} J/J, median "
                     f"{show(m['switches_per_half_cycle_median'], 'g')} switches per half cycle, stops "
