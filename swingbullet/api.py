@@ -12,7 +12,8 @@
 The command line is a thin layer over these: ``swingbullet simulate`` calls :func:`simulate`,
 ``replay`` :func:`replay` (with ``analyse=True``), ``evolve`` :func:`evolve`, and then writes the
 files; so a notebook gets the numbers the files hold. Errors are
-:class:`swingbullet.errors.UserError` with the same one-line messages.
+:class:`swingbullet.errors.UserError` with the same one-line messages, in the API's words where the
+command line's name an option (``resume=True``, not ``--resume``).
 """
 
 from __future__ import annotations
@@ -113,7 +114,8 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
     p = _world_params(model, config, params, duration, theta0)
     check_urdf(urdf, p)
     if controller == "keyboard" and not gui:
-        raise UserError("the keyboard controller needs the GUI window: add --gui (API: gui=True)")
+        raise UserError("the keyboard controller needs the GUI window: add --gui",
+                        api="the keyboard controller needs the GUI window: pass gui=True")
     todo = _clips(video, clips)
     if gui:
         from ._display import check_display

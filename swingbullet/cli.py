@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import UserError
+from .errors import UserError, command_line_wording
 from .helptext import clean_parser
 
 # (command, module) in the order ``--help`` lists them.
@@ -118,7 +118,8 @@ def main(argv: list[str] | None = None) -> int:
         real_stdout = sys.stdout = open(os.devnull, "w")
     sys.stdout = _NamedStdout(real_stdout)
     try:
-        code = int(args.func(args))
+        with command_line_wording():  # a shared check's error names the options, not the API's arguments
+            code = int(args.func(args))
         sys.stdout.flush()  # what is still buffered fails here (a full disk), not unreported at exit
         return code
     except BrokenPipeError:
@@ -126,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
             return 141  # 128 + SIGPIPE, the shell's code for a pipe closed by its reader
         return report_error("swingbullet", BrokenPipeError(errno.EPIPE, "Broken pipe"))
     except KeyboardInterrupt:
-        print("swingbullet: interrupted", file=sys.stderr)
+        print("swingbullet: interrupted" + _resume_hint(args), file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - the one place every failure becomes one line
         if args.debug and not isinstance(exc, UserError):
@@ -134,6 +135,18 @@ def main(argv: list[str] | None = None) -> int:
         return report_error("swingbullet", exc)
     finally:
         sys.stdout = real_stdout
+
+
+def _resume_hint(args: argparse.Namespace) -> str:
+    """After Ctrl-C: how to continue, for a command with --resume whose --out already holds something."""
+    out = getattr(args, "out", None)
+    if not hasattr(args, "resume") or out is None:
+        return ""
+    try:
+        started = Path(out).is_dir() and any(Path(out).iterdir())
+    except OSError:
+        return ""
+    return " (repeat the command with --resume to continue)" if started else ""
 
 
 class _NamedStdout:
@@ -199,7 +212,8 @@ def report_error(prog: str, exc: BaseException) -> int:
 def describe_error(exc: BaseException) -> tuple[str, int]:
     """(one-line message, exit code) for an exception that reached the command line."""
     if isinstance(exc, UserError):
-        return _one_line(exc), 2
+        with command_line_wording():
+            return _one_line(exc), 2
     if isinstance(exc, UnicodeDecodeError):
         return (f"a file is not text ({_one_line(exc)}): give a text file (INI, TOML, JSON, URDF) "
                 f"of the kind the option asks for"), 2

@@ -69,6 +69,8 @@ def load_run(path: str | Path) -> Run:
     from .inspection.source import load_genome
     from .rl.rundir import is_rl_run
     path = Path(path)
+    if not path.exists():
+        raise UserError(f"{path} not found: give a run directory of `swingbullet evolve` (the out= of sb.evolve)")
     if is_rl_run(path):
         raise UserError(f"{path} is an RL run of `swingbullet train` (no best.json / stats.csv): load_run reads "
                         f"runs of `swingbullet evolve`; replay its policy with sb.replay({str(path)!r})")
@@ -91,20 +93,22 @@ def new_run_config(config: str | Path | None = None, algo: str | None = None, mo
     model, if given with it, must match it. params: world parameter overrides; swing: swing.kind.
     population: genomes per generation (replaces the config's pop_size / population_size).
     """
-    from .evolution.run_config import default_config_path
+    from .evolution.run_config import default_config_path, resolve_config_path
     if config is not None:
-        rc = _load_config(Path(config), population)
+        config = resolve_config_path(config)  # a bare shipped name outside a checkout: the shipped copy
+        rc = _load_config(config, population)
         for name, given in (("algo", algo), ("model", model)):
             if given is not None and given != getattr(rc, name):
-                raise UserError(f"--{name} {given} does not match {config} ({name} = {getattr(rc, name)})")
+                differ = f"does not match {config} ({name} = {getattr(rc, name)})"
+                raise UserError(f"--{name} {given} {differ}", api=f"{name}={given!r} {differ}")
     else:
         rc = _load_config(default_config_path(algo or "neat", model or "pendulum", network or "feedforward"),
                           population)
     if network is not None and network != rc.network:  # the config's genome settings (feed_forward) stay
-        fix = (f"give a {network} config, e.g. {default_config_path('neat', rc.model, network)}, or drop --network"
-               if rc.algo == "neat" else "a GA network is feed-forward: drop --network")
-        raise UserError(f"--network {network} does not match {rc.path} (network = {rc.network}, with its "
-                        f"genome settings): {fix}")
+        fix = (f"give a {network} config, e.g. {default_config_path('neat', rc.model, network)}, or drop"
+               if rc.algo == "neat" else "a GA network is feed-forward: drop")
+        differ = f"does not match {rc.path} (network = {rc.network}, with its genome settings): {fix}"
+        raise UserError(f"--network {network} {differ} --network", api=f"network={network!r} {differ} network=")
     from .api import _overrides
     overrides = dict(rc.param_overrides)
     overrides.update(_overrides(params))
@@ -174,6 +178,9 @@ def evolve(out: str | Path, model: str | None = None, algo: str | None = None, c
     for name, value, least in (("generations", generations, 1), ("population", population, 2),
                                ("workers", workers, 1), ("seed", seed, None)):
         _check_whole(name, value, least)
+    if cluster:
+        from .evolution.evaluate import check_cluster_address
+        check_cluster_address(cluster)
     rc, recorded = (None, {}) if resume else new_run_config(config, algo, model, network, fitness, episode,
                                                             params, swing, population)
     if seed is None:

@@ -248,8 +248,9 @@ def test_ctrl_c_with_workers_is_one_line_and_resumable(cfg, tmp_path):
     os.killpg(p.pid, signal.SIGINT)
     rest = p.stderr.read()
     assert p.wait(timeout=120) == 130
-    assert "Traceback" not in rest and rest.strip().splitlines()[-1] == "swingbullet: interrupted", rest
-    assert [line for line in rest.splitlines() if not line.startswith("generation ")] == ["swingbullet: interrupted"]
+    said = "swingbullet: interrupted (repeat the command with --resume to continue)"
+    assert "Traceback" not in rest and rest.strip().splitlines()[-1] == said, rest
+    assert [line for line in rest.splitlines() if not line.startswith("generation ")] == [said]
     done = max(int(p.stem.split("-")[1]) for p in (out / "checkpoints").glob("gen-*.pkl"))
     r = run_cli(["evolve", "--config", str(cfg), "--workers", "1", "--generations", str(done + 1),
                  "--out", str(out), "--resume"])  # one generation past where the interrupt left it

@@ -33,7 +33,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--algo", choices=ALGOS, help="neat (topology + weights) or ga (fixed MLP); default neat, "
                    "or the algorithm of --config")
     p.add_argument("--model", choices=rider_names(), help=model_help("the rider (default pendulum, or the model of --config)"))
-    p.add_argument("--config", type=Path, help="INI file (default neat_configs/<algo>_<model>.ini)")
+    p.add_argument("--config", type=Path, help="INI file (default neat_configs/<algo>_<model>.ini; a shipped "
+                   "config's name, e.g. ga_pendulum.ini, works from any directory)")
     p.add_argument("--network", choices=NETWORKS, help="NEAT network kind (picks the _recurrent config)")
     p.add_argument("--fitness", help=f"fitness preset: {', '.join(PRESETS)}")
     p.add_argument("--generations", type=int, help="number of generations (on --resume: the new total)")

@@ -254,13 +254,14 @@ def run(args: argparse.Namespace) -> int:
     from ..cli import main as cli_main
     from ..evolution.fitness import FitnessWeights
     from ..evolution.pareto import ParetoPoint, knee_index, plot, write_csv
-    from ..evolution.run_config import load_run_config
+    from ..evolution.run_config import load_run_config, resolve_config_path
     from ..pump_metrics import pumping_metrics
     from ..recording import half_cycle_peaks
     from ..rundir import check_writable, write_json_atomic, write_with
     import numpy as np
 
     values = parse_values(args.values, args.weight)
+    args.config = resolve_config_path(args.config)  # a bare shipped name outside a checkout: the shipped copy
     rc = load_run_config(args.config)
     check_has_effect(rc, args.weight, str(args.config))
     texts = {v: config_with(rc.text, str(args.config), args.weight, v) for v in values}

@@ -39,7 +39,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGOS, help="ga or neat (default: the algorithm of --config, else ga)")
     p.add_argument("--model", choices=rider_names(), help=model_help("the rider (default pendulum, or the model of --config)"))
-    p.add_argument("--config", type=Path, help="base INI file (default neat_configs/<algo>_<model>.ini)")
+    p.add_argument("--config", type=Path, help="base INI file (default neat_configs/<algo>_<model>.ini; a shipped "
+                   "config's name, e.g. ga_pendulum.ini, works from any directory)")
     p.add_argument("--grid", action="append", default=[], metavar="SECTION.key=V1,V2",
                    help="values to cross (repeatable): every combination is a cell")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.key=VALUE",
@@ -56,7 +57,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _plan(args: argparse.Namespace):
-    from ..evolution.run_config import load_run_config
+    from ..evolution.run_config import load_run_config, resolve_config_path
     from ..sweep.grid import build
     from ..sweep.run import SweepPlan
     if args.seeds < 1:
@@ -64,7 +65,8 @@ def _plan(args: argparse.Namespace):
     if args.seeds > MAX_RUNS:
         raise UserError(f"--seeds {args.seeds} is more than a sweep's {MAX_RUNS} runs: give fewer seeds")
     check_workers(args.workers)
-    base = args.config or default_config_path(args.algo or "ga", args.model or "pendulum")
+    base = resolve_config_path(args.config) if args.config else default_config_path(args.algo or "ga",
+                                                                                     args.model or "pendulum")
     rc0 = load_run_config(base)
     for name in ("algo", "model"):
         given = getattr(args, name)
@@ -96,7 +98,8 @@ class _Cluster:
         self._cluster = None
         if not address:
             return
-        from ..evolution.evaluate import require_dask, start_local_cluster
+        from ..evolution.evaluate import check_cluster_address, require_dask, start_local_cluster
+        check_cluster_address(address)  # `bogus` is not an address, Dask or not
         require_dask()
         self._cluster = start_local_cluster(address)
         if self._cluster is not None:

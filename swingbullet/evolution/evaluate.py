@@ -20,6 +20,7 @@ import logging
 import math
 import multiprocessing
 import os
+import re
 import signal
 from typing import Any, Callable, Iterable
 
@@ -203,19 +204,44 @@ def require_dask() -> None:
                         "(or pip install distributed)")
 
 
+_SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # Dask's address schemes (distributed.comm)
+_HOST_PORT = re.compile(r"(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):\d{1,5}")  # host:port, [ipv6]:port
+
+
+def check_cluster_address(address: str) -> int | None:
+    """Refuse, before Dask is looked for, a ``--cluster`` that is neither ``local:K`` nor a scheduler address
+    (``tcp://host:port``, another Dask scheme, or ``host:port``); returns K of ``local:K``, else None."""
+    def refuse(what: str) -> UserError:
+        return UserError(f"--cluster {address!r}{what}", api=f"cluster={address!r}{what}")
+    if address.startswith("local:"):
+        try:
+            n = int(address.split(":", 1)[1])
+            if n < 1:
+                raise ValueError
+        except ValueError:
+            raise refuse(": local:K needs a positive number of workers K") from None
+        return check_workers(n, "--cluster local:K with K =")
+    example = "e.g. tcp://127.0.0.1:8786, as `dask scheduler` prints it"
+    scheme, sep, rest = address.partition("://")
+    if sep:
+        if scheme.lower() not in _SCHEMES:
+            raise refuse(f" is not a Dask scheduler address: its address scheme {scheme!r} is not one of "
+                         f"{', '.join(_SCHEMES)} ({example}), or give local:K")
+        if rest.strip() and not any(c.isspace() for c in rest):
+            return None
+    elif _HOST_PORT.fullmatch(address):
+        return None
+    raise refuse(f" is not a Dask scheduler address: give tcp://HOST:PORT ({example}) or local:K for K local "
+                 f"workers")
+
+
 def start_local_cluster(address: str):
     """For ``--cluster local:K``, a local Dask cluster of K single-threaded worker processes; else None."""
-    if not address.startswith("local:"):
+    n = check_cluster_address(address)
+    if n is None:
         return None
     require_dask()
     from distributed import LocalCluster
-    try:
-        n = int(address.split(":", 1)[1])
-        if n < 1:
-            raise ValueError
-    except ValueError:
-        raise UserError(f"--cluster {address!r}: local:K needs a positive number of workers K") from None
-    check_workers(n, "--cluster local:K with K =")
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                         silence_logs=logging.ERROR)
 
@@ -231,6 +257,7 @@ class DaskEvaluator(Evaluator):
 
     def __init__(self, spec: EvalSpec, address: str) -> None:
         super().__init__(spec)
+        check_cluster_address(address)
         require_dask()
         from distributed import Client
         self._cluster = start_local_cluster(address)

@@ -17,6 +17,7 @@ Unknown sections and keys are refused with a UserError naming the file.
 from __future__ import annotations
 
 import configparser
+import logging
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,7 @@ ALGOS = ("neat", "ga")
 MAX_CONFIG_BYTES = 1 << 20  # an evolution config is a few KiB
 MAX_EPISODE_S = 3600.0  # s: one genome's episode
 MAX_GENERATIONS = 1_000_000
+log = logging.getLogger(__name__)
 _RUN_KEYS = ("model", "fitness", "episode", "theta0_deg", "generations", "network", "params")
 
 
@@ -97,6 +99,20 @@ def _validate(rc: RunConfig) -> None:
         raise UserError(f"{rc.path}: network must be one of {', '.join(NETWORKS)}, got {rc.network!r}")
 
 
+def resolve_config_path(path: str | Path) -> Path:
+    """``path`` itself when it exists; else, for a bare shipped name (``ga_pendulum.ini``) or the source
+    checkout's ``neat_configs/ga_pendulum.ini`` given outside a checkout, the shipped copy (the run records
+    its full path)."""
+    path = Path(path)
+    if path.exists() or path.is_absolute() or path.parent not in (Path("."), Path("neat_configs")):
+        return path
+    shipped = config_dir() / path.name
+    if not shipped.is_file():
+        return path
+    log.debug("config %s: not in %s, using the shipped %s", path, Path.cwd(), shipped)  # run.json names it
+    return shipped
+
+
 def check_config_file(path: Path) -> None:
     """Refuse a config path that is missing, a directory, not a regular file (/dev/null) or empty; one line each."""
     from ..input_files import check_input_file
@@ -106,7 +122,7 @@ def check_config_file(path: Path) -> None:
 
 def load_run_config(path: str | Path) -> RunConfig:
     """Parse and validate one config file; raises UserError with one clear line."""
-    path = Path(path)
+    path = resolve_config_path(path)
     check_config_file(path)
     if path.stat().st_size > MAX_CONFIG_BYTES:
         raise UserError(f"config file {path} is larger than {MAX_CONFIG_BYTES >> 10} KiB: not an evolution config")
@@ -183,5 +199,5 @@ def _representation(parser: configparser.ConfigParser, where: str) -> Representa
         raise UserError(f"{where}: {str(exc).replace('[GA]', '[Representation]')}") from None
 
 
-__all__ = ["ALGOS", "RunConfig", "config_dir", "default_config_path", "load_run_config",
+__all__ = ["ALGOS", "RunConfig", "config_dir", "default_config_path", "load_run_config", "resolve_config_path",
            "parse_run_config"]

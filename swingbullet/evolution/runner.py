@@ -45,6 +45,9 @@ log = logging.getLogger(__name__)
 RUN_FILES = ("run.json", "stats.csv", "best.json", "best.pkl", "checkpoints")
 
 
+_RESTART_HINT = "start a new run with another --out"
+
+
 @dataclass
 class RunOptions:
     out: Path
@@ -54,7 +57,7 @@ class RunOptions:
     resume: bool = False
     command: list[str] = field(default_factory=list)
     overrides: dict[str, Any] = field(default_factory=dict)  # command-line overrides of the config (run.json)
-    restart_hint: str = "start a new run with another --out"  # the advice when a resumed run's checkpoints are lost
+    restart_hint: str = _RESTART_HINT  # the advice when a resumed run's checkpoints are lost
 
 
 @dataclass
@@ -98,7 +101,9 @@ def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
     path = Path(out) / "run.json"
     if not path.is_file():
         _refuse_headless(Path(out))
-        raise UserError(f"--resume: {out} holds no run to resume (no run.json); drop --resume to start one")
+        raise UserError(f"--resume: {out} holds no run to resume (no run.json); drop --resume to start one",
+                        api=f"resume=True: {str(out)!r} holds no run to resume (no run.json); drop resume=True to "
+                            f"start one")
     from ..rl.rundir import is_rl_run
     if is_rl_run(Path(out)):
         raise UserError(f"--resume: {out} is a reinforcement-learning run: continue it with "
@@ -108,15 +113,18 @@ def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
         return doc, doc.run_config(str(path))
     except UserError as exc:  # truncated, edited, or of another version: say what to do
         raise UserError(f"{exc}: the run cannot be resumed; restore its run.json, or choose a new --out "
-                        f"(or remove {out})") from None
+                        f"(or remove {out})", api=f"{exc}: the run cannot be resumed; restore its run.json, or "
+                        f"choose another out= (or remove {out})") from None
 
 
 def _refuse_headless(out: Path) -> None:
     """UserError if ``out`` holds a run's files but no run.json: neither --resume nor a new run can use it."""
     present = [f for f in RUN_FILES if f != "run.json" and (out / f).exists()]
     if present:
-        raise UserError(f"--out {out} holds {', '.join(present)} but no run.json: the run cannot be resumed and a new "
-                        f"run would mix with its files; choose a new --out (or remove {out})")
+        why = (f"holds {', '.join(present)} but no run.json: the run cannot be resumed and a new run would mix "
+               f"with its files; choose")
+        raise UserError(f"--out {out} {why} a new --out (or remove {out})",
+                        api=f"out={str(out)!r} {why} another out= (or remove {out})")
 
 
 def _present(out: Path) -> list[str]:
@@ -131,8 +139,10 @@ def _check_new(out: Path) -> None:
         _refuse_headless(out)
     present = _present(out)
     if present:
-        raise UserError(f"--out {out} already holds a run ({', '.join(present)}): add --resume to continue it, "
-                        f"or choose another directory")
+        held = f"already holds a run ({', '.join(present)})"
+        raise UserError(f"--out {out} {held}: add --resume to continue it, or choose another directory",
+                        api=f"out={str(out)!r} {held}: pass resume=True to continue it, or choose another "
+                            f"directory")
 
 
 def spec_for(rc: RunConfig, mlp: dict | None) -> EvalSpec:
@@ -155,12 +165,16 @@ class _Start:
             self.seed = self.run.seed
             self.cp = ckpt.latest_checkpoint(out, self.run)
             if self.cp is None and self.run.checkpoints:
-                raise UserError(f"--resume: {out}/run.json records checkpoints ({', '.join(sorted(self.run.checkpoints))}) "
-                                f"that are not in checkpoints/: restore them, or {opts.restart_hint}")
+                lost = (f"{out}/run.json records checkpoints ({', '.join(sorted(self.run.checkpoints))}) that are "
+                        f"not in checkpoints/: restore them, or")
+                raise UserError(f"--resume: {lost} {opts.restart_hint}",
+                                api=f"resume=True: {lost} start a new run with another out="
+                                if opts.restart_hint == _RESTART_HINT else None)
             if self.cp is not None and rc.generations < self.cp.generation:
-                raise UserError(f"--generations {rc.generations} is below the {self.cp.generation} generations {out} "
-                                f"has already run: give a total of at least {self.cp.generation}, or start a new run "
-                                f"with another --out")
+                done = (f"{rc.generations} is below the {self.cp.generation} generations {out} has already "
+                        f"run: give a total of at least {self.cp.generation}, or start a new run")
+                raise UserError(f"--generations {done} with another --out",
+                                api=f"generations={done} with another out=")
         else:
             if rc is None:
                 raise UserError("no run configuration given")

@@ -176,6 +176,38 @@ def _tally(items: Any) -> dict[str, int]:
     return dict(sorted(out.items()))
 
 
+def _width(header: str, cells: list[str], least: int) -> int:
+    """A column's width: its longest cell or header, at least ``least`` characters."""
+    return max([least, len(header)] + [len(c) for c in cells])
+
+
+def _node_rows(nodes: list[dict[str, Any]]) -> list[str]:
+    """The node table, its text columns as wide as their longest entry."""
+    wn = _width("name", [n["name"] for n in nodes], 12)
+    wa = _width("activation", [n["activation"] for n in nodes], 10)
+    wg = _width("agg", [n["aggregation"] for n in nodes], 6)
+    rows = [f"{'key':>5}  {'kind':<6}  {'name':<{wn}}  {'activation':<{wa}}  {'agg':<{wg}}  {'bias':>9}  "
+            f"{'response':>8}  used"]
+    for n in nodes:
+        rows.append(f"{n['key']:>5}  {n['kind']:<6}  {n['name']:<{wn}}  {n['activation']:<{wa}}  "
+                    f"{n['aggregation']:<{wg}}  {n['bias']:>9.4f}  {n['response']:>8.4f}  {'yes' if n['used'] else 'no'}")
+    return rows
+
+
+def _connection_rows(nodes: list[dict[str, Any]], connections: list[dict[str, Any]]) -> list[str]:
+    """The connection table: from and to as ``name (key)``, as wide as the longest."""
+    names = {n["key"]: n["name"] for n in nodes}
+    ends = [(f"{names.get(cn['src'], '?')} ({cn['src']})", f"{names.get(cn['dst'], '?')} ({cn['dst']})")
+            for cn in connections]
+    ws = _width("from", [s for s, _ in ends], 16)
+    wd = _width("to", [d for _, d in ends], 16)
+    rows = [f"{'from':<{ws}}  {'to':<{wd}}  {'weight':>9}  enabled  used"]
+    for (src, dst), cn in zip(ends, connections):
+        rows.append(f"{src:<{ws}}  {dst:<{wd}}  {cn['weight']:>9.4f}  {'yes' if cn['enabled'] else 'no ':<7}  "
+                    f"{'yes' if cn['used'] else 'no'}")
+    return rows
+
+
 def format_table(info: dict[str, Any]) -> str:
     """``describe`` output as the text ``inspect`` prints."""
     c = info["counts"]
@@ -208,19 +240,9 @@ def format_table(info: dict[str, Any]) -> str:
         f"connections {c['connections']}: {c['enabled']} enabled, {c['disabled']} disabled, "
         f"{c['unused_connections']} enabled but unused",
         "activations " + ", ".join(f"{k} x{v}" for k, v in info["activations"].items()),
-        "",
-        f"{'key':>5}  {'kind':<6}  {'name':<12}  {'activation':<10}  {'agg':<6}  {'bias':>9}  {'response':>8}  used",
     ]
-    for n in info["nodes"]:
-        lines.append(f"{n['key']:>5}  {n['kind']:<6}  {n['name']:<12}  {n['activation']:<10}  {n['aggregation']:<6}"
-                     f"  {n['bias']:>9.4f}  {n['response']:>8.4f}  {'yes' if n['used'] else 'no'}")
-    names = {n["key"]: n["name"] for n in info["nodes"]}
-    lines += ["", f"{'from':<16}  {'to':<16}  {'weight':>9}  enabled  used"]
-    for cn in info["connections"]:
-        src = f"{names.get(cn['src'], '?')} ({cn['src']})"
-        dst = f"{names.get(cn['dst'], '?')} ({cn['dst']})"
-        lines.append(f"{src:<16}  {dst:<16}  {cn['weight']:>9.4f}  {'yes' if cn['enabled'] else 'no ':<7}  "
-                     f"{'yes' if cn['used'] else 'no'}")
+    lines += [""] + _node_rows(info["nodes"])
+    lines += [""] + _connection_rows(info["nodes"], info["connections"])
     if info["pruned"]:
         lines.append(f"(pruned: {c['unused_hidden']} unused hidden nodes, disabled and unused connections not shown)")
     return "\n".join(lines) + "\n"

@@ -61,11 +61,17 @@ class Genome:
         return p if p.is_file() else None
 
 
+_FIX = "give a best.json, a run directory or (with --trust-pickle) a checkpoint"
+_API_TRUST = "swingbullet.inspection.source.load_genome(path, trust_pickle=True)"  # the API's way to a pickle
+_API_FIX = f"give a best.json or a run directory (a checkpoint: {_API_TRUST})"
+
+
 def _pickle_refused(path: Path) -> UserError:
     beside = path.parent / "best.json"
     hint = f"use {beside} instead" if beside.is_file() else "use the run's best.json instead"
-    return UserError(f"{path} is a pickle, and loading a pickle runs code from it: pass --trust-pickle if you "
-                     f"trust where it came from, or {hint}")
+    what = f"{path} is a pickle, and loading a pickle runs code from it:"
+    return UserError(f"{what} pass --trust-pickle if you trust where it came from, or {hint}",
+                     api=f"{what} load it with {_API_TRUST} if you trust where it came from, or {hint}")
 
 
 def _is_pickle(path: Path) -> bool:
@@ -82,13 +88,14 @@ def check_input_file(path: Path, limit: int = MAX_DOC_BYTES) -> None:
     """Refuse, before reading it, a PATH that is not a regular file (a device, FIFO, socket) or is larger
     than ``limit`` bytes (best.json: :data:`~swingbullet.evolution.documents.MAX_DOC_BYTES`; a
     checkpoint or best.pkl: ``MAX_CHECKPOINT_BYTES``); UserError with one line."""
-    fix = "give a best.json, a run directory or (with --trust-pickle) a checkpoint"
     if not path.is_file():
-        raise UserError(f"{path} is not a regular file (a device, pipe or socket): {fix}")
+        what = f"{path} is not a regular file (a device, pipe or socket)"
+        raise UserError(f"{what}: {_FIX}", api=f"{what}: {_API_FIX}")
     size = path.stat().st_size
     if size > limit:
-        raise UserError(f"{path} is {size / 2**20:.0f} MiB, larger than any genome file (limit "
-                        f"{limit >> 20} MiB; a best.json is a few KiB): {fix}")
+        what = (f"{path} is {size / 2**20:.0f} MiB, larger than any genome file (limit {limit >> 20} MiB; a "
+                f"best.json is a few KiB)")
+        raise UserError(f"{what}: {_FIX}", api=f"{what}: {_API_FIX}")
 
 
 def check_document(doc: dict[str, Any], path: Path) -> None:
@@ -227,17 +234,17 @@ def load_genome(path: str | Path, trust_pickle: bool = False) -> Genome:
         if cps and trust_pickle:
             return _from_pickle(cps[-1])
         extra = " (it has checkpoints: add --trust-pickle to read the newest)" if cps else ""
+        api_extra = f" (it has checkpoints: {_API_TRUST} reads the newest)" if cps else ""
         sweep = path if (path / "sweep.json").is_file() else path.parent if path.name == "runs" and (
             path.parent / "sweep.json").is_file() else None
         if sweep is not None:
             cells = sorted(d.name for d in (sweep / "runs").iterdir() if d.is_dir()) if (sweep / "runs").is_dir() else []
             example = f"{sweep / 'runs' / (cells[0] if cells else '<cell>') / 'seed-1'}"
-            extra = f" (it is a sweep: give one of its runs, {sweep / 'runs'}/<cell>/seed-N, e.g. {example})"
-        raise UserError(f"{path} is a directory without best.json: give a run directory of "
-                        f"`swingbullet evolve`{extra}")
+            extra = api_extra = f" (it is a sweep: give one of its runs, {sweep / 'runs'}/<cell>/seed-N, e.g. {example})"
+        what = f"{path} is a directory without best.json: give a run directory of `swingbullet evolve`"
+        raise UserError(what + extra, api=what + api_extra)
     if not path.exists():
-        raise UserError(f"{path} not found: give a best.json, a run directory or (with --trust-pickle) a "
-                        f"checkpoint")
+        raise UserError(f"{path} not found: {_FIX}", api=f"{path} not found: {_API_FIX}")
     check_input_file(path, MAX_CHECKPOINT_BYTES)  # before the first byte is read: /dev/zero, a FIFO
     if _is_pickle(path):
         if not trust_pickle:
