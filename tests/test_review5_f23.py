@@ -182,3 +182,30 @@ def test_cluster_address_checked_before_dask(command, tmp_path, monkeypatch, cap
     one_line_failure(capsys, [command, *extra, "--cluster", "tcp://127.0.0.1:8786", "--out", str(out)],
                      match="swingbullet[dask]")  # a real address: then Dask is needed
     assert not out.exists()
+
+
+# the sweep.png part of F23 left over: an all-zero sweep got a -0.04..0.04 axis
+def test_sweep_plot_of_an_all_zero_sweep_has_a_readable_axis(tmp_path, monkeypatch):
+    import argparse
+    import warnings
+    from matplotlib.figure import Figure
+    from swingbullet.commands.sweep import _plan
+    from swingbullet.sweep.summary import plot
+    figs = []
+    monkeypatch.setattr(Figure, "savefig", lambda self, *a, **k: figs.append(self))
+    args = argparse.Namespace(seeds=2, seed_start=1, workers=1, config=None, algo="ga", model="pendulum",
+                              grid=["GA.crossover_method=average,uniform"], set=[], generations=2, out=tmp_path)
+    plan = _plan(args)
+    rows = [{"cell": c.name, "seed": s, "generation": g, "best_so_far": 0.0}
+            for c, _, _ in plan.cells for s in (1, 2) for g in (0, 1)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plot(plan, rows, tmp_path / "sweep.png")
+    (ax,) = figs[0].axes
+    assert ax.get_ylim() == (-0.05, 1.0) and ax.get_xlim() == (-0.5, 1.5)  # generations 0 and 1
+    assert [t.get_text() for t in ax.texts] == ["every run's best fitness so far is 0"]
+    figs.clear()
+    rows[-1]["best_so_far"] = 12.5  # any fitness: matplotlib's own limits, no note
+    plot(plan, rows, tmp_path / "sweep.png")
+    (ax,) = figs[0].axes
+    assert ax.get_ylim()[1] > 12 and len(ax.texts) == 0

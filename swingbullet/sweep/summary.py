@@ -180,6 +180,7 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(10.5, 5))
     n_cells = len(plan.cells)
     last = _final(rows, plan.generations)
+    shown: list[float] = []  # every plotted mean and error bar
     for i, (c, _, _) in enumerate(plan.cells):
         done = {s for (name, s) in last if name == c.name}  # finished runs only, once there are any
         by_gen: dict[int, list[float]] = {}
@@ -196,8 +197,18 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
         dodge = 0.25 * (i - (n_cells - 1) / 2) / max(n_cells, 1)  # generations apart, so equal cells stay visible
         ax.errorbar(np.array(g) + dodge, m, yerr=se, capsize=2, marker="o", ms=3,
                     label=f"{c.label} (n={n_seeds}{'' if done else ', unfinished'})")
+        shown += [float(v) for v in np.abs(m) + se]
+    if shown and max(shown) == 0.0:  # matplotlib would span -0.04..0.04 around the zeros
+        ax.set_ylim(-0.05, 1.0)
+        ax.text(0.5, 0.5, "every run's best fitness so far is 0", transform=ax.transAxes, ha="center",
+                va="center", fontsize=9, color="#555555")
     from matplotlib.ticker import MaxNLocator
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    gens = max(plan.generations, 1)
+    ax.set_xlim(-0.5, gens - 0.5)  # the budget's generations 0..G-1 (one generation: not -0.04..0.04)
+    if gens <= 12:
+        ax.set_xticks(range(gens))  # MaxNLocator(integer=True) gives fractions on so short an axis
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (0 = the random start, as stats.csv counts)")
     preset = plan.cells[0][2].fitness if plan.cells else ""
     ax.set_ylabel(f"best fitness so far, {preset} (mean over seeds, error bars sd/sqrt(n))")
