@@ -25,7 +25,7 @@ class ParetoPoint:
     max_amplitude_deg: float  # largest half-cycle amplitude in the evaluation episode, deg
     effort_per_joule: float  # metabolic J per J of swing energy gained (inf if nothing was gained)
     metabolic_J: float
-    gained_J: float
+    gained_J: float  # total mechanical energy (swing and rider) at the episode's last instant minus its first, J
     mean_metabolic_power_W: float
     switches_per_half_cycle_median: float
     pump_angle_mean_deg: float
