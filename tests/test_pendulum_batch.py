@@ -11,7 +11,7 @@ import pytest
 from swingbullet.errors import SimulationBlowup
 from swingbullet.evolution import pendulum_batch
 from swingbullet.evolution.context import _Context
-from swingbullet.evolution.evaluate import Evaluator, PoolEvaluator, job_size
+from swingbullet.evolution.evaluate import Evaluator, PoolEvaluator, chunks, job_size
 from swingbullet.evolution.ga import GeneticAlgorithm
 from swingbullet.evolution.network import MLPSpec
 from swingbullet.evolution.run_config import default_config_path, load_run_config
@@ -171,6 +171,23 @@ def test_evaluators_agree_with_the_old_lockstep():
         with ev:
             got = ev.evaluate(tasks)
         assert all(_same(got[k], ref[k]) for k in ref)
+
+
+def test_jobs_deal_the_generation_round_robin_and_any_split_scores_the_same():
+    """Jobs mix the generation (elites, children, newcomers) instead of cutting it in order, and every
+    split into jobs gives each genome the same result, bit for bit."""
+    tasks = list(range(10))
+    assert chunks(tasks, 4) == [[0, 3, 6, 9], [1, 4, 7], [2, 5, 8]]
+    assert chunks(tasks, 10) == [tasks] and chunks(tasks, 1) == [[k] for k in tasks] and chunks([], 3) == []
+    assert sorted(k for c in chunks(list(range(200)), 50) for k in c) == list(range(200))
+    rc, mlp, spec = _spec(episode=4.0)
+    genomes = _genomes(mlp, 9, seed=5) + [pumper(mlp)]
+    ctx = _Context(spec)
+    ref = dict(enumerate(ctx.evaluate_batch(genomes)))
+    for size in (3, 4, 7):
+        for job in chunks(list(range(len(genomes))), size):
+            assert all(_same(r, ref[k]) for k, r in zip(job, ctx.evaluate_batch([genomes[k] for k in job])))
+    ctx.close()
 
 
 def test_job_sizes():

@@ -87,9 +87,17 @@ def job_size(spec: EvalSpec, n_tasks: int, workers: int) -> int:
 
 
 def chunks(tasks: list[Task], size: int) -> list[list[Task]]:
-    """``tasks`` in consecutive chunks of at most ``size``."""
+    """``tasks`` dealt round-robin into ``ceil(n / size)`` jobs of at most ``size`` (job j: tasks j, j + J, ...).
+
+    A GA generation is ordered elites, children, newcomers; random newcomers mostly end early
+    (.shortcut), children and elites run their whole episode. Consecutive chunks put all newcomers into
+    the last job, so with a few jobs per worker one worker idled while the other ran two slow jobs (the
+    GA study's sweep kept 1.64 of 2 cores busy). Dealt round-robin, every job gets the same mix.
+    Each genome's result is its own (``tests/test_pendulum_batch.py``), so the split changes no number.
+    """
     size = max(1, int(size))
-    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+    jobs = -(-len(tasks) // size)
+    return [tasks[j::jobs] for j in range(jobs)]
 
 
 class Evaluator:
