@@ -46,6 +46,7 @@ class BulletMuscles:
         self._cap_l = self._cap.tolist()
         self._target = self.tlo.tolist()
         self._direct = [0.0] * n
+        self._drives_torque = any(not pd and not lp for pd, lp in zip(layout.pd_joint, layout.limp))
         self.last_damping_work = np.zeros(n)  # J per joint: 0, the servo has no separate damping part
 
     @property
@@ -62,15 +63,18 @@ class BulletMuscles:
     def last_rates(self) -> list[float]:
         return [s[1] for s in self._m.states]
 
-    def set_action(self, action: np.ndarray) -> None:
-        """Turn an action into servo targets (target mode) or torque commands (torque mode).
+    def set_action(self, action: np.ndarray | list[float]) -> None:
+        """Turn an action (in [-1, 1] per joint) into servo targets, rad (m), or torque commands, N m (N).
 
-        Plain floats (a few joints): the same arithmetic as numpy's, several times faster here.
+        Plain floats (a few joints): the same arithmetic as numpy's, several times faster here; a list
+        (the shared client's ``acts.tolist()`` rows, :mod:`.evolution.pendulum_batch`) is used as it is.
         """
         a = [-1.0 if x < -1.0 else (1.0 if x > 1.0 else x) for x in
-             (action.tolist() if isinstance(action, np.ndarray) else [float(x) for x in action])]
+             (action if type(action) is list else
+              action.tolist() if isinstance(action, np.ndarray) else [float(x) for x in action])]
         self._target = [lo + (x + 1.0) * 0.5 * sp for x, lo, sp in zip(a, self._lo, self._span)]
-        self._direct = [x * c for x, c in zip(a, self._cap_l)]  # torque-mode command, N m (N)
+        if self._drives_torque:  # (only the torque joints' commands are read)
+            self._direct = [x * c for x, c in zip(a, self._cap_l)]  # torque-mode command, N m (N)
 
     def hold(self, action: np.ndarray) -> None:
         """After a reset: aim at ``action`` with the reference already there, friction re-sent."""

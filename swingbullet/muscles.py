@@ -1,27 +1,22 @@
 """Implicit muscles: the joint servos run inside PyBullet, Python runs once per control step.
 
-``sim.muscles = bullet`` (default). Each actuated joint is a PyBullet
-POSITION_CONTROL motor, which Bullet solves as a velocity constraint with a
-force cap at every physics step (btMultiBodyJointMotor): it asks for the joint
-rate
+``sim.muscles = bullet`` (default). Each actuated joint is a PyBullet POSITION_CONTROL motor, which Bullet
+solves as a velocity constraint with a force cap at every physics step (btMultiBodyJointMotor): it asks for
+the joint rate
 
     v* = v_ref + (q_ref - q) / tau          (first-order servo, time constant tau s)
 
-and gets it with whatever torque |T| <= T_max that takes, computed implicitly
-with the whole body's inertia. So the muscle is stable at any physics step
-below tau (``MAX_STEP_OVER_TAU``), approaches its target exponentially
-(slowing before it instead of slamming into it), holds a posture without
-the ringing of a stiff explicit PD, and saturates at its torque cap. q_ref
-moves toward the commanded target at no more than the muscle's speed (the
-same rate limit as ``sim.muscles = python``); targets sit inside the joint
-range. The control step's physics steps run inside one ``stepSimulation``
-(``numSubSteps``): measured bit-identical to calling it once per physics step
-when the substeps are a power of two (240, 480, 960 Hz at 60 Hz control; at 300 Hz, 5 substeps, the
-two agree to rounding, 1e-14 rad over 3 s, since cap / 5 x control step and cap x physics step round
-differently), except that Bullet caps the motor impulse at force x control step, so the cap
-sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last
-physics step's impulse / control step, i.e. the torque / substeps (both
-corrected here).
+and gets it with whatever torque |T| <= T_max that takes, computed implicitly with the whole body's inertia.
+So the muscle is stable at any physics step below tau (``MAX_STEP_OVER_TAU``), approaches its target
+exponentially (slowing before it instead of slamming into it), holds a posture without the ringing of a stiff
+explicit PD, and saturates at its torque cap. q_ref moves toward the commanded target at no more than the
+muscle's speed (the same rate limit as ``sim.muscles = python``); targets sit inside the joint range. The
+control step's physics steps run inside one ``stepSimulation`` (``numSubSteps``): measured bit-identical to
+calling it once per physics step when the substeps are a power of two (240, 480, 960 Hz at 60 Hz control; at
+300 Hz, 5 substeps, the two agree to rounding, 1e-14 rad over 3 s, since cap / 5 x control step and cap x
+physics step round differently), except that Bullet caps the motor impulse at force x control step, so the cap
+sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last physics step's impulse / control
+step, i.e. the torque / substeps (both corrected here).
 
 Work: ``sim.work_rule`` (:mod:`.work_rules`): ``physics`` sums it per physics step (exact),
 ``hold`` too except in control steps in which every muscle holds still (one ``stepSimulation``
@@ -62,6 +57,7 @@ import numpy as np
 
 from ._bullet import BulletClient, pb
 from .errors import UserError
+from .servo_profile import trapezoid
 from .work_rules import HOLD_DRIFT_SHARE, HOLD_RATE, HOLD_TORQUE_SHARE, WorkRuleSteps, is_power_of_two
 
 if TYPE_CHECKING:
@@ -138,13 +134,14 @@ class ImplicitMuscles(WorkRuleSteps):
         ecc = [1.0] * n if eccentric is None or len(eccentric) == 0 else [float(e) for e in eccentric]
         self._servo_ecc = [ecc[k] - 1.0 for k in self._servo_k]  # extra share of the cap when braking
         self._any_ecc = any(e != 0.0 for e in self._servo_ecc)
+        self._plain = bool(self._servo) and len(self._servo) == n and not self._any_ecc  # no index lists to send
         self._servo_tau = [float(tau[k]) for k in self._servo_k]
         self._ones = [1.0] * len(self._servo_k)
         self.ref = [0.0] * n
         self.ref_rate = [0.0] * n
         self.states = None  # joint states of ``read`` after the last step
         # The hot loop calls pybullet directly (BulletClient.__getattr__ builds a partial per call: ~1 us each).
-        cid = client._client
+        self._cid = cid = client._client
         self._step_sim = partial(pb.stepSimulation, physicsClientId=cid)
         self._get_states = partial(pb.getJointStates, body, self._read, physicsClientId=cid)
         # Between a control step's physics steps only the joints whose work is summed are read (the read
@@ -201,7 +198,11 @@ class ImplicitMuscles(WorkRuleSteps):
         self.states = self._get_states()
 
     def _send(self, pos: list[float], vel: list[float], direct: list[float]) -> None:
-        if self._servo:
+        if self._plain:  # every joint a symmetric-cap servo (the pendulum): no index lists, no partial (~0.7 us)
+            pb.setJointMotorControlArray(self._body, self._servo, pb.POSITION_CONTROL, targetPositions=pos,
+                                         targetVelocities=vel, forces=self._servo_cap, positionGains=self._servo_gain,
+                                         velocityGains=self._ones, physicsClientId=self._cid)
+        elif self._servo:
             k = self._servo_k
             if self._any_ecc and self.states is not None:
                 self._set_pos(targetPositions=[pos[i] for i in k], targetVelocities=[vel[i] for i in k],
@@ -230,33 +231,32 @@ class ImplicitMuscles(WorkRuleSteps):
         return out
 
     def _advance_reference(self, target: list[float]) -> list[float]:
-        """The reference's move over this control step toward ``target``: a trapezoidal speed profile.
-
-        Speed at most ``speed``, changing by at most ``accel`` x control step, and never faster than
-        the speed from which it can still stop at the target braking at ``accel`` (discrete: from
-        speed v it travels v^2 / (2 accel) + v T / 2 while braking), so the reference slows down before
-        the target and stops there. Plain floats: several times faster than numpy for 1-5 joints.
-        """
+        """The reference's move over this control step toward ``target`` (:func:`trapezoid` per joint), the hand
+        loop's leaders on one straight line in joint space (their speed and acceleration scaled by their share)."""
         T = self._T
         out = [0.0] * self._n
         share = self._sync_shares(target) if self._leaders else None
         for k in range(self._n):
-            e = target[k] - self.ref[k]
-            v0 = self.ref_rate[k]
             a, vmax = self._amax[k], self._vmax[k]
-            if share is not None and k in share:  # hand loop: the leaders on one straight line in joint space
+            if share is not None and k in share:
                 vmax *= share[k]
                 a *= share[k] if share[k] > 0.0 else 1.0
-            vs = min(vmax, a * (math.sqrt(0.25 * T * T + 2.0 * abs(e) / a) - 0.5 * T))
-            vs = vs if e >= 0 else -vs
-            dv = a * T
-            v1 = v0 + dv if vs > v0 + dv else (v0 - dv if vs < v0 - dv else vs)
-            dr = 0.5 * (v0 + v1) * T
-            if abs(dr) >= abs(e):  # reaches or passes the target in this step: end there, at rest
-                dr, v1 = e, 0.0
-            out[k] = dr
-            self.ref_rate[k] = v1
+            out[k], self.ref_rate[k] = trapezoid(target[k] - self.ref[k], self.ref_rate[k], a, vmax, T)
         return out
+
+    def _reference_step(self, target: list[float]) -> tuple[list[float], list[float]]:
+        """Without a hand loop: the reference moved toward ``target`` (:func:`trapezoid`); returns the servo's
+        mid-step positions and rates, rad (m) and rad/s (m/s), as :meth:`send` sends them."""
+        T, ref, rate, amax, vmax = self._T, self.ref, self.ref_rate, self._amax, self._vmax
+        pos, vel, new = [], [], []
+        for k in range(self._n):
+            r = ref[k]
+            dr, rate[k] = trapezoid(target[k] - r, rate[k], amax[k], vmax[k], T)
+            pos.append(r + 0.5 * dr)
+            vel.append(dr / T)
+            new.append(r + dr)
+        self.ref = new
+        return pos, vel
 
     def _sync_shares(self, target: list[float]) -> dict[int, float]:
         """Leaders (hand loop): each one's speed share, its remaining distance over the largest one's (0-1)."""
@@ -289,18 +289,16 @@ class ImplicitMuscles(WorkRuleSteps):
     def send(self, target: list[float], direct: list[float], hold: bool = False) -> bool:
         """The first half of :meth:`step`: the reference advanced and the motors sent, no physics step.
         ``hold``: True (motors sent for one numSubSteps call) when every servo holds (:meth:`_holding`)."""
-        n, T = self._n, self._T
-        dr = self._advance_reference(target)
-        ref = self.ref
         # the servo follows the reference's mid-step position at its rate (no lag, no lead on average)
-        if self._coupling is not None:
-            dr, pos = self._follow_step(dr)
+        if self._coupling is None:
+            pos, vel = self._reference_step(target)
         else:
-            pos = [ref[k] + 0.5 * dr[k] for k in range(n)]
-        vel = [d / T for d in dr]
+            ref, T = self.ref, self._T
+            dr, pos = self._follow_step(self._advance_reference(target))
+            vel = [d / T for d in dr]
+            self.ref = [r + d for r, d in zip(ref, dr)]
         held = hold and self._holding(pos, vel)
         self._send(pos, vel, direct)  # (the impulse cap is force x the engine's step when the motor is sent)
-        self.ref = [ref[k] + dr[k] for k in range(n)]
         return held
 
     def _holding(self, pos: list[float], vel: list[float]) -> bool:
@@ -316,7 +314,7 @@ class ImplicitMuscles(WorkRuleSteps):
 
     def read_states(self) -> None:
         """After the caller stepped the client ``substeps`` times (a shared client's lockstep): the states."""
-        self.states = self._get_states()
+        self.states = pb.getJointStates(self._body, self._read, physicsClientId=self._cid)  # (no partial: ~0.3 us)
 
     @property
     def lockstep_ready(self) -> bool:

@@ -286,13 +286,16 @@ class SwingWorld:
         self._muscles.set_action(action)
         self._muscles.send()
 
-    def finish_step(self) -> None:
-        """The second half: joint states read, time advanced; SimulationBlowup on non-finite rates."""
-        self._muscles.read_states()
+    def finish_step(self) -> list[float]:
+        """The second half: joint states read, time advanced; returns the observation (:meth:`observation`'s
+        numbers as a list of floats). SimulationBlowup on non-finite rates."""
+        m = self._muscles
+        m.read_states()
         self._step_count += self.substeps
-        for v in self._muscles.last_rates:
-            if not abs(v) < _STATE_LIMIT:
+        for s in m.states:
+            if not abs(s[1]) < _STATE_LIMIT:
                 raise SimulationBlowup(f"joint rates not finite at t = {self.time:.3f} s")
+        return self._observed()
 
     @property
     def lockstep_ready(self) -> bool:
@@ -360,13 +363,16 @@ class SwingWorld:
         return theta, theta_dot
 
     def observation(self) -> np.ndarray:
-        """(theta, theta_dot, q..., qd...) as in ``observation_names``."""
+        """(theta, theta_dot, q..., qd...) as in ``observation_names``: rad, rad/s, rad (m), rad/s (m/s)."""
+        return np.array(self._observed())
+
+    def _observed(self) -> list[float]:
         th, thd = self.swing_angle()
         if self._implicit:
             states = self._muscles.states[:len(self._jidx)]
         else:
             states = self._client.getJointStates(self.body, self._jidx)
-        return np.array([th, thd] + [s[0] for s in states] + [s[1] for s in states])
+        return [th, thd] + [s[0] for s in states] + [s[1] for s in states]
 
     def link_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """COM positions (n,3) m, COM velocities (n,3) m/s, angular velocities (n,3) rad/s, orientations (n,4)."""

@@ -149,9 +149,10 @@ def test_a_blowup_in_one_slot_costs_only_that_genome(monkeypatch):
 
     def finish_step():
         calls["n"] += 1
-        real()
+        o = real()
         if calls["n"] == 50:
             raise SimulationBlowup("joint rates not finite (test)")
+        return o
     monkeypatch.setattr(victim, "finish_step", finish_step)
     res = ctx.evaluate_batch(genomes)
     assert res[1].status.startswith("blowup") and math.isnan(res[1].fitness)

@@ -4,7 +4,7 @@
                                     [--workers 2] [--dask]
     python tools/bench_evolution.py --seed-experiment [--seeds 9] [--generations 30]
     python tools/bench_evolution.py --per-core [--models ...] [--genomes 8] [--episode 10] [--rules physics,hold]
-    python tools/bench_evolution.py --generation-time [--population 200] [--episode 20]
+    python tools/bench_evolution.py --generation-time [--population 200] [--episode 20] [--settings bullet]
 
 Evaluates the same random GA genomes (the seed's MLP) serially, on a process
 pool and (with --dask) on a local Dask cluster, and prints evaluations/s and
@@ -126,21 +126,27 @@ def per_core(models, n, episode, rounds: int = 3, rules: tuple[str, ...] = ("phy
               + " ".join(f"{rates[k] / rates['python']:18.2f}" for k, _ in names[:-1]), flush=True)
 
 
-def generation_time(population: int, episode: float) -> None:
-    """The seed experiment's generation, one core: the default muscles, the Python PD at 240 Hz and at 960 Hz
-    (issue 9's reference for the pendulum GA generation), and the default's speed-up over the last."""
+WARM_UP = 16  # genomes evaluated before --generation-time's timing: two jobs of 8 build the 8-slot shared client
+GENERATION_SETTINGS = {"bullet": ("bullet", MUSCLES["bullet"]), "python": ("python", MUSCLES["python"]),
+                       "python960": ("python at 960 Hz", {**MUSCLES["python"], "sim.physics_hz": PYTHON_HUMANOID_HZ})}
+
+
+def generation_time(population: int, episode: float, settings: tuple[str, ...] = tuple(GENERATION_SETTINGS)) -> None:
+    """The seed experiment's generation, one core: the default muscles (``bullet``: its genomes several to one
+    client, :mod:`swingbullet.evolution.pendulum_batch`), the Python PD at 240 Hz and at 960 Hz (issue 9's
+    reference for the pendulum GA generation), and the default's speed-up over the last; ``settings``: which."""
     cpu = {}
-    for label, over in (("bullet", MUSCLES["bullet"]), ("python", MUSCLES["python"]),
-                        ("python at 960 Hz", {**MUSCLES["python"], "sim.physics_hz": PYTHON_HUMANOID_HZ})):
+    for label, over in (GENERATION_SETTINGS[k] for k in settings):
         spec, tasks = _tasks("pendulum", population, episode, over)
         with Evaluator(spec) as ev:
-            ev.evaluate(tasks[:2])
+            ev.evaluate(tasks[:WARM_UP])  # worlds built (bullet: the shared client's slots, as a run has them)
             t0 = time.process_time()
             ev.evaluate(tasks)
             cpu[label] = time.process_time() - t0
         print(f"sim.muscles = {label}: one generation of {population} x {episode:g} s pendulum episodes: "
               f"{cpu[label]:.2f} s CPU on one core (seed GA: 2.1-2.7 s)", flush=True)
-    print(f"bullet over python at 960 Hz: {cpu['python at 960 Hz'] / cpu['bullet']:.2f}x", flush=True)
+    if "bullet" in cpu and "python at 960 Hz" in cpu:
+        print(f"bullet over python at 960 Hz: {cpu['python at 960 Hz'] / cpu['bullet']:.2f}x", flush=True)
 
 
 def seed_experiment(seeds: int, generations: int, workers: int) -> None:
@@ -189,6 +195,10 @@ def main(argv: list[str] | None = None) -> int:
                          "over --seeds seeds for --generations generations, against the exact-map minimum")
     ap.add_argument("--per-core", action="store_true", help="evaluations/s per core, both sim.muscles settings")
     ap.add_argument("--generation-time", action="store_true", help="one seed-experiment generation, one core")
+    ap.add_argument("--settings", type=names(tuple(GENERATION_SETTINGS)), default=tuple(GENERATION_SETTINGS),
+                    metavar="SETTING[,SETTING]",
+                    help="--generation-time: which to time, of bullet (the default muscles), python (the PD at "
+                         "240 Hz), python960 (at 960 Hz); default all three")
     ap.add_argument("--population", type=whole(1, 100000), default=200,
                     help="--generation-time: genomes in the generation (default 200)")
     ap.add_argument("--seeds", type=whole(1, 1000), default=9,
@@ -213,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
         if a.per_core:
             per_core(a.models, a.genomes, a.episode, a.rounds, a.rules)
         elif a.generation_time:
-            generation_time(a.population, a.episode)
+            generation_time(a.population, a.episode, a.settings)
         elif a.seed_experiment:
             seed_experiment(a.seeds, a.generations, a.workers)
         else:

@@ -84,7 +84,9 @@ class BatchController:
         self._n = len(outputs["names"])
         self._decoding = outputs.get("decoding", "continuous")
         if self._decoding != "continuous":
-            high, low = (np.asarray(p, dtype=float) for p in outputs["postures"]["actions"])
+            # the postures clipped to the action range once, so every action :meth:`act` returns is in [-1, 1]
+            high, low = (np.minimum(np.maximum(np.asarray(p, dtype=float), -1.0), 1.0)
+                         for p in outputs["postures"]["actions"])
             self._high, self._low = high, low
         self.reset()
 
@@ -125,11 +127,11 @@ class BatchController:
         return f * self._scale
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        """(K, n_actions) actions for the observations ``obs`` (K, n_obs)."""
+        """(K, n_actions) actions in [-1, 1] for the observations ``obs`` (K, n_obs); NaN outputs count as 0."""
         y = self._nets.forward(self._features(obs))
-        y = np.where(np.isnan(y), 0.0, y)
-        if self._decoding == "binary_sign":
+        if self._decoding == "binary_sign":  # (NaN > 0 is False, as 0 > 0)
             return np.where((y[:, 0] > 0.0)[:, None], self._high, self._low)
+        y = np.where(np.isnan(y), 0.0, y)
         if self._decoding == "binary_argmax":
             return np.where((y[:, 0] >= y[:, 1])[:, None], self._high, self._low)
         return np.minimum(np.maximum(y[:, :self._n], -1.0), 1.0)

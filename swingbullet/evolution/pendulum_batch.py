@@ -76,28 +76,32 @@ def run_slots(shared: SharedClient, controller: BatchController, set_genome: Cal
     ``set_genome(slot, g)`` makes ``controller``'s row ``slot`` genome ``g``'s network;
     ``watchers[g]`` (or None) may end genome g's episode early (:class:`.shortcut.IdleStop`, as in
     :func:`.batch.run_lockstep`). Returns the recordings in genome order.
+
+    Per control step the actions are one array operation for all slots (``controller.act``); per slot
+    only the servo command (:meth:`SwingWorld.send_action`), the states read with the observation
+    (:meth:`SwingWorld.finish_step`) and the watcher remain, on Python floats (the recorded rows are
+    lists until the episode ends).
     """
     worlds = shared.worlds
     c = shared.client._client
     w0 = worlds[0]
     n = check_episode_size(w0, duration)
-    nj = len(w0.joint_names)
-    nobs = 2 + 2 * nj
     sub, dt = w0.substeps, w0.dt
     step_sim = pb.stepSimulation
     kk = len(worlds)
-    ob = np.zeros((kk, n + 1, nobs))  # per slot: its episode's rows so far
-    action = np.zeros((kk, n + 1, nj))
-    obs = np.zeros((kk, nobs))
+    send = [w.send_action for w in worlds]
+    finish_step = [w.finish_step for w in worlds]
+    obs = [[0.0] * (2 + 2 * len(w0.joint_names)) for _ in range(kk)]  # each slot's latest observation
+    ob: list[list[list[float]]] = [[] for _ in range(kk)]  # per slot: its episode's observations so far
+    action: list[list[list[float]]] = [[] for _ in range(kk)]  # and its actions
     job = [-1] * kk
-    step = [0] * kk
     watch: list[Any] = [None] * kk
     out: list[Recording | None] = [None] * n_genomes
     queue = list(range(n_genomes))[::-1]
     controller.reset()
 
-    def finish(i: int, status: str, last: int) -> None:
-        out[job[i]] = _recording(w0, n, last, status, ob[i, :last + 1], action[i, :last + 1])
+    def finish(i: int, status: str) -> None:
+        out[job[i]] = _recording(w0, n, status, ob[i], action[i])
         job[i] = -1
 
     while True:
@@ -105,66 +109,67 @@ def run_slots(shared: SharedClient, controller: BatchController, set_genome: Cal
         for i in range(kk):
             if job[i] < 0 and queue:
                 g = queue.pop()
-                job[i], step[i], watch[i] = g, 0, watchers[g]
+                job[i], watch[i] = g, watchers[g]
                 if watch[i] is not None:
                     watch[i].reset()
                 worlds[i].reset(shared.theta0)
                 set_genome(i, g)
-                obs[i] = worlds[i].observation()
+                obs[i] = worlds[i].observation().tolist()
+                ob[i], action[i] = [obs[i]], []
                 fresh.append(i)
         if fresh:
             controller.reset_rows(fresh)
-        live = [i for i in range(kk) if job[i] >= 0]
+        stepping, live = [], False
+        for i in range(kk):
+            if job[i] >= 0:
+                live = True
+                if len(ob[i]) > n:  # its n control steps done
+                    finish(i, "ok")
+                else:
+                    stepping.append(i)
         if not live:
             break
-        ob[live, [step[i] for i in live]] = obs[live]
-        stepping = []
-        for i in live:
-            if step[i] == n:
-                finish(i, "ok", n)
-            else:
-                stepping.append(i)
         if not stepping:
             continue
-        acts = np.minimum(np.maximum(controller.act(obs), -1.0), 1.0)
+        acts = controller.act(np.array(obs)).tolist()  # in [-1, 1] (BatchController.act)
         moved = []
         for i in stepping:
-            w = watch[i]
+            a, w = acts[i], watch[i]
             if w is not None:
-                if w.done(obs[i], acts[i]):
-                    finish(i, f"stopped: {w.reason} at t = {step[i] * sub * dt:.2f} s", step[i])
+                if w.done(obs[i], a):
+                    finish(i, f"stopped: {w.reason} at t = {(len(ob[i]) - 1) * sub * dt:.2f} s")
                     continue
                 if w.exhausted:
                     watch[i] = None
-            worlds[i].send_action(acts[i])
+            send[i](a)
+            action[i].append(a)
             moved.append(i)
         if not moved:
             continue
-        action[moved, [step[i] for i in moved]] = acts[moved]
         for _ in range(sub):
             step_sim(physicsClientId=c)
         for i in moved:
-            world = worlds[i]
             try:
-                world.finish_step()
+                obs[i] = o = finish_step[i]()
             except SimulationBlowup as exc:
                 log.warning("simulation stopped early: %s", exc)
-                finish(i, f"blowup: {exc}", step[i])
+                finish(i, f"blowup: {exc}")
                 continue
-            obs[i] = world.observation()
-            step[i] += 1
+            ob[i].append(o)
     return out  # type: ignore[return-value]
 
 
-def _recording(world: Any, n: int, last: int, status: str, ob: np.ndarray, action: np.ndarray) -> Recording:
-    """One genome's Recording as :func:`.batch.run_lockstep` builds it (``ob``, ``action``: its rows
-    0..last), with work and torque columns NaN. The row of a step not taken (an early end) has action 0."""
+def _recording(world: Any, n: int, status: str, ob: list[list[float]], action: list[list[float]]) -> Recording:
+    """One genome's Recording as :func:`.batch.run_lockstep` builds it from its rows (observations 0..last,
+    actions 0..last - 1, and on a blow-up the one of step last), with work and torque columns NaN. The
+    row of a step not taken (the end, an early end) has action 0."""
     nj = len(world.joint_names)
-    m = last + 1
+    m = len(ob)
+    last = m - 1
     t = (np.arange(m) * world.substeps) * world.dt  # SwingWorld.time: step count x physics step
-    act = action.copy()
-    if status != "ok":
-        act[last] = 0.0 if status.startswith("stopped") else act[last]
+    act = np.zeros((m, nj))
+    if action:
+        act[:len(action)] = action
     nan1, nanj = np.full(m, np.nan), np.full((m, nj), np.nan)
-    return build_recording(world, m - 1, last, "ok" if status == "ok" else status, t, ob.copy(), nan1, nan1.copy(),
+    return build_recording(world, m - 1, last, "ok" if status == "ok" else status, t, np.array(ob), nan1, nan1.copy(),
                            nanj, nanj.copy(), nanj.copy(), nanj.copy(), nan1.copy(), act, np.zeros(0), nanj.copy())

@@ -190,7 +190,7 @@ class IdleStop:
         self._inner = inner
         self._net = net
         self._decoding = decoding
-        self._high = np.asarray(high, dtype=float)
+        self._high = np.asarray(high, dtype=float).tolist()
         self._scale = np.asarray(scale, dtype=float)
         self.memoryless = False
         self.reset()
@@ -201,7 +201,7 @@ class IdleStop:
         self._theta: list[float] = []
         self._rate: list[float] = []
         self._length: list[float] = []
-        self._first: np.ndarray | None = None
+        self._first: Sequence[float] | None = None
         self._changed = False
         self._max = 0.0
         self._side = 0
@@ -232,7 +232,7 @@ class IdleStop:
             return False
         if self._first is None:
             self._first = a
-        elif not np.array_equal(a, self._first):
+        elif not _equal(a, self._first):
             self._changed = True
             return False
         side = 1 if theta > 0.0 else (-1 if theta < 0.0 else 0)
@@ -241,7 +241,7 @@ class IdleStop:
                 self._crossings.append(k)
                 if len(self._crossings) >= 2 and self._tries < MAX_TRIES:
                     d = self._decision()
-                    if d is not None and d == bool(np.array_equal(a, self._high)):
+                    if d is not None and d == _equal(a, self._high):
                         self.reason = f"{STOP_PREFIX}: no length change so far and none possible, at step {k}"
                         return True
             self._side = side
@@ -281,6 +281,16 @@ class IdleStop:
         lo = np.vstack([np.column_stack([np.full(n, r), lo2, np.full(n, m)]) for r in (-1.0, 1.0)]) * self._scale
         hi = np.vstack([np.column_stack([np.full(n, r), hi2, np.full(n, top)]) for r in (-1.0, 1.0)]) * self._scale
         return decision_fixed(self._net, self._decoding, lo, hi)
+
+
+def _equal(a: Sequence[float], b: Sequence[float]) -> bool:
+    """``np.array_equal`` of two actions (1-D, ndarray or list; NaN equals nothing), without numpy's ~3 us."""
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b):
+        if not x == y:
+            return False
+    return True
 
 
 def stopped_idle(status: str) -> bool:

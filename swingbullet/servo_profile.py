@@ -1,0 +1,28 @@
+"""The servo reference's speed profile (``sim.muscles = bullet``, :mod:`.muscles`): a trapezoid per joint.
+
+Plain floats, one joint at a time: the one implementation both :class:`.muscles.ImplicitMuscles` paths
+(with and without the standing rider's hand loop) call at every control step.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def trapezoid(e: float, v0: float, a: float, vmax: float, T: float) -> tuple[float, float]:
+    """A servo reference's move (rad or m) over one control step ``T`` s toward a target ``e`` away, and its
+    rate at the step's end, from rate ``v0``: a trapezoidal speed profile.
+
+    Speed at most ``vmax``, changing by at most ``a`` x T, and never faster than the speed from which it can
+    still stop at the target braking at ``a`` (discrete: from speed v it travels v^2 / (2 a) + v T / 2 while
+    braking), so the reference slows down before the target and stops there. Plain floats: several times
+    faster than numpy for 1-5 joints.
+    """
+    vs = min(vmax, a * (math.sqrt(0.25 * T * T + 2.0 * abs(e) / a) - 0.5 * T))
+    vs = vs if e >= 0 else -vs
+    dv = a * T
+    v1 = v0 + dv if vs > v0 + dv else (v0 - dv if vs < v0 - dv else vs)
+    dr = 0.5 * (v0 + v1) * T
+    if abs(dr) >= abs(e):  # reaches or passes the target in this step: end there, at rest
+        return e, 0.0
+    return dr, v1
