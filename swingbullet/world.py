@@ -1,12 +1,14 @@
 """The physics layer: one PyBullet simulation of one swing model.
 
-Only this module touches PyBullet indices and tuples; everything else asks it by name (``swing_angle()``,
-``joint_names``). One ``pybullet_utils.bullet_client.BulletClient`` per world, so worlds can live side by
-side in one process. Measured PyBullet 3.2.7 traps are handled here: inertia from the URDF, default motors
-and link damping off, links looked up by name (:mod:`.bullet_body`), split impulse off so joint limits hold
-under torque control, a chain too fast for the physics step refused (:mod:`.chain_modes`). The muscles:
-PyBullet's servos (``sim.muscles = bullet``, :mod:`.bullet_muscles`, with planar kinematics for the swing
-angle, :mod:`.kinematics`) or a PD law with commanded torques logged by us (``python``, :mod:`.pd_muscles`).
+Only this module and the physics-layer helpers it names touch PyBullet indices and tuples; everything else
+asks the world by name (``swing_angle()``, ``joint_names``). One ``pybullet_utils.bullet_client.BulletClient``
+per world, so worlds can live side by side in one process. Measured PyBullet 3.2.7 traps are handled here:
+inertia from the URDF, default motors and link damping off, links looked up by name (:mod:`.bullet_body`),
+split impulse off so joint limits hold under torque control, a chain too fast for the physics step refused
+(:mod:`.chain_modes`). Which joints are actuated, their ranges and the order the muscles read joint states
+in: :mod:`.joint_table`. The muscles: PyBullet's servos (``sim.muscles = bullet``, :mod:`.bullet_muscles`,
+with planar kinematics for the swing angle, :mod:`.kinematics`) or a PD law with commanded torques logged
+by us (``python``, :mod:`.pd_muscles`).
 Everything that differs between swing models comes from the world's rider (:mod:`.riders`).
 """
 
@@ -14,7 +16,6 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +26,10 @@ from .constants import G
 from .bullet_muscles import BulletMuscles
 from .chain_modes import check_chain, check_upright
 from .errors import SimulationBlowup
+from .joint_table import JointInfo, build_joint_table, joint_range
 from .kinematics import PlanarKinematics
 from .params import Params
-from .pd_muscles import MuscleLayout, PDMuscles
+from .pd_muscles import PDMuscles
 from .riders import Rider, get_rider
 from .urdf_builder import ModelGeometry
 from .urdf_cache import urdf_file
@@ -36,18 +38,6 @@ log = logging.getLogger(__name__)
 
 _GRIP_BREAK = 0.05  # m, a hand further than this from its grip point means the loop came apart
 _STATE_LIMIT = 1e4  # rad/s or m/s: a joint rate beyond this is a blow-up
-
-
-@dataclass(frozen=True)
-class JointInfo:
-    """One actuated body joint as the controller sees it."""
-    name: str
-    lower: float  # rad (or m for the pendulum length)
-    upper: float
-    max_effort: float  # N m (or N)
-    unit: str  # "rad" or "m"
-    torque_only: bool  # driven by torque even in target mode (the flywheel)
-    limited: bool = True  # the URDF has stops (False: continuous; lower / upper are the configured range)
 
 
 class SwingWorld:
@@ -107,49 +97,17 @@ class SwingWorld:
 
     # ------------------------------------------------------------------ set-up
     def _setup_joints(self) -> None:
+        """The joint table (:mod:`.joint_table`), the muscles that drive it, the observation and action names."""
         p = self.params
         rider = self.rider
-        caps = rider.joint_caps(p)
-        torque_only = rider.torque_only(p)
-        self.joints: list[JointInfo] = []
-        for name in [n for n in self.geometry.body_joints if n in caps]:
-            lo, hi = self.joint_range(name)
-            file_lo, file_hi, prismatic = self._body.joint_limits(name)
-            self.joints.append(JointInfo(name, lo, hi, caps[name], "m" if prismatic else "rad", name in torque_only,
-                                         file_lo <= file_hi))
-        self.joint_names = tuple(j.name for j in self.joints)
-        self._jidx = [self._joint_index[n] for n in self.joint_names]
-        lo_a = np.array([j.lower for j in self.joints])
-        hi_a = np.array([j.upper for j in self.joints])
-        gains = rider.gains(p, self.joint_names)
-        # PD targets span the joint range (the pendulum's length targets reach past its stops).
-        over = np.array(gains.overdrive, dtype=float)
-        self._torque_mask = np.array([p.sim.control_mode == "torque" or j.torque_only for j in self.joints])
+        self._implicit = implicit = p.sim.muscles == "bullet"
+        table = build_joint_table(p, rider, self.geometry, self._body, self.dt, implicit)
+        self.joints: list[JointInfo] = table.joints
+        self.joint_names = table.names
+        self._jidx, self._pivot, self._read, self._pivot_pos = table.jidx, table.pivot, table.read, table.pivot_pos
+        self._torque_mask = table.torque_mask
         self._any_torque = bool(self._torque_mask.any())
-        # Ragdoll (the report's ragdollEnabled): the rider's limp muscles off.
-        limp = [bool(p.sim.ragdoll) and lp for lp in gains.limp]
-        self._pivot = self._joint_index["pivot"]
-        fr = rider.friction(p)
-        # Dry friction: a velocity motor with target 0 and the friction torque as its cap.
-        fric_joints = [(self._pivot, fr.pivot_coulomb)] if fr.pivot_coulomb > 0 else []
-        if fr.joint > 0:
-            fric_joints += [(self._joint_index[n], fr.joint) for n in self.geometry.body_joints]
-        # Joints whose state the hot loop reads: actuated, then the pivot, then friction joints.
-        read = list(dict.fromkeys(self._jidx + [self._pivot] + [j for j, _ in fric_joints]))
-        implicit = p.sim.muscles == "bullet"
-        if implicit:  # the servo reads every movable joint (for the planar kinematics)
-            read = list(dict.fromkeys(read + self._body.movable_joints()))
-        pos = {j: k for k, j in enumerate(read)}
-        self._read = read
-        self._pivot_pos = pos[self._pivot]
-        layout = MuscleLayout(
-            jidx=self._jidx, read=read, pivot=self._pivot, pivot_pos=pos[self._pivot], fric=fric_joints,
-            fric_pos=[pos[j] for j, _ in fric_joints], viscous=fr.pivot_viscous, kp=[float(x) for x in gains.kp],
-            kd=[float(x) for x in gains.kd], cap=[j.max_effort for j in self.joints],
-            ref_step=[s * self.dt for s in gains.max_speed],
-            pd_joint=[not (bool(t) or lp) for t, lp in zip(self._torque_mask, limp)], limp=limp,
-            tlo=lo_a - over, thi=hi_a + over)
-        self._implicit = implicit
+        lo_a, hi_a, layout = table.lower, table.upper, table.muscles
         if implicit:
             servo = rider.servo(p, self.joint_names)
             margin = np.array(servo.margin)
@@ -198,8 +156,7 @@ class SwingWorld:
 
     def joint_range(self, name: str) -> tuple[float, float]:
         """(lower, upper) of a body joint: its URDF limits, or the rider's configured range, rad (m)."""
-        lo, hi, _ = self._body.joint_limits(name)
-        return (lo, hi) if lo <= hi else self.rider.configured_range(self.params, name)
+        return joint_range(self._body, self.rider, self.params, name)
 
     def action_for(self, q: dict[str, float]) -> np.ndarray:
         """The target-mode action that asks for joint positions ``q`` (missing joints: mid-range)."""
