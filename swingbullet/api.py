@@ -63,7 +63,8 @@ def _clips(video: str | Path | None, clips: Sequence[Any] | None) -> list:
     out = list(clips or [])
     if video is not None:
         path, fps = check_video_path(video)
-        check_writable(path.parent if str(path.parent) else Path("."), "video")  # as the command line, up front
+        # as the command line, up front (named video='DIR/x.gif' in the API's words)
+        check_writable(path.parent if str(path.parent) else Path("."), "--video", api="video", value=path)
         out.append(Clip(path, fps))
     return out
 
@@ -118,8 +119,8 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
                         api="the keyboard controller needs the GUI window: pass gui=True")
     todo = _clips(video, clips)
     if gui:
-        from ._display import check_display
-        check_display()
+        from ._display import API_NO_DISPLAY_FIX, check_display
+        check_display(api_what="gui=True", api_fix=API_NO_DISPLAY_FIX)
     title = f"{p.model} / {controller}"
     with SwingWorld(p, gui=gui, urdf_path=urdf) as world:
         ctrl = make_controller(controller, world, gui=gui)
@@ -159,8 +160,8 @@ def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: f
     check_urdf(urdf, p)
     todo = _clips(video, clips)
     if gui:
-        from ._display import check_display
-        check_display()
+        from ._display import API_NO_DISPLAY_FIX, check_display
+        check_display(api_what="gui=True", api_fix=API_NO_DISPLAY_FIX)
     with SwingWorld(p, gui=gui, urdf_path=urdf) as world:
         rp.check_fits(genome, world)
         ctrl = rp.controller_for(genome, world)

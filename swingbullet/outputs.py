@@ -34,12 +34,16 @@ RESULT_FILES = {"simulate": EPISODE_FILES, "replay": EPISODE_FILES + REPLAY_FILE
 RUN_MARKERS = ("run.json", "stats.csv", "checkpoints", "learning.csv", "sweep.csv", "pareto.csv", "report.md")
 
 
-def refuse_foreign(out: str | Path, markers: tuple[str, ...], what: str, flag: str = "--out") -> None:
-    """UserError if ``out`` holds any of ``markers`` (files of ``what``): one command's files never mix into another's."""
+def refuse_foreign(out: str | Path, markers: tuple[str, ...], what: str, flag: str = "--out",
+                   api: str | None = None) -> None:
+    """UserError if ``out`` holds any of ``markers`` (files of ``what``): one command's files never mix into another's.
+
+    ``api``: the Python API's keyword argument that gave ``out`` (``out``), for its wording (``out='DIR'``)."""
     present = [f for f in markers if (Path(out) / f).exists()]
     if present:
-        raise UserError(f"{flag} {out} holds {what} ({', '.join(present[:3])}): this command's files would mix "
-                        f"into it; give another directory")
+        said = (f" holds {what} ({', '.join(present[:3])}): this command's files would mix into it; give another "
+                f"directory")
+        raise UserError(f"{flag} {out}{said}", api=None if api is None else f"{api}={str(out)!r}{said}")
 
 
 def foreign_results(files: tuple[str, ...]) -> tuple[str, ...]:

@@ -145,59 +145,87 @@ RESULTS_DIR_MARKERS = ("run.json", "summary.json", "stats.csv", "learning.csv", 
                        "report.md", "compare.csv")
 
 
-def check_not_system_dir(path: str | Path, flag: str = "--out") -> None:
-    """Refuse (UserError) a directory of the operating system (``/``, ``/usr``, ``/etc`` ...) as an output place."""
+def _api_name(path: Path, api: str | None, value: str | Path | None) -> str | None:
+    """How the Python API names ``path`` in a message: ``out='DIR'`` (``api``: its keyword argument), or
+    ``video='DIR/x.gif': DIR`` when ``path`` is the directory of ``value``, the file given; None without ``api``."""
+    if api is None:
+        return None
+    return f"{api}={str(value)!r}: {path}" if value is not None else f"{api}={str(path)!r}"
+
+
+def _refusal(cli: str, name: str | None, rest: str, api_rest: str | None = None) -> UserError:
+    """UserError ``cli + rest``; in the Python API's words ``name + api_rest`` (or ``+ rest``) when it has a name."""
+    return UserError(cli + rest, api=None if name is None else name + (rest if api_rest is None else api_rest))
+
+
+def check_not_system_dir(path: str | Path, flag: str = "--out", api: str | None = None,
+                         value: str | Path | None = None) -> None:
+    """Refuse (UserError) a directory of the operating system (``/``, ``/usr``, ``/etc`` ...) as an output place.
+
+    ``api``, ``value``: the Python API's keyword argument and value that gave ``path`` (see :func:`check_writable`)."""
     try:
         real = Path(path).resolve()
     except (OSError, RuntimeError):
         return
     if real in SYSTEM_DIRS:
-        raise UserError(f"{flag} {path} is a system directory ({real}): give a directory of your own, "
-                        f"e.g. {flag} results/")
+        mine = f"results/{Path(value).name}" if value is not None else "results/"
+        said = f" is a system directory ({real}): give a directory of your own, e.g. "
+        raise _refusal(f"{flag} {path}", _api_name(Path(path), api, value), f"{said}{flag} results/",
+                       f"{said}{api}={mine!r}")
 
 
-def check_inside_checkpoints(path: str | Path, flag: str = "--out") -> None:
-    """Refuse (UserError) ``path`` inside an evolve run's ``checkpoints/`` directory (resume reads every file there)."""
+def check_inside_checkpoints(path: str | Path, flag: str = "--out", api: str | None = None,
+                             value: str | Path | None = None) -> None:
+    """Refuse (UserError) ``path`` inside an evolve run's ``checkpoints/`` directory (resume reads every file there).
+
+    ``api``, ``value``: as for :func:`check_writable`."""
     try:
         real = Path(path).resolve()
     except (OSError, RuntimeError):
         return
     for d in (real, *real.parents):
         if d.name == "checkpoints" and (d.parent / "run.json").exists():
-            raise UserError(f"{flag} {path} is inside the checkpoints of the run {d.parent}: give a directory "
-                            f"outside the run, e.g. {d.parent}-replay")
+            raise _refusal(f"{flag} {path}", _api_name(Path(path), api, value),
+                           f" is inside the checkpoints of the run {d.parent}: give a directory outside the run, "
+                           f"e.g. {d.parent}-replay")
 
 
-def check_writable(path: str | Path, flag: str = "--out") -> None:
+def check_writable(path: str | Path, flag: str = "--out", api: str | None = None,
+                   value: str | Path | None = None) -> None:
     """Refuse (UserError) unless ``path`` (a directory, existing or not) can be created and written.
 
     Refused too: a dangling symbolic link, a system directory (:data:`SYSTEM_DIRS`) and a place inside an
     evolve run's checkpoints. Probes with a real temporary file in the directory, or in its nearest
-    existing ancestor when it does not exist yet, and removes it again.
+    existing ancestor when it does not exist yet, and removes it again. Messages name the place as the
+    command line's ``flag`` does (``--out DIR``) and, for the Python API, by its keyword argument ``api``
+    (``out='DIR'``; None: the command line's words only); ``value``: the file given there when ``path`` is
+    its directory (the API's ``video='DIR/x.gif'``).
     """
     p = Path(path)
-    check_not_system_dir(p, flag)
-    check_inside_checkpoints(p, flag)
+    check_not_system_dir(p, flag, api, value)
+    check_inside_checkpoints(p, flag, api, value)
+    cli, named = f"{flag} {p}", _api_name(p, api, value)
     if p.is_symlink() and not p.exists():
-        raise UserError(f"{flag} {p} is a symbolic link to {os.readlink(p)}, which does not exist: give an existing "
-                        f"directory or a new name, or remove the link")
+        raise _refusal(cli, named, f" is a symbolic link to {os.readlink(p)}, which does not exist: give an "
+                                   f"existing directory or a new name, or remove the link")
     if p.exists() and not p.is_dir():
-        raise UserError(f"{flag} {p} is a file, not a directory: give a directory")
+        raise _refusal(cli, named, " is a file, not a directory: give a directory")
     probe_dir = p
     while not probe_dir.exists():
         if probe_dir.parent == probe_dir:
             break
         probe_dir = probe_dir.parent
     if not probe_dir.is_dir():
-        raise UserError(f"{flag} {p}: {probe_dir} is a file, so {p} cannot be created")
+        given = None if api is None else f"{api}={str(value if value is not None else p)!r}"
+        raise _refusal(cli, given, f": {probe_dir} is a file, so {p} cannot be created")
     try:
         fd, name = tempfile.mkstemp(prefix=".swingbullet-probe.", suffix=f".{os.getpid()}.tmp", dir=probe_dir)
         os.close(fd)
         os.unlink(name)
     except OSError as exc:
         reason = exc.strerror or str(exc)
-        raise UserError(f"{flag} {p} is not writable ({reason} in {probe_dir}): choose a directory you can "
-                        f"write") from None
+        raise _refusal(cli, named, f" is not writable ({reason} in {probe_dir}): choose a directory you can "
+                                   f"write") from None
 
 
 def check_file_writable(path: str | Path, flag: str = "--out", overwrite: bool = False) -> None:
@@ -244,9 +272,10 @@ class DirLock:
     gets UserError("... is in use by another swingbullet process ...").
     """
 
-    def __init__(self, directory: str | Path, what: str = "--out") -> None:
+    def __init__(self, directory: str | Path, what: str = "--out", api: str | None = None) -> None:
         self.directory = Path(directory)
         self.what = what
+        self.api = api  # the Python API's keyword argument that gave the directory (out), for its wording
         self.fd: int | None = None
 
     def acquire(self) -> "DirLock":
@@ -257,8 +286,9 @@ class DirLock:
         except OSError as exc:
             os.close(fd)
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise UserError(f"{self.what} {self.directory} is in use by another swingbullet process: "
-                                f"wait for it to finish, or choose another directory") from None
+                raise _refusal(f"{self.what} {self.directory}", _api_name(self.directory, self.api, None),
+                               " is in use by another swingbullet process: wait for it to finish, or choose "
+                               "another directory") from None
             raise
         self.fd = fd
         _HELD[fd] = self.directory

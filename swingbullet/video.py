@@ -38,13 +38,18 @@ FORMATS = tuple(FPS)
 
 
 def check_video_path(path: str | Path, fps: float | None = None) -> tuple[Path, float]:
-    """(path, fps) after checking the format (and, for MP4, that imageio-ffmpeg is installed)."""
+    """(path, fps) after checking the format (and, for MP4, that imageio-ffmpeg is installed).
+
+    Messages name ``--video`` / ``--video-fps``, and the Python API's ``video=`` for the path (its
+    ``video=`` has no rate: the default one of the format, which passes)."""
     p = Path(path)
     suffix = p.suffix.lower()
-    if suffix not in FORMATS:
-        raise UserError(f"--video {p}: the file must end in .mp4 or .gif")
+    if suffix not in FORMATS:  # the Python API's video= has the command line's --video checks
+        raise UserError(f"--video {p}: the file must end in .mp4 or .gif",
+                        api=f"video={str(p)!r}: the file must end in .mp4 or .gif")
     if p.exists() and p.is_dir():
-        raise UserError(f"--video {p} is a directory: give a file name ending in .mp4 or .gif")
+        said = " is a directory: give a file name ending in .mp4 or .gif"
+        raise UserError(f"--video {p}{said}", api=f"video={str(p)!r}{said}")
     fps = float(fps) if fps is not None else FPS[suffix]
     if not 1.0 <= fps <= 120.0:
         raise UserError(f"--video-fps {fps:g}: give a rate between 1 and 120 frames per second")

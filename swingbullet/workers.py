@@ -23,18 +23,24 @@ def max_local_workers() -> int:
     return PER_CORE * (os.cpu_count() or 1)
 
 
-def check_workers(n: int | None, flag: str = "--workers", cluster: bool = True) -> int | None:
+def check_workers(n: int | None, flag: str = "--workers", cluster: bool = True, api: str | None = None) -> int | None:
     """``n`` unchanged when it is None (the default: every core) or 1..``max_local_workers()``;
-    else a UserError naming ``flag`` and the range (and ``--cluster`` where the command has it)."""
+    else a UserError naming ``flag`` and the range (and ``--cluster`` where the command has it).
+
+    ``api``: ``flag`` in the Python API's words, written right before the number (``workers=``); None: the
+    command line's words only."""
     if n is None:
         return None
     top = max_local_workers()
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise UserError(f"{flag} must be at least 1, got {n!r}")
+        raise UserError(f"{flag} must be at least 1, got {n!r}", api=None if api is None else
+                        f"{api}{n!r}: give at least 1")
     if n > top:
-        raise UserError(f"{flag} {n} is more than {PER_CORE} processes per core on this machine "
-                        f"({os.cpu_count() or 1} cores): give 1 to {top}"
-                        + (", or --cluster ADDRESS to use more machines" if cluster else ""))
+        said = (f" is more than {PER_CORE} processes per core on this machine ({os.cpu_count() or 1} cores): "
+                f"give 1 to {top}")
+        raise UserError(f"{flag} {n}{said}" + (", or --cluster ADDRESS to use more machines" if cluster else ""),
+                        api=None if api is None else
+                        f"{api}{n}{said}" + (", or cluster=ADDRESS to use more machines" if cluster else ""))
     return n
 
 

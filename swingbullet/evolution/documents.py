@@ -132,8 +132,8 @@ class RunDocument:
             fitness=ov.get("fitness"), episode_s=ov.get("episode_s"), network=ov.get("network"),
             param_overrides=ov.get("param_overrides"), generations=self.generations)
         if config_hash(rc) != self.config_hash or rc.algo != self.algo or rc.model != self.model:
-            raise UserError(f"{where}: the configuration does not match its recorded hash (edited by hand?): "
-                            f"start a new run in another --out directory")
+            said = f"{where}: the configuration does not match its recorded hash (edited by hand?): start a new run"
+            raise UserError(f"{said} in another --out directory", api=f"{said} with another out=")
         return rc
 
 

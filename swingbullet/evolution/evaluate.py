@@ -204,12 +204,15 @@ class PoolEvaluator(Evaluator):
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
-def require_dask() -> None:
-    """Refuse ``--cluster`` in one line when Dask is not installed (it is the ``[dask]`` extra)."""
+def require_dask(address: str | None = None) -> None:
+    """Refuse ``--cluster`` in one line when Dask is not installed (it is the ``[dask]`` extra).
+
+    ``address``: the cluster asked for, to name in the Python API's wording (``cluster='local:2'``); None:
+    the command line's words only."""
     import importlib.util
     if importlib.util.find_spec("distributed") is None:
-        raise UserError("--cluster needs Dask, which is not installed: pip install 'swingbullet[dask]' "
-                        "(or pip install distributed)")
+        said = " needs Dask, which is not installed: pip install 'swingbullet[dask]' (or pip install distributed)"
+        raise UserError(f"--cluster{said}", api=None if address is None else f"cluster={address!r}{said}")
 
 
 _SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")  # Dask's address schemes (distributed.comm)
@@ -228,7 +231,7 @@ def check_cluster_address(address: str) -> int | None:
                 raise ValueError
         except ValueError:
             raise refuse(": local:K needs a positive number of workers K") from None
-        return check_workers(n, "--cluster local:K with K =")
+        return check_workers(n, "--cluster local:K with K =", api=f"cluster={address!r}: K = ")
     example = "e.g. tcp://127.0.0.1:8786, as `dask scheduler` prints it"
     scheme, sep, rest = address.partition("://")
     if sep:
@@ -248,7 +251,7 @@ def start_local_cluster(address: str):
     n = check_cluster_address(address)
     if n is None:
         return None
-    require_dask()
+    require_dask(address)
     from distributed import LocalCluster
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                         silence_logs=logging.ERROR)
@@ -266,7 +269,7 @@ class DaskEvaluator(Evaluator):
     def __init__(self, spec: EvalSpec, address: str) -> None:
         super().__init__(spec)
         check_cluster_address(address)
-        require_dask()
+        require_dask(address)
         from distributed import Client
         self._cluster = start_local_cluster(address)
         if self._cluster is not None:
@@ -279,8 +282,8 @@ class DaskEvaluator(Evaluator):
         except (OSError, TimeoutError, ValueError) as exc:  # ValueError: an unknown address scheme
             if self._cluster is not None:
                 self._cluster.close()
-            raise UserError(f"cannot reach the Dask scheduler at {address} ({exc}): start it with "
-                            f"`dask scheduler` or use --cluster local:K") from None
+            said = f"cannot reach the Dask scheduler at {address} ({exc}): start it with `dask scheduler` or use"
+            raise UserError(f"{said} --cluster local:K", api=f"{said} cluster='local:K'") from None
 
     def evaluate(self, tasks: list[Task], progress: ProgressFn | None = None) -> dict[int, EvalResult]:
         from distributed import as_completed
@@ -319,7 +322,7 @@ def make_evaluator(spec: EvalSpec, workers: int | None, cluster: str | None) -> 
     """Serial for ``workers == 1``, a process pool for K > 1, Dask for a cluster address."""
     if cluster:
         return DaskEvaluator(spec, cluster)
-    n = check_workers(workers) if workers is not None else (os.cpu_count() or 1)
+    n = check_workers(workers, api="workers=") if workers is not None else (os.cpu_count() or 1)
     return Evaluator(spec) if n == 1 else PoolEvaluator(spec, n)
 
 

@@ -106,14 +106,17 @@ def read_run(out: Path) -> tuple[RunDocument, RunConfig]:
                             f"start one")
     from ..rl.rundir import is_rl_run
     if is_rl_run(Path(out)):
-        raise UserError(f"--resume: {out} is a reinforcement-learning run: continue it with "
-                        f"`swingbullet train --out {shlex.quote(str(out))} --resume`")
+        train = f"`swingbullet train --out {shlex.quote(str(out))} --resume`"  # RL has no Python API function
+        raise UserError(f"--resume: {out} is a reinforcement-learning run: continue it with {train}",
+                        api=f"resume=True: {str(out)!r} is a reinforcement-learning run (sb.evolve continues "
+                            f"evolution runs only): continue it with {train}")
     try:
         doc = RunDocument.from_dict(read_json_doc(path, "run document"), str(path))
         return doc, doc.run_config(str(path))
     except UserError as exc:  # truncated, edited, or of another version: say what to do
-        raise UserError(f"{exc}: the run cannot be resumed; restore its run.json, or choose a new --out "
-                        f"(or remove {out})", api=f"{exc}: the run cannot be resumed; restore its run.json, or "
+        api = exc.api if exc.api is not None else exc.cli  # both wordings kept, whichever is reporting now
+        raise UserError(f"{exc.cli}: the run cannot be resumed; restore its run.json, or choose a new --out "
+                        f"(or remove {out})", api=f"{api}: the run cannot be resumed; restore its run.json, or "
                         f"choose another out= (or remove {out})") from None
 
 
@@ -134,7 +137,7 @@ def _present(out: Path) -> list[str]:
 def _check_new(out: Path) -> None:
     from ..outputs import EPISODE_FILES, refuse_foreign
     refuse_foreign(out, EPISODE_FILES + ("learning.csv", "sweep.csv", "pareto.csv", "report.md"),
-                   "another command's results")
+                   "another command's results", api="out")
     if not (out / "run.json").exists():
         _refuse_headless(out)
     present = _present(out)
@@ -214,8 +217,8 @@ def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
     """
     cb = cb or Callbacks()
     out = Path(opts.out)
-    check_writable(out)
-    lock = DirLock(out).acquire() if out.is_dir() else None  # an existing directory: lock before reading it
+    check_writable(out, api="out")  # api: the keyword of sb.evolve, for the Python API's wording
+    lock = DirLock(out, api="out").acquire() if out.is_dir() else None  # an existing directory: lock, then read
     created = False
     try:
         start = _Start(rc, opts, generations)
@@ -225,7 +228,7 @@ def evolve(rc: RunConfig | None, opts: RunOptions, cb: Callbacks | None = None,
             if lock is None:  # a new directory: create and lock it only now that everything is checked
                 created = not out.exists()
                 out.mkdir(parents=True, exist_ok=True)
-                lock = DirLock(out).acquire()
+                lock = DirLock(out, api="out").acquire()
                 if not opts.resume:
                     _check_new(out)  # another process may have started a run here meanwhile
             remove_temporaries(out)
@@ -272,8 +275,9 @@ def _loop(start: _Start, run_doc: RunDocument, evaluator: Any, out: Path, cb: Ca
         state.evaluations += len(tasks)
         failed = [k for k, _ in tasks if not results[k].ok]
         if len(failed) == len(tasks):
-            raise UserError(f"every genome of generation {gen} failed (the first, genome {failed[0]}: "
-                            f"{results[failed[0]].status}): check the model parameters and --episode")
+            said = (f"every genome of generation {gen} failed (the first, genome {failed[0]}: "
+                    f"{results[failed[0]].status}): check the model parameters")
+            raise UserError(f"{said} and --episode", api=f"{said} (params=) and episode=")
         floor = worst_fitness(results.values())
         fitness = {k: (results[k].fitness if results[k].ok else floor) for k, _ in tasks}
         for k in failed:

@@ -50,8 +50,10 @@ def check_fits(genome: Genome, world: Any) -> None:
     """Refuse a genome evolved for another model or another body (inputs / outputs do not fit)."""
     doc = genome.doc
     if doc["model"] != world.model:
-        raise UserError(f"{genome.path} holds a genome evolved for the {doc['model']} model, not {world.model}: "
-                        f"drop --model or give a genome of the {world.model} model")
+        said = f"{genome.path} holds a genome evolved for the {doc['model']} model, not {world.model}: "
+        raise UserError(f"{said}drop --model or give a genome of the {world.model} model",  # sb.replay: params=
+                        api=f"{said}give params of the {doc['model']} model (or none), or a genome of the "
+                            f"{world.model} model")
     ins, outs = tuple(doc["inputs"]["names"]), tuple(doc["outputs"]["names"])
     if ins != tuple(world.observation_names) or outs != tuple(world.action_names):
         raise UserError(f"{genome.path}: the genome's inputs ({', '.join(ins)}) and outputs ({', '.join(outs)}) "
