@@ -168,7 +168,7 @@ def parse_run_config(text: str, where: str) -> RunConfig:
         theta0 = float(th) if th else None
     except ValueError as exc:
         raise UserError(f"{where}: [swingbullet] has a bad number ({exc})") from None
-    overrides = parse_overrides(run.get("params", "").split())
+    overrides = _params_line(run.get("params", ""), where)
     weights = FitnessWeights.from_mapping(dict(parser["fitness"]) if "fitness" in sections else {},
                                           where=f"{where} [fitness]")
     # configparser lower-cases keys: map back the capital weight names (A, B, C, D, W_model, W_work)
@@ -184,6 +184,17 @@ def parse_run_config(text: str, where: str) -> RunConfig:
         neat_representation=_representation(parser, where) if "Representation" in sections else None)
     _validate(rc)
     return rc
+
+
+def _params_line(line: str, where: str) -> dict[str, str]:
+    """``[swingbullet] params``: ``section.field=value`` entries separated by spaces, as {key: value} (a later
+    key wins); UserError naming the file and the entry that is not ``KEY=VALUE`` (not ``--param``: the
+    command line's own overrides are parsed by :func:`swingbullet.params.parse_overrides`)."""
+    for entry in line.split():
+        if "=" not in entry:
+            raise UserError(f"{where}: [swingbullet] params: {entry!r} is not KEY=VALUE (e.g. swing.length=2.2: "
+                            f"no spaces around =, entries separated by spaces)")
+    return parse_overrides(line.split())
 
 
 def _representation(parser: configparser.ConfigParser, where: str) -> Representation:
