@@ -158,6 +158,26 @@ def _check_whole(name: str, value: Any, least: int | None) -> None:
         raise UserError(f"{name} must be at least {least}, got {value}")
 
 
+def _check_resume(out: str | Path, config: str | Path | None, params: Mapping[str, Any] | None,
+                  population: int | None, **given: Any) -> None:
+    """Refuse, before anything is written, the settings given with ``resume=True`` that differ from the run
+    in ``out`` (as ``swingbullet evolve --resume`` does; only generations, workers and cluster may change)."""
+    if config is None and params is None and population is None and all(v is None for v in given.values()):
+        return  # nothing to compare: the run's own checks (runner.evolve) speak first, as before
+    from .api import _overrides
+    from .evolution import resume_check
+    from .evolution.run_config import resolve_config_path
+    from .evolution.runner import read_run
+    _overrides(params)  # a params= that is not a mapping: refused as for a new run
+    doc, rc = read_run(Path(out))
+    text = None
+    if config is not None:  # its text as the run would have recorded it (with the run's population, if given)
+        text = _load_config(resolve_config_path(config), doc.overrides.get("population")).text
+    found = resume_check.conflicts(rc, doc.seed, params=list((params or {}).items()), config=config,
+                                   config_text=text, population=population, **given)
+    resume_check.refuse(Path(out), found)
+
+
 def evolve(out: str | Path, model: str | None = None, algo: str | None = None, config: str | Path | None = None,
            generations: int | None = None, population: int | None = None, episode: float | None = None,
            fitness: str | None = None, seed: int | None = None, workers: int | None = 1,
@@ -171,8 +191,9 @@ def evolve(out: str | Path, model: str | None = None, algo: str | None = None, c
     pop_size / population_size). episode: s per genome. fitness: a preset (eq70, eq71, eq73, eq74,
     effort). seed: default the config's [NEAT] seed, else 1. workers: processes (1 = serial,
     None = all cores); cluster: a Dask address or local:K instead. resume: continue the run in
-    ``out`` (only generations, workers and cluster apply). progress: bars on a terminal, else a line
-    per generation. command: recorded in run.json (default the call).
+    ``out``: only generations (the new total), workers and cluster may change; any other setting given
+    must equal the run's (UserError naming it otherwise, nothing written). progress: bars on a
+    terminal, else a line per generation. command: recorded in run.json (default the call).
     """
     from .evolution.runner import Callbacks, RunOptions, evolve as run_evolution
     for name, value, least in (("generations", generations, 1), ("population", population, 2),
@@ -181,6 +202,9 @@ def evolve(out: str | Path, model: str | None = None, algo: str | None = None, c
     if cluster:
         from .evolution.evaluate import check_cluster_address
         check_cluster_address(cluster)
+    if resume:
+        _check_resume(out, algo=algo, model=model, network=network, fitness=fitness, given_seed=seed, swing=swing,
+                      episode=episode, params=params, config=config, population=population)
     rc, recorded = (None, {}) if resume else new_run_config(config, algo, model, network, fitness, episode,
                                                             params, swing, population)
     if seed is None:

@@ -1,19 +1,29 @@
-"""A config file's ``[swingbullet] params`` entry that is not KEY=VALUE: the API and the command line both
-said ``--param '...' is not KEY=VALUE (e.g. --param ...)``, a flag the user never typed; now the file and the
-entry are named (a real ``--param`` keeps its message). Nothing is written."""
+"""Bad input the API reached with command-line wording or not at all: ``sb.evolve(resume=True, ...)`` with a
+setting that differs from the run's (the command line refuses ``--resume --seed 9``; the API ignored seed=9
+and resumed), and a config file's ``[swingbullet] params`` entry that is not KEY=VALUE (both said
+``--param '...'``, a flag the user never typed). Each refusal names the keyword (or the file and entry),
+writes nothing and leaves the run's files as they were (bytes and modification times); what a resume may
+change (generations, workers) still continues the run. Each refusal checked here fails on the code before
+the fix. Runs: one tiny NEAT pendulum run of one generation (8 genomes x 3 s), extended by one generation
+each way in the test of what may change."""
 
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
 
 import swingbullet as sb
+from swingbullet.cli import main
+
 from swingbullet.errors import UserError
 
-from evolution_helpers import tiny_config
+from evolution_helpers import TINY_POP, tiny_config, tiny_neat_run
 from hardening_helpers import one_line_failure
+
+SEED = 3  # the run's seed (tiny_neat_run's default), so that the default seed 1 differs from it
 
 
 def api_error(call) -> str:
@@ -23,6 +33,91 @@ def api_error(call) -> str:
     said = str(exc.value)
     assert "--" not in said, said
     return said
+
+
+def files(path: Path) -> dict[str, tuple[bytes, int]]:
+    """Every file under ``path`` with its bytes and modification time (ns); directories with their mtime."""
+    return {str(p.relative_to(path)): (p.read_bytes() if p.is_file() else b"<dir>", p.stat().st_mtime_ns)
+            for p in sorted(path.rglob("*"))} | {".": (b"<dir>", path.stat().st_mtime_ns)}
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory) -> Path:
+    """A directory holding the finished run ``run`` (1 generation, seed 3) and its config ``tiny_neat_pendulum.ini``."""
+    base = tmp_path_factory.mktemp("resume")
+    tiny_neat_run(base, 1, seed=SEED)
+    return base
+
+
+@pytest.fixture
+def run(base, monkeypatch) -> Path:
+    """The run, read-only (the tests check it is left as it was), from its base directory as cwd."""
+    monkeypatch.chdir(base)
+    return Path("run")
+
+
+def test_a_differing_seed_is_refused_in_the_api_words_as_on_the_command_line(run, capsys):
+    before = files(run)
+    said = api_error(lambda: sb.evolve(out=str(run), resume=True, seed=9, workers=1))
+    assert said == ("resume=True: seed=9 differs from the run's seed 3 (run/run.json): drop seed= to continue it, "
+                    "or pass another out= for a new run")
+    line = one_line_failure(capsys, ["evolve", "--out", str(run), "--resume", "--seed", "9"])
+    assert line == ("swingbullet: error: --resume continues run as it was started; these differ from it: --seed 9 "
+                    "(the run's: 3). Drop them (only --generations, --workers, --cluster may change)")
+    assert files(run) == before
+
+
+# keyword arguments of sb.evolve that differ from the run's: (kwargs, what the message says of each)
+CONFLICTS = {
+    "algo": ({"algo": "ga"}, "algo='ga' differs from the run's algo 'neat'"),
+    "model": ({"model": "seated"}, "model='seated' differs from the run's model 'pendulum'"),
+    "network": ({"network": "recurrent"}, "network='recurrent' differs from the run's network 'feedforward'"),
+    "fitness": ({"fitness": "eq70"}, "fitness='eq70' differs from the run's fitness 'eq71'"),
+    "swing": ({"swing": "chain"}, "swing='chain' differs from the run's swing (not set)"),
+    "episode": ({"episode": 5.0}, "episode=5.0 differs from the run's episode 3 s"),
+    "params": ({"params": {"pendulum.l_stand": 2.2}},
+               "params={'pendulum.l_stand': 2.2} differs from the run's pendulum.l_stand (not set)"),
+    "population": ({"population": TINY_POP + 1}, f"population={TINY_POP + 1} differs from the run's population "
+                   f"{TINY_POP}"),
+}
+
+
+@pytest.mark.parametrize("case", list(CONFLICTS))
+def test_each_differing_setting_is_named_and_nothing_is_written(case, run):
+    kwargs, words = CONFLICTS[case]
+    before = files(run)
+    said = api_error(lambda: sb.evolve(out=str(run), resume=True, workers=1, **kwargs))
+    drop = "params" if case == "params" else case
+    assert said == (f"resume=True: {words} (run/run.json): drop {drop}= to continue it, or pass another out= for "
+                    f"a new run"), said
+    assert files(run) == before
+
+
+def test_another_config_file_and_several_settings_in_one_line(run, tmp_path, capsys):
+    other = tiny_config(tmp_path, episode=4.0)  # the same config but for its episode line
+    before = files(run)
+    said = api_error(lambda: sb.evolve(out=str(run), resume=True, config=other, seed=1, workers=1))
+    assert said == (f"resume=True: seed=1 differs from the run's seed 3; config={str(other)!r} differs from the text "
+                    f"of the run's config.ini (run/run.json): drop seed=, config= to continue it, or pass another "
+                    f"out= for a new run"), said
+    one_line_failure(capsys, ["evolve", "--out", str(run), "--resume", "--config", str(other)],
+                     match=f"these differ from it: --config {other} (its text differs from the run's config.ini)")
+    assert files(run) == before
+
+
+def test_what_a_resume_may_change_continues_the_run(base, tmp_path, monkeypatch, capsys):
+    """generations= (a new total) and workers=, with the other settings equal to the run's, continue it: in
+    the API and on the command line, as before."""
+    monkeypatch.chdir(tmp_path)
+    shutil.copytree(base / "run", "run")
+    cfg = base / "tiny_neat_pendulum.ini"
+    again = sb.evolve(out="run", resume=True, generations=2, workers=1, seed=SEED, model="pendulum", algo="neat",
+                      network="feedforward", fitness="eq71", episode=3.0, population=TINY_POP, config=cfg,
+                      params={})
+    assert len(again.stats) == 2 and again.run["seed"] == SEED
+    assert main(["evolve", "--out", "run", "--resume", "--generations", "3", "--workers", "1", "--seed", str(SEED),
+                 "--config", str(cfg), "--episode", "3"]) == 0
+    assert len(sb.load_run("run").stats) == 3
 
 
 # a config file's [swingbullet] params entry that is not KEY=VALUE: named with its file, not as --param

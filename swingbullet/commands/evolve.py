@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -52,39 +51,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _default_swing(model: str) -> str | None:
-    """The model's default swing.kind (None for a model without a swing section)."""
-    from ..params import load_params
-    swing = load_params(model).sections.get("swing")
-    return None if swing is None else swing.kind
-
-
-def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list[str]:
-    """The configuration flags given with --resume whose values differ from the run's (named with both values)."""
-    diff = []
-    pairs = [("algo", args.algo, rc.algo), ("model", args.model, rc.model), ("network", args.network, rc.network),
-             ("fitness", args.fitness, rc.fitness), ("seed", args.seed, seed),
-             ("swing", args.swing, rc.param_overrides.get("swing.kind", _default_swing(rc.model) if args.swing else None))]
-    for name, given, have in pairs:
-        if given is not None and given != have:
-            diff.append(f"--{name} {given} (the run's: {have})")
-    if args.episode is not None and not math.isclose(args.episode, rc.episode_s, rel_tol=0, abs_tol=1e-12):
-        diff.append(f"--episode {args.episode:g} (the run's: {rc.episode_s:g})")
-    for text in args.param:
-        key, value = parse_override(text)
-        have = rc.param_overrides.get(key)
-        if have is None or not _same_value(value, have):
-            diff.append(f"--param {key}={value} (the run's: {have if have is not None else 'not set'})")
-    if args.config is not None and load_run_config(args.config).text != rc.text:
-        diff.append(f"--config {args.config} (its text differs from the run's config.ini)")
-    return diff
-
-
-def _same_value(a: str, b: str) -> bool:
-    try:
-        return float(a) == float(b)
-    except ValueError:
-        return str(a).strip().lower() == str(b).strip().lower()
+def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list:
+    """The configuration flags given with --resume whose values differ from the run's (resume_check.Conflict)."""
+    from ..evolution.resume_check import conflicts
+    return conflicts(rc, seed, algo=args.algo, model=args.model, network=args.network, fitness=args.fitness,
+                     given_seed=args.seed, swing=args.swing, episode=args.episode,
+                     params=[parse_override(text) for text in args.param], config=args.config,
+                     config_text=None if args.config is None else load_run_config(args.config).text)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,10 +67,8 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
     if args.resume:
         run_doc, run_rc = read_run(args.out)
-        diff = _resume_conflicts(args, run_rc, run_doc.seed)
-        if diff:
-            raise UserError(f"--resume continues {args.out} as it was started; these differ from it: "
-                            f"{'; '.join(diff)}. Drop them (only --generations, --workers, --cluster may change)")
+        from ..evolution.resume_check import refuse
+        refuse(args.out, _resume_conflicts(args, run_rc, run_doc.seed))  # the API checks the same again
     params = parse_overrides(args.param)
     run = api.evolve(args.out, model=args.model, algo=args.algo, config=args.config, generations=args.generations,
                      episode=args.episode, fitness=args.fitness, seed=args.seed, workers=args.workers,
