@@ -9,6 +9,7 @@ each way in the test of what may change."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from pathlib import Path
@@ -142,3 +143,21 @@ def test_a_param_on_the_command_line_keeps_its_message(tmp_path, monkeypatch, ca
     assert one_line_failure(capsys, ["evolve", "--config", str(cfg), "--param", "swing.length", "--out", "p"]) == \
         "swingbullet: error: --param 'swing.length' is not KEY=VALUE (e.g. --param swing.length=2.2)"
     assert not Path("p").exists()
+
+
+
+# the command line's --resume is sb.evolve's check (one call, resume_check): the flags a run was started with
+def test_the_command_line_resumes_with_the_flags_the_run_was_started_with(tmp_path, monkeypatch, capsys):
+    """A repeated --param (the later wins, as when the run started) continues the run; the command line
+    refused it (--param pendulum.l_stand=2.4 (the run's: 2.3)), since it compared every --param given."""
+    monkeypatch.chdir(tmp_path)
+    cfg = tiny_config(Path("."), generations=1)
+    twice = ["--param", "pendulum.l_stand=2.4", "--param", "pendulum.l_stand=2.3"]
+    assert main(["evolve", "--config", str(cfg), "--workers", "1", *twice, "--out", "p"]) == 0
+    assert main(["evolve", "--out", "p", "--resume", "--generations", "2", "--workers", "1", *twice]) == 0
+    assert len(sb.load_run("p").stats) == 2
+    capsys.readouterr()
+    line = one_line_failure(capsys, ["evolve", "--out", "p", "--resume", "--param", "pendulum.l_stand=2.4"])
+    assert line == ("swingbullet: error: --resume continues p as it was started; these differ from it: --param "
+                    "pendulum.l_stand=2.4 (the run's: 2.3). Drop them (only --generations, --workers, --cluster may "
+                    "change)")

@@ -15,12 +15,11 @@ from pathlib import Path
 from ..errors import UserError
 from . import int_at_least
 from ..workers import check_workers
-from ..params import parse_override, parse_overrides
+from ..params import parse_overrides
 from ..riders import model_help, rider_names
 from ..evolution.fitness import PRESETS
 from ..evolution.neat_run import NETWORKS
-from ..evolution.run_config import ALGOS, load_run_config
-from ..evolution.runner import read_run
+from ..evolution.run_config import ALGOS
 from ..runs import DEFAULT_SEED
 
 log = logging.getLogger(__name__)
@@ -51,24 +50,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _resume_conflicts(args: argparse.Namespace, rc, seed: int) -> list:
-    """The configuration flags given with --resume whose values differ from the run's (resume_check.Conflict)."""
-    from ..evolution.resume_check import conflicts
-    return conflicts(rc, seed, algo=args.algo, model=args.model, network=args.network, fitness=args.fitness,
-                     given_seed=args.seed, swing=args.swing, episode=args.episode,
-                     params=[parse_override(text) for text in args.param], config=args.config,
-                     config_text=None if args.config is None else load_run_config(args.config).text)
-
-
 def run(args: argparse.Namespace) -> int:
     from .. import api
     check_workers(args.workers)
     if args.generations is not None and args.generations < 1:
         raise UserError(f"--generations must be at least 1, got {args.generations}")
-    if args.resume:
-        run_doc, run_rc = read_run(args.out)
-        from ..evolution.resume_check import refuse
-        refuse(args.out, _resume_conflicts(args, run_rc, run_doc.seed))  # the API checks the same again
+    # --resume: sb.evolve refuses a flag that differs from the run's (evolution/resume_check.py), in the command
+    # line's words; params is a dict even when empty, so that it reads the run first (before --out's checks)
     params = parse_overrides(args.param)
     run = api.evolve(args.out, model=args.model, algo=args.algo, config=args.config, generations=args.generations,
                      episode=args.episode, fitness=args.fitness, seed=args.seed, workers=args.workers,
