@@ -146,6 +146,34 @@ def test_a_param_on_the_command_line_keeps_its_message(tmp_path, monkeypatch, ca
 
 
 
+def test_a_run_started_with_population_resumes(tmp_path, monkeypatch, capsys):
+    """sb.evolve(population=N) records population in run.json's overrides, which reading the run refused
+    ('unknown override(s) population: the run cannot be resumed'): such a run now resumes in the API (with
+    population=N) and on the command line (with the --config it was started from); another population is
+    named, and a run.json whose population is not a whole number of at least 2 is refused."""
+    monkeypatch.chdir(tmp_path)
+    cfg = tiny_config(Path("."), generations=1)
+    pop = TINY_POP + 1
+    sb.evolve(out="q", config=cfg, population=pop, workers=1)
+    again = sb.evolve(out="q", resume=True, generations=2, population=pop, config=cfg, workers=1)
+    assert len(again.stats) == 2 and again.run["overrides"]["population"] == pop
+    assert main(["evolve", "--out", "q", "--resume", "--generations", "3", "--workers", "1", "--config", str(cfg)]) == 0
+    assert len(sb.load_run("q").stats) == 3
+    before = files(Path("q"))
+    assert api_error(lambda: sb.evolve(out="q", resume=True, population=TINY_POP, workers=1)) == (
+        f"resume=True: population={TINY_POP} differs from the run's population {pop} (q/run.json): drop "
+        f"population= to continue it, or pass another out= for a new run")
+    assert files(Path("q")) == before
+    doc = json.loads(Path("q/run.json").read_text())
+    doc["overrides"]["population"] = True
+    Path("q/run.json").write_text(json.dumps(doc))
+    said = api_error(lambda: sb.evolve(out="q", resume=True, workers=1))
+    assert said.startswith("q/run.json: override 'population' must be a whole number of at least 2, got True: the "
+                           "run cannot be resumed"), said
+    kept = {k: v for k, v in before.items() if k not in (".", "run.json")}  # (the probe of out= touches q itself)
+    assert {k: v for k, v in files(Path("q")).items() if k not in (".", "run.json")} == kept
+
+
 # the command line's --resume is sb.evolve's check (one call, resume_check): the flags a run was started with
 def test_the_command_line_resumes_with_the_flags_the_run_was_started_with(tmp_path, monkeypatch, capsys):
     """A repeated --param (the later wins, as when the run started) continues the run; the command line

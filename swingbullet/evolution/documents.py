@@ -82,7 +82,7 @@ class RunDocument:
     generations: int
     config_file: str
     config_text: str
-    overrides: dict[str, Any]  # fitness, episode_s, network, param_overrides given on the command line
+    overrides: dict[str, Any]  # fitness, episode_s, network, param_overrides given; population (sb.evolve's)
     config_hash: str
     command: list[str] = field(default_factory=list)
     started: str = ""
@@ -108,9 +108,12 @@ class RunDocument:
         if gens < 1:
             raise UserError(f"{where}: generations must be at least 1")
         ov = _need(d, "overrides", dict, where)
-        unknown = set(ov) - {"fitness", "episode_s", "network", "param_overrides"}
+        unknown = set(ov) - {"fitness", "episode_s", "network", "param_overrides", "population"}
         if unknown:
             raise UserError(f"{where}: unknown override(s) {', '.join(sorted(unknown))}")
+        pop = ov.get("population")  # sb.evolve's population= (config_text already holds it as pop_size)
+        if pop is not None and (isinstance(pop, bool) or not isinstance(pop, int) or pop < 2):
+            raise UserError(f"{where}: override 'population' must be a whole number of at least 2, got {pop!r}")
         cps = _need(d, "checkpoints", dict, where)
         for name, h in cps.items():
             if not (isinstance(name, str) and isinstance(h, str) and len(h) == 64):
