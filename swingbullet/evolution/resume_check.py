@@ -42,6 +42,7 @@ def _default_swing(model: str) -> str | None:
 
 
 def _same_value(a: str, b: str) -> bool:
+    """Two parameter values as equal: as numbers when both are (2.2 == 2.20), else as text, case aside."""
     try:
         return float(a) == float(b)
     except ValueError:
@@ -93,6 +94,7 @@ def conflicts(rc: RunConfig, seed: int, *, algo: str | None = None, model: str |
 
 
 def _cli_item(c: Conflict) -> str:
+    """One conflict in the command line's words (``--seed 9 (the run's: 3)``)."""
     if c.name == "episode":
         return f"--episode {c.given:g} (the run's: {c.have:g})"
     if c.name == "param":
@@ -103,6 +105,7 @@ def _cli_item(c: Conflict) -> str:
 
 
 def _api_item(c: Conflict) -> str:
+    """One conflict in the Python API's words (``seed=9 differs from the run's seed 3``)."""
     if c.name == "episode":
         return f"episode={c.given!r} differs from the run's episode {c.have:g} s"
     if c.name == "param":
