@@ -209,3 +209,33 @@ def test_sweep_plot_of_an_all_zero_sweep_has_a_readable_axis(tmp_path, monkeypat
     plot(plan, rows, tmp_path / "sweep.png")
     (ax,) = figs[0].axes
     assert ax.get_ylim()[1] > 12 and len(ax.texts) == 0
+
+
+def test_sweep_plot_title_fits_in_the_figure(tmp_path, monkeypatch):
+    """The README's full grid (eq. 71 in the y label, 8 cells in the legend beside the axes): the y label was
+    taller than the axes and its end covered the title's first letter ("weep: GA pendulum ...")."""
+    import argparse
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from swingbullet.commands.sweep import _plan
+    from swingbullet.sweep.summary import plot
+    figs = []
+    monkeypatch.setattr(Figure, "savefig", lambda self, *a, **k: figs.append(self))
+    args = argparse.Namespace(seeds=9, seed_start=1, workers=1, config=None, algo="ga", model="pendulum",
+                              grid=["GA.random_enabled=true,false", "GA.elitist_enabled=true,false",
+                                    "GA.crossover_method=uniform,average"], set=[], generations=30, out=tmp_path)
+    plan = _plan(args)
+    rows = [{"cell": c.name, "seed": s, "generation": g, "best_so_far": 100.0 * (g + s + k)}
+            for k, (c, _, _) in enumerate(plan.cells) for s in (1, 2) for g in range(30)]
+    plot(plan, rows, tmp_path / "sweep.png")
+    fig = figs[0]
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    (ax,) = fig.axes
+    texts = [t for t in (ax.title, ax._left_title, ax.xaxis.label, ax.yaxis.label, ax.get_legend()) if
+             getattr(t, "get_text", lambda: "legend")()]
+    boxes = [t.get_window_extent(renderer) for t in texts]
+    for box in boxes:  # inside the figure
+        assert box.x0 >= 0 and box.x1 <= fig.bbox.width and box.y0 >= 0 and box.y1 <= fig.bbox.height, box
+    for i, a in enumerate(boxes):  # and apart
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b), (a, b)

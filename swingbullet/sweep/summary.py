@@ -211,9 +211,10 @@ def plot(plan: SweepPlan, rows: list[dict[str, Any]], path: Path) -> None:
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("generation (0 = the random start, as stats.csv counts)")
     preset = plan.cells[0][2].fitness if plan.cells else ""
-    ax.set_ylabel(f"best fitness so far, {preset} (mean over seeds, error bars sd/sqrt(n))")
+    # two lines: in one, the label was taller than the axes and ran into the title
+    ax.set_ylabel(f"best fitness so far, {preset}\n(mean over seeds, error bars sd/sqrt(n))")
     ax.set_title(f"sweep: {plan.algo.upper()} {plan.model}, seeds {plan.seeds[0]}-{plan.seeds[-1]}: each cell's "
-                 f"finished runs (n in the legend)")
+                 f"finished runs (n in the legend)", loc="left")  # centred, it began left of the axes
     # beside the axes, so the cells' lines (which converge toward the same ceiling) are never covered
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="cell")
     fig.tight_layout()
