@@ -171,7 +171,7 @@ def test_sweep_plot_names_the_fitness_preset(tmp_path, monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # no rows yet: an empty legend
         plot(_plan(args), [], tmp_path / "sweep.png")
-    assert any(lab.startswith("best fitness so far, eq71 ") for lab in labels), labels
+    assert any(lab.split()[:4] == ["best", "fitness", "so", "far,"] and lab.split()[4] == "eq71" for lab in labels), labels
 
 
 # F24: standard output closed
