@@ -59,12 +59,13 @@ def _world_params(model: str, config, params, duration: float | None, theta0: fl
 def _clips(video: str | Path | None, clips: Sequence[Any] | None) -> list:
     """The clips to write: ``clips`` (swingbullet.video.Clip, checked by the caller) or one from ``video``."""
     from .video import Clip, check_video_path
-    from .rundir import check_writable
+    from .rundir import check_file_writable
     out = list(clips or [])
     if video is not None:
         path, fps = check_video_path(video)
-        # as the command line, up front (named video='DIR/x.gif' in the API's words)
-        check_writable(path.parent if str(path.parent) else Path("."), "--video", api="video", value=path)
+        # as the command line's --video, up front, in the API's words (video='DIR/x.gif'), except that a
+        # plain file already there is replaced (as with --overwrite); a link or another command's file is not
+        check_file_writable(path, "--video", overwrite=True, api="video")
         out.append(Clip(path, fps))
     return out
 
@@ -105,13 +106,17 @@ def simulate(model: str = "pendulum", controller: str = "heuristic", duration: f
     model: pendulum, standing or seated. controller: none, heuristic, bangbang (keyboard: with gui).
     duration: s (default the model's sim.duration). params: dotted overrides, e.g. {"swing.length": 2.2},
     or a ready swingbullet.params.Params. theta0: start angle, deg. config: a TOML file of parameters.
-    video: also write FILE.mp4 or FILE.gif of the run (see swingbullet.video). gui: run in PyBullet's
+    video: also write FILE.mp4 or FILE.gif of the run (see swingbullet.video; a plain file there is replaced,
+    a symbolic link or another command's result file refused). gui: run in PyBullet's
     window (needs a display). urdf: a URDF to load instead of the one built from the parameters.
     progress: a progress bar on stderr. clips: swingbullet.video.Clip list (the command line's).
     """
+    from .api_inputs import check_arguments
     from .controllers import make_controller
     from .world import SwingWorld
     from .urdf_check import check_urdf
+    check_arguments(model=model, controller=controller, duration=duration, theta0=theta0, config=config,
+                    video=video, gui=gui, urdf=urdf, progress=progress)
     p = _world_params(model, config, params, duration, theta0)
     check_urdf(urdf, p)
     if controller == "keyboard" and not gui:
@@ -151,9 +156,12 @@ def replay(run: Run | str | Path | Any, duration: float | None = None, theta0: f
     reference rider's from the same start in the same world, pump events and the action map).
     gui, urdf, progress, clips: as for :func:`simulate`.
     """
+    from .api_inputs import check_arguments
     from .inspection import replay as rp
     from .inspection.source import Genome, load_genome
     from .world import SwingWorld
+    check_arguments(run=None if isinstance(run, (Run, Genome)) else run, duration=duration, theta0=theta0,
+                    video=video, gui=gui, urdf=urdf, progress=progress, analyse=analyse)
     genome = run if isinstance(run, Genome) else load_genome(run.path if isinstance(run, Run) else run)
     p = _world_params(genome.doc["model"], None, params, duration, theta0, base=rp.genome_overrides(genome))
     from .urdf_check import check_urdf

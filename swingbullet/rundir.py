@@ -228,25 +228,29 @@ def check_writable(path: str | Path, flag: str = "--out", api: str | None = None
                                    f"write") from None
 
 
-def check_file_writable(path: str | Path, flag: str = "--out", overwrite: bool = False) -> None:
+def check_file_writable(path: str | Path, flag: str = "--out", overwrite: bool = False,
+                        api: str | None = None) -> None:
     """The one rule for every output FILE a user names: refuse a symbolic link (live or dangling: writing
     would either replace the link or go through it), a directory, another command's file (a name of
     :data:`OTHER_COMMANDS_FILES` in a results directory, even with ``overwrite``), an existing file (unless ``overwrite``),
-    or a place that cannot be written."""
+    or a place that cannot be written. ``api``: the Python API's keyword argument that gave ``path``
+    (``video``), for its wording (see :func:`check_writable`)."""
     p = Path(path)
+    cli, named = f"{flag} {p}", _api_name(p, api, None)
     if p.is_symlink():
         target = os.readlink(p)
         state = "" if p.exists() else ", which does not exist"
-        raise UserError(f"{flag} {p} is a symbolic link to {target}{state}: give the file's own path or a new "
-                        f"name, or remove the link")
+        raise _refusal(cli, named, f" is a symbolic link to {target}{state}: give the file's own path or a new "
+                                   f"name, or remove the link")
     if p.is_dir():
-        raise UserError(f"{flag} {p} is a directory: give a file name")
+        raise _refusal(cli, named, " is a directory: give a file name")
     if p.name in OTHER_COMMANDS_FILES and p.exists() and any((p.parent / m).exists() for m in RESULTS_DIR_MARKERS):
-        raise UserError(f"{flag} {p} is a file another command wrote ({p.name} of the results in {p.parent}): "
-                        f"give another name (--overwrite replaces only this command's own files)")
+        said = f" is a file another command wrote ({p.name} of the results in {p.parent}): give another name"
+        raise _refusal(cli, named, f"{said} (--overwrite replaces only this command's own files)",
+                       f"{said} ({api}= never replaces another command's files)")
     if p.exists() and not overwrite:
-        raise UserError(f"{flag} {p} already exists: add --overwrite to replace it, or choose another name")
-    check_writable(p.parent if str(p.parent) else Path("."), flag)
+        raise UserError(f"{cli} already exists: add --overwrite to replace it, or choose another name")
+    check_writable(p.parent if str(p.parent) else Path("."), flag, api, None if api is None else p)
 
 
 _HELD: dict[int, Path] = {}  # fd -> directory, of the locks this process holds

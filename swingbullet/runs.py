@@ -66,8 +66,10 @@ def _number(v: str) -> Any:
 
 def load_run(path: str | Path) -> Run:
     """The run in directory ``path`` (best.json, run.json, stats.csv); UserError if it is not one."""
+    from .api_inputs import check_arguments
     from .inspection.source import load_genome
     from .rl.rundir import is_rl_run
+    check_arguments(path=path)
     path = Path(path)
     if not path.exists():
         raise UserError(f"{path} not found: give a run directory of `swingbullet evolve` (the out= of sb.evolve)")
@@ -148,16 +150,6 @@ def config_seed(rc) -> int | None:
 DEFAULT_SEED = 1
 
 
-def _check_whole(name: str, value: Any, least: int | None) -> None:
-    """Refuse a non-integer (or bool) count before anything runs: 1.5 generations would be written to run.json."""
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise UserError(f"{name} must be a whole number, got {value!r} ({type(value).__name__})")
-    if least is not None and value < least:
-        raise UserError(f"{name} must be at least {least}, got {value}")
-
-
 def _check_resume(out: str | Path, config: str | Path | None, params: Mapping[str, Any] | None,
                   population: int | None, **given: Any) -> None:
     """Refuse, before anything is written, the settings given with ``resume=True`` that differ from the run
@@ -195,10 +187,11 @@ def evolve(out: str | Path, model: str | None = None, algo: str | None = None, c
     must equal the run's (UserError naming it otherwise, nothing written). progress: bars on a
     terminal, else a line per generation. command: recorded in run.json (default the call).
     """
+    from .api_inputs import check_arguments
     from .evolution.runner import Callbacks, RunOptions, evolve as run_evolution
-    for name, value, least in (("generations", generations, 1), ("population", population, 2),
-                               ("workers", workers, 1), ("seed", seed, None)):
-        _check_whole(name, value, least)
+    check_arguments(out=out, model=model, algo=algo, config=config, generations=generations, population=population,
+                    episode=episode, fitness=fitness, seed=seed, workers=workers, network=network, resume=resume,
+                    swing=swing, cluster=cluster, progress=progress)
     if cluster:
         from .evolution.evaluate import check_cluster_address
         check_cluster_address(cluster)
