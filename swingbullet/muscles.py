@@ -1,55 +1,25 @@
 """Implicit muscles: the joint servos run inside PyBullet, Python runs once per control step.
 
-``sim.muscles = bullet`` (default). Each actuated joint is a PyBullet POSITION_CONTROL motor, which Bullet
-solves as a velocity constraint with a force cap at every physics step (btMultiBodyJointMotor): it asks for
-the joint rate
-
-    v* = v_ref + (q_ref - q) / tau          (first-order servo, time constant tau s)
-
-and gets it with whatever torque |T| <= T_max that takes, computed implicitly with the whole body's inertia.
-So the muscle is stable at any physics step below tau (``MAX_STEP_OVER_TAU``), approaches its target
-exponentially (slowing before it instead of slamming into it), holds a posture without the ringing of a stiff
-explicit PD, and saturates at its torque cap. q_ref moves toward the commanded target at no more than the
-muscle's speed (the same rate limit as ``sim.muscles = python``); targets sit inside the joint range. The
-control step's physics steps run inside one ``stepSimulation`` (``numSubSteps``): measured bit-identical to
-calling it once per physics step when the substeps are a power of two (240, 480, 960 Hz at 60 Hz control; at
-300 Hz, 5 substeps, the two agree to rounding, 1e-14 rad over 3 s, since cap / 5 x control step and cap x
-physics step round differently), except that Bullet caps the motor impulse at force x control step, so the cap
-sent is T_max / substeps, and ``appliedJointMotorTorque`` reports the last physics step's impulse / control
-step, i.e. the torque / substeps (both corrected here).
+``sim.muscles = bullet`` (default). Each actuated joint is a PyBullet POSITION_CONTROL motor, a first-order
+servo with a torque cap that Bullet solves implicitly at every physics step (the law, its stability rule and
+its eccentric cap: :mod:`.servo_law`). Its reference q_ref moves toward the commanded target at no more than
+the muscle's speed (:mod:`.servo_reference`, the same rate limit as ``sim.muscles = python``); targets sit
+inside the joint range. The control step's physics steps run inside one ``stepSimulation``
+(``numSubSteps``): measured bit-identical to calling it once per physics step when the substeps are a power
+of two (240, 480, 960 Hz at 60 Hz control; at 300 Hz, 5 substeps, the two agree to rounding, 1e-14 rad over
+3 s, since cap / 5 x control step and cap x physics step round differently), except that Bullet caps the
+motor impulse at force x control step, so the cap sent is T_max / substeps, and ``appliedJointMotorTorque``
+reports the last physics step's impulse / control step, i.e. the torque / substeps (both corrected here).
 
 Work: ``sim.work_rule`` (:mod:`.work_rules`): ``physics`` sums it per physics step (exact),
 ``hold`` too except in control steps in which every muscle holds still (one ``stepSimulation``
 then), ``control`` from each control step's last torque (wrong while pumping; for comparison).
 The report's explicit PD stays as ``sim.muscles = python`` (swingbullet.world) for validation
 and comparison.
-
-Eccentric capacity. A muscle that brakes (its torque opposes the joint's motion,
-the muscle lengthening) holds more than its isometric force: 1.5-1.9 times in
-isolated muscle (Katz 1939, J. Physiol. 96, 45), 1.4-1.7 times in people's knee
-muscles under electrical stimulation, but only 0.9-1.2 times in their maximal
-voluntary torques (Pain, Young, Kim & Forrester 2013, J. Biomech. 46, 645; the
-"differential activation" of Yeadon, King & Wilson 2006, J. Biomech. 39, 476).
-Per control step, a servo joint whose drive v* - v (v* the rate the servo asks
-for) opposes its rate v gets the cap T_max (1 + (e - 1) min(1, |v| / ECC_RAMP)), e the
-rider's ``eccentric`` ratio per joint (1: the symmetric cap; the concentric side
-keeps T_max, no Hill drop with speed, a stated simplification). The cap is set
-once per control step (1/60 s, about a muscle's activation time constant,
-10-40 ms: Zajac 1989, Crit. Rev. Biomed. Eng. 17, 359), so a torque that
-reverses within a step keeps it for that step. Measured (seated heuristic, issue 9): re-evaluated at every
-physics step, or smoothed over a band of the drive, the half-cycle amplitudes converge in the step no
-better; what does not converge at 480 Hz is the chain's pitch mode (see ``SeatedSimParams``).
-
-Source of the servo law: the velocity-constraint motor of Featherstone
-multibodies in Bullet (Coumans, Bullet Physics SDK, btMultiBodyJointMotor);
-a first-order position servo with a torque limit is the "rate-limited PD with
-a torque limit" joint-level muscle of e.g. Anderson & Pandy 2001 (J. Biomech.
-Eng. 123, 381) simplified to one time constant.
 """
 
 from __future__ import annotations
 
-import math
 import struct
 from functools import partial
 from typing import TYPE_CHECKING
@@ -57,32 +27,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._bullet import BulletClient, pb
-from .errors import UserError
-from .servo_profile import trapezoid
+from .servo_law import ECC_RAMP, position_gain
+from .servo_reference import ServoReference
 from .work_rules import HOLD_DRIFT_SHARE, HOLD_RATE, HOLD_TORQUE_SHARE, WorkRuleSteps, is_power_of_two
 
 if TYPE_CHECKING:
     from .hand_loop import LoopCoupling
 
 MODELS = ("bullet", "python")
-MAX_STEP_OVER_TAU = 0.5  # physics step / servo time constant above which the servo is refused (stable < 1)
-# rad/s (m/s): lengthening speed at which the eccentric cap reaches its plateau (Katz 1939: the force rises
-# steeply at small lengthening speeds, about a tenth of the maximal shortening speed, ~10 rad/s at hip and knee)
-ECC_RAMP = 1.0
 
 
-def check_rate(physics_hz: float, tau: float, what: str) -> None:
-    """UserError when the physics step is too coarse for a servo of time constant ``tau`` s."""
-    if tau <= 0:
-        raise UserError(f"{what} must be > 0 s, got {tau:g}")
-    if 1.0 / physics_hz > MAX_STEP_OVER_TAU * tau:
-        need = 1.0 / (MAX_STEP_OVER_TAU * tau)
-        raise UserError(f"sim.physics_hz = {physics_hz:g} is too coarse for the implicit muscles ({what} = "
-                        f"{tau:g} s needs a physics step under {MAX_STEP_OVER_TAU:g} tau): raise sim.physics_hz "
-                        f"to at least {math.ceil(need):g}, or {what}, or use sim.muscles = python")
-
-
-class ImplicitMuscles(WorkRuleSteps):
+class ImplicitMuscles(ServoReference, WorkRuleSteps):
     """The muscles of one world: targets -> PyBullet motors, Python once per control step.
 
     Arrays are in the world's actuated-joint order. ``read`` lists the joints whose
@@ -112,9 +67,7 @@ class ImplicitMuscles(WorkRuleSteps):
         self._sub = int(substeps)
         self._dt = float(dt)
         self._T = self._dt * self._sub
-        # Bullet positionGain: 1 - exp(-dt/tau) makes the discrete servo decay exactly as exp(-t/tau) at every
-        # physics step (dt/tau, the Euler gain, makes it ~dt/(2 tau) faster: 5 % at 240 Hz, tau = 0.04 s)
-        self._gain = [float(-math.expm1(-self._dt / float(t))) for t in tau]
+        self._gain = [position_gain(self._dt, t) for t in tau]  # Bullet positionGain per joint
         self._vmax = [float(v) for v in speed]  # rad/s (m/s): muscle speed
         self._amax = [float(a) for a in accel]  # rad/s^2 (m/s^2): how fast the muscle speeds up / slows down
         pd = [bool(x) for x in pd_mask]
@@ -229,7 +182,7 @@ class ImplicitMuscles(WorkRuleSteps):
         """The servo joints' caps for this control step: raised by the eccentric ratio where the servo brakes.
 
         The servo asks for the rate v* = v_ref + (q_ref - q) / tau; it brakes when v* - v opposes the
-        joint's rate v, judged from the state at the step's start (see the module docstring). Where the
+        joint's rate v, judged from the state at the step's start (:mod:`.servo_law`). Where the
         cap binds the torque nearly always has the sign of v* - v (tests/test_muscles.py measures it).
         """
         out, st = [], self.states
@@ -241,50 +194,6 @@ class ImplicitMuscles(WorkRuleSteps):
                     cap *= 1.0 + extra * min(1.0, abs(v) / ECC_RAMP)
             out.append(cap)
         return out
-
-    def _advance_reference(self, target: list[float]) -> list[float]:
-        """The reference's move over this control step toward ``target`` (:func:`trapezoid` per joint), the hand
-        loop's leaders on one straight line in joint space (their speed and acceleration scaled by their share)."""
-        T = self._T
-        out = [0.0] * self._n
-        share = self._sync_shares(target) if self._leaders else None
-        for k in range(self._n):
-            a, vmax = self._amax[k], self._vmax[k]
-            if share is not None and k in share:
-                vmax *= share[k]
-                a *= share[k] if share[k] > 0.0 else 1.0
-            out[k], self.ref_rate[k] = trapezoid(target[k] - self.ref[k], self.ref_rate[k], a, vmax, T)
-        return out
-
-    def _reference_step(self, target: list[float]) -> tuple[list[float], list[float]]:
-        """Without a hand loop: the reference moved toward ``target`` (:func:`trapezoid`); returns the servo's
-        mid-step positions and rates, rad (m) and rad/s (m/s), as :meth:`send` sends them."""
-        T, ref, rate, amax, vmax = self._T, self.ref, self.ref_rate, self._amax, self._vmax
-        pos, vel, new = [], [], []
-        for k in range(self._n):
-            r = ref[k]
-            dr, rate[k] = trapezoid(target[k] - r, rate[k], amax[k], vmax[k], T)
-            pos.append(r + 0.5 * dr)
-            vel.append(dr / T)
-            new.append(r + dr)
-        self.ref = new
-        return pos, vel
-
-    def _sync_shares(self, target: list[float]) -> dict[int, float]:
-        """Leaders (hand loop): each one's speed share, its remaining distance over the largest one's (0-1)."""
-        dist = {k: abs(target[k] - self.ref[k]) for k in self._leaders}
-        far = max(dist.values())
-        return {k: (d / far if far > 0.0 else 1.0) for k, d in dist.items()}
-
-    def _follow_step(self, dr: list[float]) -> tuple[list[float], list[float]]:
-        """Hand loop: the followers' move over this step and mid-step positions from the leaders' references."""
-        ref, T = self.ref, self._T
-        mid = [ref[k] + 0.5 * dr[k] for k in range(self._n)]
-        end = [ref[k] + dr[k] for k in range(self._n)]
-        for k, m, e in zip(self._followers, self._coupling.follow(mid), self._coupling.follow(end)):
-            mid[k], dr[k] = m, e - ref[k]
-            self.ref_rate[k] = dr[k] / T
-        return dr, mid
 
     def step(self, target: list[float], direct: list[float]) -> tuple[list[float], list[float], list[float], float]:
         """One control step toward ``target`` (torque-mode joints: ``direct`` N m / N), plain float lists.

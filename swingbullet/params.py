@@ -363,7 +363,7 @@ def _check_consistency(params: Params) -> None:
                         f"{rider.name} rider's joint stops to hold (PyBullet's stops act only once a joint is past "
                         f"them: at 240 Hz a limb under full torque runs 16 deg in); got {sim.physics_hz:g}")
     if sim.muscles == "bullet":
-        from .muscles import check_rate  # the implicit muscles' own stability rule
+        from .servo_law import check_rate  # the implicit muscles' own stability rule
         check_rate(sim.physics_hz, *rider.muscle_tau(params))
     if sim.duration * sim.control_hz < 1.0 - 1e-9:
         raise UserError(f"sim.duration {sim.duration:g} s is shorter than one control step "

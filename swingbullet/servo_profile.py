@@ -1,6 +1,6 @@
-"""The servo reference's speed profile (``sim.muscles = bullet``, :mod:`.muscles`): a trapezoid per joint.
+"""The servo reference's speed profile (``sim.muscles = bullet``, :mod:`.servo_reference`): a trapezoid per joint.
 
-Plain floats, one joint at a time: the one implementation both :class:`.muscles.ImplicitMuscles` paths
+Plain floats, one joint at a time: the one implementation both :class:`.servo_reference.ServoReference` paths
 (with and without the standing rider's hand loop) call at every control step.
 """
 
