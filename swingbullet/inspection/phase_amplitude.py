@@ -117,6 +117,24 @@ def phase_vs_amplitude(rec: Recording, events: Sequence[Any], kind: str | None =
             "statement": rider.phase_statement.text if rider.phase_statement else "", "post_2007": POST_2007}
 
 
+PEOPLE_COLOR = "tab:green"
+PEOPLE_LABEL = "people (Hirata et al. 2023)"  # the band's legend label
+PEOPLE_SCALE = "no amplitude scale given: the band is where, the arrow the direction"
+
+
+def draw_people_earlier(ax: Any, top: float, lower: Sequence[float] | float) -> None:
+    """Hirata et al.'s people on one panel, over its whole amplitude axis 0..``top`` deg: a band from the
+    bottom (y = 0, where they lean back at small amplitude) to ``lower`` (the backward extreme: -A in angle
+    past the bottom, -90 deg in cycle phase; a scalar, or its values at amplitude 0 and ``top``), and an
+    arrow across the whole axis from the band's upper edge toward its lower one. Their statement gives no
+    amplitude scale, so the band says where they are, the arrow only the direction."""
+    x = np.linspace(0.0, top, 50)
+    low = np.interp(x, [0.0, top], np.broadcast_to(np.asarray(lower, dtype=float), (2,)))
+    ax.fill_between(x, low, 0.0, color=PEOPLE_COLOR, alpha=0.12, lw=0, label=PEOPLE_LABEL)
+    ax.annotate("", xy=(0.98 * top, 0.9 * low[-1]), xytext=(0.02 * top, 0.1 * low[-1]),
+                arrowprops=dict(arrowstyle="->", color=PEOPLE_COLOR, lw=1.5))
+
+
 def _events_axes(ax: Any, data: dict[str, Any], model: str, key: str) -> tuple[np.ndarray, np.ndarray, float,
                                                                               np.ndarray, str]:
     """(amplitudes deg, ``key`` values deg, the x axis' top deg, its ends, the rider's published trend) of the
@@ -151,10 +169,10 @@ def draw_phase_amplitude(ax: Any, data: dict[str, Any], model: str) -> None:
                                                                        if trend == "bottom" else ""))
     ax.plot(x, -x, color="0.5", ls="--", lw=1, label="at the turning point the swing comes from (angle = -A)")
     if trend == "earlier":
-        ax.annotate("", xy=(0.8 * top, -0.45 * top), xytext=(0.1 * top, -0.02 * top),
-                    arrowprops=dict(arrowstyle="->", color="tab:green", lw=1.5))
-        ax.text(0.45 * top, -0.15 * top, "people: earlier with amplitude\n(Hirata et al. 2023)", color="tab:green",
-                fontsize=8, ha="left")
+        draw_people_earlier(ax, top, [0.0, -top])
+        ax.text(0.98 * top, -0.3 * top, "people: from the bottom toward the turning\npoint the swing comes from as "
+                "it grows;\n" + PEOPLE_SCALE.replace(": ", ":\n"), color=PEOPLE_COLOR, fontsize=7, ha="right",
+                va="top")
     if a.size:
         ax.scatter(a, y, s=14, color="#1f5fbf", zorder=3, label=f"this rider: {data['kind']} (n = {a.size})")
     if data["slope_deg_per_deg"] is not None:
@@ -174,10 +192,9 @@ def draw_cycle_phase(ax: Any, data: dict[str, Any], model: str) -> None:
         ax.axhline(level, color="0.6", lw=0.8, ls=":")
         ax.text(top, level, text, fontsize=7, color="0.4", ha="right", va="bottom")
     if trend == "earlier":
-        ax.annotate("", xy=(0.8 * top, -75.0), xytext=(0.1 * top, -5.0),
-                    arrowprops=dict(arrowstyle="->", color="tab:green", lw=1.5))
-        ax.text(0.3 * top, -30.0, "people: from the bottom toward the\nbackward extreme (Hirata et al. 2023)",
-                color="tab:green", fontsize=8)
+        draw_people_earlier(ax, top, -90.0)
+        ax.text(0.02 * top, -97.0, "people: from the bottom toward the backward extreme as the swing grows;\n"
+                + PEOPLE_SCALE, color=PEOPLE_COLOR, fontsize=7, va="top")
     if a.size:
         ax.scatter(a, y, s=14, color="#1f5fbf", zorder=3, label=f"this rider: {data['kind']} (n = {a.size})")
     if data.get("cycle_phase_slope_deg_per_deg") is not None:
@@ -213,11 +230,10 @@ def draw_body_phase(ax: Any, data: dict[str, Any], model: str) -> None:
         ax.text(top, level, text, fontsize=7, color="0.4", ha="right", va="bottom")
     statement = get_rider(model).phase_statement
     if statement and statement.trend == "earlier":
-        ax.annotate("", xy=(0.8 * top, -75.0), xytext=(0.1 * top, -5.0),
-                    arrowprops=dict(arrowstyle="->", color="tab:green", lw=1.5))
-        ax.text(0.02 * top, -128.0, "people (Hirata et al. 2023): \"lean all the way back\" as the swing passes the\n"
-                "bottom at first, \"start leaning back earlier\" (at the backward extreme) as it grows",
-                color="tab:green", fontsize=7)
+        draw_people_earlier(ax, top, -90.0)
+        ax.text(0.02 * top, -100.0, "people (Hirata et al. 2023): \"lean all the way back\" as the swing passes the\n"
+                "bottom at first, \"start leaning back earlier\" (at the backward extreme) as it grows;\n"
+                + PEOPLE_SCALE, color=PEOPLE_COLOR, fontsize=7, va="top")
     elif statement and statement.trend == "bottom":
         ax.axhline(45.0, color="tab:green", lw=1.5, label="exact-map optimum (WRR 1998): centre +45")
         ax.axhline(0.0, color="tab:green", lw=1.0, ls="--", label="and halfway up at the bottom (0)")

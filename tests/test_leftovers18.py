@@ -1,0 +1,83 @@
+"""Stop 18's leftovers: the people band of pump_phase_amplitude.png spans the panel's whole amplitude axis,
+the phase scan counts only the cycles in each amplitude bin, one owner of the text an override records."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from test_readthrough5 import _swing
+
+
+def _seated_data():
+    """phase_vs_amplitude of a synthetic seated swing (5 -> 15 deg) with one lean-back per cycle, and a body
+    phase of four cycles up to 22 deg."""
+    from swingbullet.inspection.phase import PumpEvent
+    from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
+    rec = _swing()
+    events = []
+    for k in range(1, 9):
+        tk = k + 0.4
+        th, thd = float(np.interp(tk, rec.t, rec.theta)), float(np.interp(tk, rec.t, rec.theta_dot))
+        events.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
+    data = phase_vs_amplitude(rec, events)
+    data["body_phase"] = {"harmonic": 1, "posture_words": "leaned back", "cycles": [
+        {"amplitude_deg": a, "centre_phase_deg": -5.0 - a, "halfway_phase_deg": -60.0 - a, "fitted": True}
+        for a in (7.0, 12.0, 17.0, 22.0)]}
+    return data
+
+
+def _people(ax):
+    """(x extent, the band's lowest y at each end) of the panel's people band, and the people arrow's two ends."""
+    from swingbullet.inspection.phase_amplitude import PEOPLE_LABEL
+    bands = [c for c in ax.collections if c.get_label() == PEOPLE_LABEL]
+    assert len(bands) == 1, [c.get_label() for c in ax.collections]
+    v = np.concatenate([p.vertices for p in bands[0].get_paths()])
+    arrows = [t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]
+    assert len(arrows) == 1
+    (x0, y0), (x1, y1) = arrows[0].xyann, arrows[0].xy
+    return v, (x0, y0, x1, y1)
+
+
+@pytest.mark.parametrize("panel", ["draw_phase_amplitude", "draw_cycle_phase", "draw_body_phase"])
+def test_the_people_band_and_arrow_span_the_whole_amplitude_axis(panel):
+    """Hirata et al.'s people are drawn over every amplitude the panel shows (the arrow ran from 10 to 80 % of
+    the axis, so it read as a statement about those amplitudes only): a band from the bottom (0) down to the
+    backward extreme (-A in angle past the bottom, -90 deg in cycle phase) over the whole x range, and the
+    arrow from within 2 % of its left end to within 2 % of its right end, pointing down."""
+    from swingbullet.inspection import phase_amplitude as pa
+    from swingbullet.mpl import pyplot
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    try:
+        getattr(pa, panel)(ax, _seated_data(), "seated")
+        lo, top = ax.get_xlim()
+        v, (x0, y0, x1, y1) = _people(ax)
+        assert lo == 0.0 and v[:, 0].min() == pytest.approx(0.0) and v[:, 0].max() == pytest.approx(top)
+        assert v[:, 1].max() == pytest.approx(0.0)
+        right = v[np.isclose(v[:, 0], top), 1].min()
+        assert right == pytest.approx(-top if panel == "draw_phase_amplitude" else -90.0)
+        assert x0 <= 0.02 * top + 1e-9 and x1 >= 0.98 * top - 1e-9
+        assert right < y1 < y0 <= 0.0
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("panel", ["draw_phase_amplitude", "draw_cycle_phase", "draw_body_phase"])
+def test_the_standing_panels_have_no_people_band(panel):
+    """The standing rider's reference is the exact-map optimum (a level line), not people's trend."""
+    from swingbullet.inspection import phase_amplitude as pa
+    from swingbullet.mpl import pyplot
+    data = _seated_data()
+    data["kind"] = "stand"
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    try:
+        getattr(pa, panel)(ax, data, "standing")
+        assert not [c for c in ax.collections if c.get_label() == pa.PEOPLE_LABEL]
+        assert not [t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]
+    finally:
+        plt.close(fig)
+
