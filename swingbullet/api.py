@@ -33,10 +33,8 @@ def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
     if params is not None and not isinstance(params, Mapping):
         raise UserError(f"params must be a mapping of dotted names to values (e.g. {{'swing.length': 2.2}}) "
                         f"or a swingbullet.params.Params, not {type(params).__name__}")
-    out = {}
-    for k, v in (params or {}).items():
-        out[str(k)] = str(v).lower() if isinstance(v, bool) else str(v)
-    return out
+    from .params import override_text
+    return {str(k): override_text(v) for k, v in (params or {}).items()}
 
 
 def _world_params(model: str, config, params, duration: float | None, theta0: float | None,

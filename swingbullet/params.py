@@ -273,6 +273,13 @@ def parse_overrides(texts: Iterable[str]) -> dict[str, str]:
     return dict(parse_override(t) for t in texts)
 
 
+def override_text(value: Any) -> str:
+    """A parameter override given as a Python value, as the command line gives it: True -> "true", 2.2 ->
+    "2.2" (``str`` otherwise). The one conversion: the API's ``params=`` (recorded in run.json) and a
+    resume's comparison with the run's overrides both use it."""
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
 def episode_overrides(param_overrides: Any, episode_s: float,
                       theta0_deg: float | None = None) -> dict[str, Any]:
     """The world parameters of one evolution episode as dotted overrides.

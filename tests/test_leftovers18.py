@@ -81,3 +81,23 @@ def test_the_standing_panels_have_no_people_band(panel):
     finally:
         plt.close(fig)
 
+
+def test_one_owner_turns_an_override_value_into_its_text():
+    """params.override_text is the one conversion of a Python override value to the command line's text: the
+    API's params= (recorded in run.json) and a resume's comparison with the run's overrides both call it (the
+    resume check kept its own copy); no other module of the package converts a bool to text on its own."""
+    from pathlib import Path
+
+    from swingbullet import api, params
+    from swingbullet.evolution import resume_check
+    values = {"rider.arms": True, "rider.x": False, "swing.length": 2.2, "sim.physics_hz": np.int64(960),
+              "sim.theta0_deg": np.float64(0.1), "swing.kind": "chain", "sim.duration": 1e-20}
+    texts = api._overrides(values)
+    assert texts == {"rider.arms": "true", "rider.x": "false", "swing.length": "2.2", "sim.physics_hz": "960",
+                     "sim.theta0_deg": "0.1", "swing.kind": "chain", "sim.duration": "1e-20"}
+    assert texts == {k: params.override_text(v) for k, v in values.items()}
+    assert not hasattr(resume_check, "_text") and resume_check.override_text is params.override_text
+    pkg = Path(params.__file__).parent
+    copies = [str(p.relative_to(pkg)) for p in sorted(pkg.rglob("*.py"))
+              if "lower() if isinstance(" in p.read_text(encoding="utf-8")]
+    assert copies == ["params.py"], copies

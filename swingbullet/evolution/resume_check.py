@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from ..errors import UserError
+from ..params import override_text
 from .run_config import RunConfig
 
 MAY_CHANGE = ("generations", "workers", "cluster")  # what a resume may change (and nothing else)
@@ -49,11 +50,6 @@ def _same_value(a: str, b: str) -> bool:
         return str(a).strip().lower() == str(b).strip().lower()
 
 
-def _text(value: Any) -> str:
-    """A parameter override as the command line gives it ({"rider.arms": True} -> "true")."""
-    return str(value).lower() if isinstance(value, bool) else str(value)
-
-
 def run_population(rc: RunConfig) -> int:
     """Genomes per generation of the run configured by ``rc`` ([GA] population_size or [NEAT] pop_size)."""
     if rc.ga is not None:
@@ -84,7 +80,7 @@ def conflicts(rc: RunConfig, seed: int, *, algo: str | None = None, model: str |
         out.append(Conflict("episode", episode, rc.episode_s))
     for key, value in params:
         have = rc.param_overrides.get(key)
-        if have is None or not _same_value(_text(value), have):
+        if have is None or not _same_value(override_text(value), have):
             out.append(Conflict("param", value, have, key))
     if population is not None and population != run_population(rc):
         out.append(Conflict("population", population, run_population(rc)))
