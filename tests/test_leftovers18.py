@@ -101,3 +101,61 @@ def test_one_owner_turns_an_override_value_into_its_text():
     copies = [str(p.relative_to(pkg)) for p in sorted(pkg.rglob("*.py"))
               if "lower() if isinstance(" in p.read_text(encoding="utf-8")]
     assert copies == ["params.py"], copies
+
+
+def _scan_tool():
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location(
+        "seated_phase_scan", Path(__file__).resolve().parents[1] / "tools" / "seated_phase_scan.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    return tool
+
+
+def _cycles(*rows):
+    return [{"t_s": float(k), "amplitude_deg": a, "centre_phase_deg": c, "halfway_phase_deg": c - 90.0, "gain_J": g}
+            for k, (a, c, g) in enumerate(rows)]
+
+
+def test_the_phase_scan_compares_every_knob_in_the_best_knobs_amplitude_bin():
+    """A start angle's knobs are compared over the cycles in one amplitude bin (the best knob's counted
+    amplitudes, BIN_TOL wider each side): a knob whose cycles all lie far below it is left out, and one that
+    crossed into it from below counts only its cycles inside (the old scan averaged both in, at their own
+    smaller amplitudes)."""
+    tool = _scan_tool()
+    assert tool.BIN_TOL == 0.1
+    runs = [_cycles((9.5, 20.0, 20.0), (15.0, 20.0, 20.0)),          # inside: 9.5 >= 0.9 * 10
+            _cycles((10.0, 0.0, 50.0), (12.0, 0.0, 50.0), (14.0, 0.0, 50.0)),  # the best knob: bin 9-15.4 deg
+            _cycles((5.0, -20.0, 0.0), (11.0, -20.0, 30.0), (13.0, -20.0, 30.0)),  # 5 deg is far below it
+            _cycles((3.0, -40.0, 5.0), (4.0, -40.0, 5.0))]             # never reaches it
+    b = tool.scan_row(runs)
+    assert b["bin_deg"] == pytest.approx((9.0, 15.4)) and b["knobs"] == 3
+    assert b["amplitude_deg"] == pytest.approx(12.0) and b["gain_J_per_cycle"] == 50.0
+    # the parabola through 20, 50, 30 J at centres +20, 0, -20: its top 0.1 knob toward -20
+    assert b["centre_phase_deg"] == pytest.approx(-2.0)
+    assert b["half_window_deg"] == (-20.0, 0.0)  # the third knob gains 30 J in the bin (>= 25), 20 over all cycles
+    assert tool.scan_row(runs[:2]) is None  # fewer than 3 knobs
+
+
+def test_the_phase_scan_counts_the_fitted_whole_cycles_of_a_run():
+    """counted_cycles: the cycles body_phase fits (not the first), each whole, the last one too (the old scan
+    dropped it), their gains summing to the swing energy gained from the first counted cycle's start to the
+    last backward extreme."""
+    from swingbullet.inspection.body_phase import backward_extremes, body_phase_per_cycle
+    tool = _scan_tool()
+    from seated_smooth_pump import SmoothPump  # tools/ is on sys.path once the tool is loaded
+    from swingbullet.episode import run_episode
+    from swingbullet.params import load_params
+    from swingbullet.world import SwingWorld
+    with SwingWorld(load_params("seated", overrides={"sim.theta0_deg": "10"})) as world:
+        world.reset(math.radians(10.0))
+        rec = run_episode(world, SmoothPump(world, 4.0, 270.0), 12.0)
+    counted = tool.counted_cycles(rec)
+    cycles = body_phase_per_cycle(rec)["cycles"]
+    assert len(cycles) >= 3 and not cycles[0]["fitted"]
+    assert [c["t_s"] for c in counted] == [c["t_s"] for c in cycles if c["fitted"]]
+    assert counted[-1]["t_s"] == cycles[-1]["t_s"]
+    ext = backward_extremes(rec)
+    e0, e1 = np.interp([counted[0]["t_s"], ext[-1]], rec.t, rec.energy)
+    assert sum(c["gain_J"] for c in counted) == pytest.approx(e1 - e0, rel=1e-9)
