@@ -118,14 +118,15 @@ def run_speed(out: Path, quick: bool, text: str) -> list[str]:
     ref = _readme_speed(text)
     lines = [f"`python tools/bench.py --seconds {seconds} --repeat {repeat}`: simulated s per CPU s (noisy on a "
              "shared machine: the ratios matter); README: its latest episode column.", "",
-             "| model | muscles | Hz | raw | episode | episode / raw | 10 s evaluations per CPU s | README episode |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| model | muscles | Hz | raw | raw (BulletClient) | episode | episode / raw | episode / raw (BulletClient) "
+             "| 10 s evaluations per CPU s | README episode |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, entry in doc["models"].items():
         for m, r in entry["muscles"].items():
             name = _speed_label(label)
-            lines.append(f"| {name} | {m} | {r['physics_hz']:.0f} | {r['raw']:.1f} | {r['episode']:.1f} | "
-                         f"{r['episode_over_raw']:.2f} | {r['evaluations_per_s_10s']:.2f} | "
-                         f"{ref.get((name, m), '-')} |")
+            lines.append(f"| {name} | {m} | {r['physics_hz']:.0f} | {r['raw']:.1f} | {r['raw_client']:.1f} | "
+                         f"{r['episode']:.1f} | {r['episode_over_raw']:.2f} | {r['episode_over_raw_client']:.2f} | "
+                         f"{r['evaluations_per_s_10s']:.2f} | {ref.get((name, m), '-')} |")
     return lines
 
 

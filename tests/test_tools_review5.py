@@ -105,8 +105,8 @@ def test_bench_checks_json_before_the_benchmark_and_names_the_bad_option(tmp_pat
     _refused(capsys, "bench", ["--rules", "bogus"], "--rules", "'bogus'")
     _refused(capsys, "bench", ["--repeat", "0"], "--repeat", "got 0")
     _refused(capsys, "bench", ["--seconds", "nan"], "--seconds", "got nan")
-    row = {"physics_hz": 240.0, "raw": 4.0, "world": 3.0, "episode": 2.0, "record": 1.0, "episode_over_raw": 0.5,
-           "evaluations_per_s_10s": 0.2}
+    row = {"physics_hz": 240.0, "raw": 4.0, "raw_client": 3.5, "world": 3.0, "episode": 2.0, "record": 1.0,
+           "episode_over_raw": 0.5, "episode_over_raw_client": 2.0 / 3.5, "evaluations_per_s_10s": 0.2}
     monkeypatch.setattr(tool, "bench_model", lambda *a, **k: {"bullet": dict(row), "python": dict(row)})
     target = tmp_path / "new" / "b.json"  # its directory is made, as swingbullet's --out is
     assert tool.main(["--seconds", "0.01", "--repeat", "1", "--json", str(target)]) == 0

@@ -2,16 +2,23 @@
 """Benchmark: simulated seconds per CPU second for every model and both muscle models, in one run.
 
 For each model and each ``sim.muscles`` setting it times, on the same world:
-  raw      bare stepSimulation() calls at the world's physics rate (no control, no read-outs): the ceiling;
+  raw      bare stepSimulation calls at the world's physics rate (no control, no read-outs), made as the
+           world's muscles make them (``pybullet.stepSimulation(client_id)``, positional): the ceiling;
            each run starts from the same saved state, 10 deg out (``restore``, as evolution starts an
            evaluation; raw does not time it);
+  reads    raw plus the joint-state reads the exact work rule makes after every physics step, and nothing
+           else (``sim.muscles = bullet``): reads / raw is the most episode / raw can be with that rule
+           (``ceiling``);
+  raw_client  the same calls through pybullet_utils' BulletClient (``client.stepSimulation()``, a
+           partial built per call: ~1.2 us more per call), how PyBullet's examples step and how this
+           column was measured before stop 18 (its ratio is episode / raw_client);
   world    SwingWorld.step with a fixed action (muscles, work logging);
   episode  run_episode with the model's heuristic controller, no energy read-out (what evolution does);
   record   run_episode with energy and COM recorded every control step (what simulate does).
 ``sim.muscles = python`` runs the humanoids at 960 Hz (the rate its explicit PD needs), ``bullet`` at
-the defaults (pendulum 240 Hz, standing rider on the rod 300 Hz with 25 solver iterations, seated rider
+the defaults (pendulum 240 Hz, standing rider on the rod 600 Hz with 25 solver iterations, seated rider
 960 Hz); both at the model's default solver iterations. Ratios in the same
-run matter more than absolute numbers on a shared machine: a model's eight measurements (four runs, both
+run matter more than absolute numbers on a shared machine: a model's measurements (every run, both
 muscle settings) are interleaved, ``--repeat`` rounds of each, and the fastest of each counts.
 
     python tools/bench.py [--seconds 20] [--repeat 3] [--rules physics,hold] [--json FILE]
@@ -41,6 +48,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pybullet as pb
 
 from swingbullet.controllers import make_controller
 from swingbullet.episode import run_episode
@@ -93,7 +101,7 @@ def _best_interleaved(runs: dict, repeat: int) -> dict[str, float]:
 
 def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "physics") -> tuple[SwingWorld, dict]:
     """A world of one model and muscle setting (``rule``: its sim.work_rule, bullet only), and its four timed
-    runs (raw, world, episode, record), each from the state 10 deg out, returned to with ``restore`` as
+    runs (raw, raw_client, world, episode, record), each from the state 10 deg out, returned to with ``restore`` as
     evolution does (swingbullet.evolution)."""
     o = {**over, **MUSCLES[muscles], **(RULES[rule] if muscles == "bullet" else {})}
     if muscles == "python" and model != "pendulum":
@@ -111,9 +119,29 @@ def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "phy
 
     def raw() -> float:  # bare stepSimulation calls as the world's muscles make them (the restore not timed)
         world.restore()
+        step, cid = pb.stepSimulation, c._client
+        t0 = time.process_time()
+        for _ in range(n_raw):
+            step(cid)
+        return time.process_time() - t0
+
+    def raw_client() -> float:  # the same through the BulletClient wrapper (the raw of earlier sessions)
+        world.restore()
         t0 = time.process_time()
         for _ in range(n_raw):
             c.stepSimulation()
+        return time.process_time() - t0
+
+    def reads() -> float:  # raw plus the joint-state reads the exact work rule makes (bullet muscles only)
+        im = world._muscles._m
+        world.restore()
+        step, get, cid, body, sub = pb.stepSimulation, pb.getJointStates, c._client, im._body, im._sub
+        work_read, read = im._work_read, im._read
+        t0 = time.process_time()
+        for _ in range(n_ctrl):
+            [step(cid) or get(body, work_read, cid) for _ in range(sub - 1)]
+            step(cid)
+            get(body, read, cid)
         return time.process_time() - t0
 
     def hold() -> float:
@@ -129,7 +157,10 @@ def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "phy
         run_episode(world, ctrl, duration, energy=energy)
         return time.process_time() - t0
     episode(True, world.control_dt)  # once untimed: first-call costs (imports, caches) are not the episode's
-    return world, {"raw": raw, "world": hold, "episode": episode, "record": lambda: episode(True)}
+    runs = {"raw": raw, "raw_client": raw_client, "world": hold, "episode": episode, "record": lambda: episode(True)}
+    if muscles == "bullet" and params.sim.work_rule == "physics":
+        runs["reads"] = reads
+    return world, runs
 
 
 def _setting(m: str, rule: str) -> str:
@@ -154,6 +185,9 @@ def bench_model(model: str, over: dict, seconds: float, repeat: int = 3,
         row = {"physics_hz": world.params.sim.physics_hz}
         row.update({k: seconds / v for (mm, k), v in cpu.items() if mm == m})
         row["episode_over_raw"] = row["episode"] / row["raw"]
+        row["episode_over_raw_client"] = row["episode"] / row["raw_client"]
+        if "reads" in row:  # the most episode / raw can be with the exact work's reads and no Python at all
+            row["ceiling"] = row["reads"] / row["raw"]
         row["evaluations_per_s_10s"] = row["episode"] / 10.0  # 10 s episodes per CPU second, one core
         out[m] = row
         world.close()
@@ -269,8 +303,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     print(f"simulated s per CPU s ({args.seconds:g} s each, fastest of {args.repeat}; "
           f"10 s evaluations/s = episode / 10; speed-up = episode bullet / python)")
-    print(f"{'model':<24} {'muscles':<14} {'Hz':>5} {'raw':>8} {'world':>8} {'episode':>8} {'record':>8} "
-          f"{'ep/raw':>6} {'ev/s':>6} {'speed-up':>8}")
+    print(f"{'model':<24} {'muscles':<14} {'Hz':>5} {'raw':>8} {'raw_cl':>8} {'reads':>8} {'world':>8} "
+          f"{'episode':>8} {'record':>8} {'ep/raw':>6} {'ep/raw_cl':>9} {'ceiling':>7} {'ev/s':>6} {'speed-up':>8}")
     doc: dict[str, dict] = {}
     for model, over in CASES:
         label = _label(model, over)
@@ -279,11 +313,15 @@ def main(argv: list[str] | None = None) -> int:
         gain = rows[first]["episode"] / rows["python"]["episode"]
         for m, r in rows.items():
             r["speed_up"] = r["episode"] / rows["python"]["episode"]
-            print(f"{label:<24} {m:<14} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['world']:>8.1f} "
-                  f"{r['episode']:>8.1f} {r['record']:>8.1f} {r['episode_over_raw']:>6.2f} "
-                  f"{r['evaluations_per_s_10s']:>6.2f} {r['speed_up']:>8.2f}", flush=True)
-        doc[label] = {"raw": rows[first]["raw"], "episode": rows[first]["episode"],
-                      "episode_over_raw": rows[first]["episode_over_raw"],
+            reads, ceiling = (f"{r['reads']:>8.1f}", f"{r['ceiling']:>7.2f}") if "reads" in r else (" " * 8, " " * 7)
+            print(f"{label:<24} {m:<14} {r['physics_hz']:>5.0f} {r['raw']:>8.1f} {r['raw_client']:>8.1f} {reads} "
+                  f"{r['world']:>8.1f} {r['episode']:>8.1f} {r['record']:>8.1f} {r['episode_over_raw']:>6.2f} "
+                  f"{r['episode_over_raw_client']:>9.2f} {ceiling} {r['evaluations_per_s_10s']:>6.2f} "
+                  f"{r['speed_up']:>8.2f}", flush=True)
+        doc[label] = {"raw": rows[first]["raw"], "raw_client": rows[first]["raw_client"],
+                      "episode": rows[first]["episode"], "episode_over_raw": rows[first]["episode_over_raw"],
+                      "episode_over_raw_client": rows[first]["episode_over_raw_client"],
+                      "ceiling": rows[first].get("ceiling"),
                       "muscles": rows, "bullet_over_python_episode": gain}
     if args.json:
         write_output(args.json, json.dumps({"seconds": args.seconds, "models": doc}, indent=2))
