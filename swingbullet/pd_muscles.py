@@ -90,6 +90,8 @@ class PDMuscles:
         energy change; post-step velocity alone overestimates it by ~8 %.
         """
         c = self._client
+        cid = c._client  # pybullet called directly, as the implicit muscles do (BulletClient: ~1 us a call)
+        get_states, set_array, step_sim = pb.getJointStates, pb.setJointMotorControlArray, pb.stepSimulation
         lay = self.layout
         nj = len(lay.jidx)
         dt = self.dt
@@ -102,7 +104,7 @@ class PDMuscles:
         direct = [0.0 if limp[k] else float(self._direct[k]) for k in range(nj)]
         ref = self._ref.tolist()
         inv_dt = 1.0 / dt
-        states = c.getJointStates(body, read)
+        states = get_states(body, read, cid)
         q = [s[0] for s in states[:nj]]
         v_before = [s[1] for s in states]
         tau_sum = [0.0] * nj
@@ -133,12 +135,12 @@ class PDMuscles:
                     t = m if t > m else -m
                 tau[k] = t
                 tau_d[k] = d
-            c.setJointMotorControlArray(body, jidx, torque_mode, forces=tau)
+            set_array(body, jidx, torque_mode, forces=tau, physicsClientId=cid)
             if visc > 0:
                 tv = -visc * v_before[pivot_k]
                 c.setJointMotorControl2(body, pivot, torque_mode, force=tv)
-            c.stepSimulation()
-            states = c.getJointStates(body, read)
+            step_sim(cid)
+            states = get_states(body, read, cid)
             v_after = [s[1] for s in states]
             for k in joints:
                 t = tau[k]

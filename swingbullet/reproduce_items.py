@@ -118,15 +118,16 @@ def run_speed(out: Path, quick: bool, text: str) -> list[str]:
     ref = _readme_speed(text)
     lines = [f"`python tools/bench.py --seconds {seconds} --repeat {repeat}`: simulated s per CPU s (noisy on a "
              "shared machine: the ratios matter); README: its latest episode column.", "",
-             "| model | muscles | Hz | raw | raw (BulletClient) | episode | episode / raw | episode / raw (BulletClient) "
-             "| 10 s evaluations per CPU s | README episode |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| model | muscles | Hz | raw | raw (BulletClient) | reads | episode | episode / raw | "
+             "episode / raw (BulletClient) | ceiling | 10 s evaluations per CPU s | README episode |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, entry in doc["models"].items():
         for m, r in entry["muscles"].items():
             name = _speed_label(label)
-            lines.append(f"| {name} | {m} | {r['physics_hz']:.0f} | {r['raw']:.1f} | {r['raw_client']:.1f} | "
+            reads, ceiling = (f"{r['reads']:.1f}", f"{r['ceiling']:.2f}") if "reads" in r else ("-", "-")
+            lines.append(f"| {name} | {m} | {r['physics_hz']:.0f} | {r['raw']:.1f} | {r['raw_client']:.1f} | {reads} | "
                          f"{r['episode']:.1f} | {r['episode_over_raw']:.2f} | {r['episode_over_raw_client']:.2f} | "
-                         f"{r['evaluations_per_s_10s']:.2f} | {ref.get((name, m), '-')} |")
+                         f"{ceiling} | {r['evaluations_per_s_10s']:.2f} | {ref.get((name, m), '-')} |")
     return lines
 
 

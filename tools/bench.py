@@ -2,13 +2,13 @@
 """Benchmark: simulated seconds per CPU second for every model and both muscle models, in one run.
 
 For each model and each ``sim.muscles`` setting it times, on the same world:
-  raw      bare stepSimulation calls at the world's physics rate (no control, no read-outs), made as the
-           world's muscles make them (``pybullet.stepSimulation(client_id)``, positional): the ceiling;
+  raw      bare stepSimulation calls at the world's physics rate (no control, no read-outs), made as both
+           muscle models make them (``pybullet.stepSimulation(client_id)``, positional);
            each run starts from the same saved state, 10 deg out (``restore``, as evolution starts an
            evaluation; raw does not time it);
   reads    raw plus the joint-state reads the exact work rule makes after every physics step, and nothing
-           else (``sim.muscles = bullet``): reads / raw is the most episode / raw can be with that rule
-           (``ceiling``);
+           else (``sim.muscles = bullet`` with servo joints only, the defaults): reads / raw (``ceiling``) is
+           the most episode / raw can be with that rule;
   raw_client  the same calls through pybullet_utils' BulletClient (``client.stepSimulation()``, a
            partial built per call: ~1.2 us more per call), how PyBullet's examples step and how this
            column was measured before stop 18 (its ratio is episode / raw_client);
@@ -100,9 +100,9 @@ def _best_interleaved(runs: dict, repeat: int) -> dict[str, float]:
 
 
 def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "physics") -> tuple[SwingWorld, dict]:
-    """A world of one model and muscle setting (``rule``: its sim.work_rule, bullet only), and its four timed
-    runs (raw, raw_client, world, episode, record), each from the state 10 deg out, returned to with ``restore`` as
-    evolution does (swingbullet.evolution)."""
+    """A world of one model and muscle setting (``rule``: its sim.work_rule, bullet only), and its timed runs
+    (raw, raw_client, reads where it applies, world, episode, record), each from the state 10 deg out, returned
+    to with ``restore`` as evolution does (swingbullet.evolution)."""
     o = {**over, **MUSCLES[muscles], **(RULES[rule] if muscles == "bullet" else {})}
     if muscles == "python" and model != "pendulum":
         o["sim.physics_hz"] = PYTHON_HUMANOID_HZ
@@ -158,8 +158,8 @@ def _runs(model: str, over: dict, muscles: str, seconds: float, rule: str = "phy
         return time.process_time() - t0
     episode(True, world.control_dt)  # once untimed: first-call costs (imports, caches) are not the episode's
     runs = {"raw": raw, "raw_client": raw_client, "world": hold, "episode": episode, "record": lambda: episode(True)}
-    if muscles == "bullet" and params.sim.work_rule == "physics":
-        runs["reads"] = reads
+    if muscles == "bullet" and params.sim.work_rule == "physics" and world._muscles._m._exact_servos:
+        runs["reads"] = reads  # (the reads of ImplicitMuscles._step_exact_servos: tests/test_bench_reads.py)
     return world, runs
 
 
@@ -171,8 +171,8 @@ def _setting(m: str, rule: str) -> str:
 def bench_model(model: str, over: dict, seconds: float, repeat: int = 3,
                 rules: tuple[str, ...] = ("physics",)) -> dict[str, dict[str, float]]:
     """One model, both muscle settings (bullet once per work rule in ``rules``), every run interleaved:
-    per setting raw, world, episode, record (simulated s per CPU s), episode / raw and 10 s evaluations per
-    CPU s."""
+    per setting raw, raw_client, reads (bullet), world, episode, record (simulated s per CPU s), episode / raw,
+    episode / raw_client, ceiling (bullet) and 10 s evaluations per CPU s."""
     worlds, runs = {}, {}
     for m in MUSCLES:
         for rule in (rules if m == "bullet" else ("physics",)):
