@@ -65,7 +65,7 @@ def test_killed_mid_generation_and_resumed_matches(neat_cfg, serial_neat, tmp_pa
         def evaluation(n):
             inner(n)
             seen["n"] += n
-            if seen["n"] == 2 * 8 + 3:  # 3 genomes into generation 2 (population 8)
+            if 2 * 8 < seen["n"] < 3 * 8:  # into generation 2 (population 8; progress comes a job at a time)
                 raise KeyboardInterrupt
         cb.evaluation = evaluation
         return cb

@@ -195,7 +195,7 @@ def test_job_sizes():
     rc, mlp, spec = _spec()
     assert job_size(spec, 200, 1) == 100 and job_size(spec, 200, 2) == 50 and job_size(spec, 5, 2) == spec.batch
     assert job_size(dataclasses.replace(spec, fitness="eq73"), 200, 2) == spec.batch
-    assert job_size(dataclasses.replace(spec, algo="neat"), 200, 2) == 1
+    # (NEAT genomes share the slots as well where the fitness and world allow it: tests/test_neat_slots.py)
 
 
 def test_only_where_the_muscles_can_be_stepped_from_outside():

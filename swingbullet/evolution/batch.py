@@ -136,6 +136,11 @@ class BatchController:
             return np.where((y[:, 0] >= y[:, 1])[:, None], self._high, self._low)
         return np.minimum(np.maximum(y[:, :self._n], -1.0), 1.0)
 
+    def act_rows(self, obs: Sequence[Sequence[float]], rows: Sequence[int]) -> list[list[float]]:
+        """:meth:`act` for a shared client's slots (:func:`.pendulum_batch.run_slots`): every row's actions as
+        lists (one product for all K rows; ``rows``, the slots stepping, need no selection here)."""
+        return self.act(np.array(obs)).tolist()
+
 
 def run_lockstep(worlds: Sequence[Any], controller: BatchController, duration: float,
                  watchers: Sequence[Any | None]) -> list[Recording]:

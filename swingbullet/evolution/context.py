@@ -159,22 +159,30 @@ class _Context:
 
     @property
     def shares_client(self) -> bool:
-        """GA genomes scored by a preset that reads only angles and actions, on a world whose muscles can be
-        stepped from outside: several to one client (.pendulum_batch)."""
+        """GA genomes (batchable) and NEAT genomes scored by a preset that reads only angles and actions, on
+        a world whose muscles can be stepped from outside: several to one client (.pendulum_batch)."""
         from .pendulum_batch import LEAN_PRESETS
-        return self.batchable and self.spec.fitness in LEAN_PRESETS and self.world.lockstep_ready
+        return ((self.batchable or self.spec.algo == "neat") and self.spec.fitness in LEAN_PRESETS
+                and self.world.lockstep_ready)
 
     def run_shared(self, payloads: list[Any], early_stop: bool = False) -> list[Any]:
-        """The episodes (Recordings without work and torque) of several GA genomes on one client's slots
-        (.pendulum_batch); ``early_stop``: idle ones may end early (.shortcut)."""
+        """The episodes (Recordings without work and torque) of several GA or NEAT genomes on one client's
+        slots (.pendulum_batch); ``early_stop``: idle GA ones may end early (.shortcut)."""
         from .batch import BatchController, BatchNetworks
         from .network import MLP
-        from .pendulum_batch import SharedClient, run_slots
+        from .pendulum_batch import RowControllers, SharedClient, run_slots
         slots = max(1, min(int(self.spec.batch), len(payloads)))
         if self._shared is None or len(self._shared.worlds) != slots:
             if self._shared is not None:
                 self._shared.close()
             self._shared = SharedClient(self.params, slots)
+        if self.spec.algo == "neat":  # the networks one by one, the stepping shared; no early ends for NEAT
+            rows = RowControllers(slots)
+
+            def set_genome(i: int, g: int) -> None:
+                rows.rows[i] = self.controller(payloads[g])
+            return run_slots(self._shared, rows, set_genome, len(payloads), self.spec.episode_s,
+                             [None] * len(payloads))
         nets = BatchNetworks(self.mlp, [payloads[0]] * slots)
         ctl = BatchController(nets, self.inputs, self.outputs, slots)
         watchers = [self._watcher(MLP(self.mlp, p)) if early_stop else None for p in payloads]
@@ -182,8 +190,8 @@ class _Context:
                          self.spec.episode_s, watchers)
 
     def evaluate_batch(self, payloads: list[Any]) -> list[EvalResult]:
-        """The fitness of several GA genomes: several to one client where that applies (.pendulum_batch),
-        else stepped in lockstep one world each (.batch)."""
+        """The fitness of several genomes: several to one client where that applies (.pendulum_batch; GA and
+        NEAT), else GA genomes stepped in lockstep one world each (.batch)."""
         if self.shares_client:
             recs = self.run_shared(payloads, early_stop=self.early_stop)
         else:  # one world per genome: at most spec.batch of them at a time

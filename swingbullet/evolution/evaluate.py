@@ -55,7 +55,7 @@ def evaluate_chunk(spec: EvalSpec, tasks: list[Task]) -> list[tuple[int, EvalRes
     if len(tasks) > 1:
         try:
             ctx = _context(spec)
-            if ctx.batchable:
+            if ctx.batchable or ctx.shares_client:
                 return [(k, r) for (k, _), r in zip(tasks, ctx.evaluate_batch([p for _, p in tasks]))]
         except UserError:
             raise
@@ -82,8 +82,8 @@ def job_size(spec: EvalSpec, n_tasks: int, workers: int) -> int:
     per worker. The numbers do not depend on it."""
     from .pendulum_batch import LEAN_PRESETS
     size = batch_size(spec)
-    if spec.algo != "ga" or spec.fitness not in LEAN_PRESETS:
-        return size
+    if spec.fitness not in LEAN_PRESETS or (spec.algo != "ga" and not _context(spec).shares_client):
+        return size  # (NEAT: its genomes share a client where the world allows it; asked of this process's world)
     return max(size, math.ceil(n_tasks / (JOBS_PER_WORKER * max(1, workers))))
 
 

@@ -17,6 +17,10 @@ and each is its own island, solved as it is alone. ``tests/test_pendulum_batch.p
 fitness, terms and the recorded angles and actions bit for bit against one genome alone, for several
 slot counts, genomes that end early, blow-ups and refilled slots.
 
+NEAT genomes take the slots too (:class:`RowControllers`): their networks are evaluated one by one, as
+alone, and only the stepping and the reads are shared; ``tests/test_neat_slots.py`` checks them as
+``tests/test_pendulum_batch.py`` checks the GA's.
+
 What it records: time, the observation and the actions (what eq. 70 and eq. 71 read: the angle,
 the control step and the length changes). Work and torque are not read (the point of reading the
 states once per control step); their columns are NaN, so only presets that need neither
@@ -69,7 +73,33 @@ class SharedClient:
             pass
 
 
-def run_slots(shared: SharedClient, controller: BatchController, set_genome: Callable[[int, int], None],
+class RowControllers:
+    """One controller per slot (a NEAT network with its input and output blocks), for :func:`run_slots` in
+    place of a :class:`~.batch.BatchController`: row ``i``'s actions are what
+    :func:`swingbullet.episode.run_episode` takes from ``rows[i]`` (its ``act`` on the observation, clipped
+    to [-1, 1] as plain floats), so a genome's episode is the one it has alone."""
+
+    def __init__(self, k: int) -> None:
+        self.rows: list[Any] = [None] * k  # set by run_slots' set_genome before the row's episode starts
+
+    def reset(self) -> None:
+        """Nothing to do: each row is reset as its genome starts (:meth:`reset_rows`)."""
+
+    def reset_rows(self, rows: Sequence[int]) -> None:
+        for i in rows:
+            self.rows[i].reset()
+
+    def act_rows(self, obs: Sequence[Sequence[float]], rows: Sequence[int]) -> list[list[float] | None]:
+        """The actions of the slots ``rows`` (None for the others, whose controllers are not called)."""
+        out: list[list[float] | None] = [None] * len(self.rows)
+        for i in rows:
+            a = np.asarray(self.rows[i].act(obs[i]), dtype=float)
+            out[i] = [-1.0 if x < -1.0 else (1.0 if x > 1.0 else x) for x in a.tolist()]  # run_episode's clip
+        return out
+
+
+def run_slots(shared: SharedClient, controller: "BatchController | RowControllers",
+              set_genome: Callable[[int, int], None],
               n_genomes: int, duration: float, watchers: Sequence[Any | None]) -> list[Recording]:
     """The episodes of ``n_genomes`` genomes on ``shared``'s slots, each from the start state.
 
@@ -77,7 +107,8 @@ def run_slots(shared: SharedClient, controller: BatchController, set_genome: Cal
     ``watchers[g]`` (or None) may end genome g's episode early (:class:`.shortcut.IdleStop`, as in
     :func:`.batch.run_lockstep`). Returns the recordings in genome order.
 
-    Per control step the actions are one array operation for all slots (``controller.act``); per slot
+    Per control step the actions are one array operation for all slots (``controller.act_rows``; NEAT: one
+    network per stepping slot, :class:`RowControllers`); per slot
     only the servo command (:meth:`SwingWorld.send_action`), the states read with the observation
     (:meth:`SwingWorld.finish_step`) and the watcher remain, on Python floats (the recorded rows are
     lists until the episode ends).
@@ -131,7 +162,7 @@ def run_slots(shared: SharedClient, controller: BatchController, set_genome: Cal
             break
         if not stepping:
             continue
-        acts = controller.act(np.array(obs)).tolist()  # in [-1, 1] (BatchController.act)
+        acts = controller.act_rows(obs, stepping)  # in [-1, 1] (BatchController.act, RowControllers)
         moved = []
         for i in stepping:
             a, w = acts[i], watch[i]
