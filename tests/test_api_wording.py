@@ -233,8 +233,8 @@ def test_an_unreachable_scheduler_names_cluster(here, capsys):
 
 def test_every_genome_failing_names_params_and_episode(here, monkeypatch, capsys):
     from swingbullet.evolution import context
-    monkeypatch.setattr(context._Context, "evaluate",  # every episode comes apart, as a blowup would
-                        lambda self, payload, full=False: context.EvalResult(float("nan"), status="blowup: test"))
+    monkeypatch.setattr(context._Context, "score",  # every episode comes apart, as a blowup would (both paths score)
+                        lambda self, rec: context.EvalResult(float("nan"), status="blowup: test"))
     cfg = tiny_config(here, generations=1)
     # the command line first: its logging handler is on this test's stderr when sb.evolve logs its start
     cli_failure(capsys, ["evolve", "--config", str(cfg), "--workers", "1", "--out", "f"],

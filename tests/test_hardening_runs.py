@@ -148,8 +148,8 @@ def test_bars_start_after_the_start_line(cfg, tmp_path):
 
 def test_every_genome_failed_exits_nonzero(cfg, tmp_path, monkeypatch, capsys):
     from swingbullet.evolution import context
-    monkeypatch.setattr(context._Context, "evaluate",
-                        lambda self, payload, full=False: context.EvalResult(float("nan"), status="blowup: test"))
+    monkeypatch.setattr(context._Context, "score",
+                        lambda self, rec: context.EvalResult(float("nan"), status="blowup: test"))
     out = tmp_path / "run"
     assert evolve("--config", str(cfg), "--workers", "1", "--out", str(out)) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]

@@ -4,7 +4,8 @@ Where the fitness reads only angles and actions (eq. 70 / 71) and the world's mu
 outside (the pendulum), NEAT genomes take a shared client's slots as the GA's do: their networks are
 evaluated one by one, the stepping and the reads shared. Every fitness, term, info value and recorded
 angle and action must be the one the genome gets alone (``run_episode``), for feed-forward and recurrent
-networks, with slots refilled (more genomes than slots), and through the evaluators' jobs.
+networks, with slots refilled (more genomes than slots), and through the serial evaluator's jobs (which must
+run on the slots, not fall back to one genome at a time).
 """
 
 from __future__ import annotations
@@ -88,21 +89,36 @@ def test_neat_genomes_on_shared_slots_score_as_alone(config):
 def test_neat_jobs_share_a_client_only_for_the_lean_presets():
     lean = _spec()
     assert job_size(lean, 150, 2) == 38  # two jobs per worker: ceil(150 / 4)
-    effort = _spec(fitness="eq73")  # reads the work: one genome at a time, each on its own world
-    assert job_size(effort, 150, 2) == 1
-    ctx = _Context(effort)
-    try:
-        assert not ctx.shares_client
-    finally:
-        ctx.close()
+    for spec in (_spec(fitness="eq73"),  # reads the work: one genome at a time, each on its own world
+                 dataclasses.replace(lean, param_overrides=(("sim.muscles", "python"),))):  # not lockstep_ready
+        assert job_size(spec, 150, 2) == 1, spec.param_overrides
+        ctx = _Context(spec)
+        try:
+            assert not ctx.shares_client
+        finally:
+            ctx.close()
+    standing = load_run_config(default_config_path("neat", "standing"))
+    standing = spec_for(dataclasses.replace(standing, fitness="eq71"), None)
+    assert job_size(standing, 150, 2) == 1  # the standing rider's world is not lockstep_ready
 
 
-def test_the_serial_evaluator_gives_each_genome_its_own_result():
+def test_the_serial_evaluator_runs_neat_jobs_on_the_slots(monkeypatch, caplog):
+    from swingbullet.evolution import pendulum_batch
     spec = _spec(episode=4.0)
     genomes = _genomes(spec, n=10, seed=7)
     tasks = list(enumerate(genomes))
+    calls = []
+    real = pendulum_batch.run_slots
+
+    def counted(*a, **k):
+        calls.append(a[3])  # the job's genome count
+        return real(*a, **k)
+    monkeypatch.setattr(pendulum_batch, "run_slots", counted)
     with Evaluator(spec) as ev:
         got = ev.evaluate(tasks)
+    assert sum(calls) == len(tasks) and len(calls) == 2  # two jobs of 5 (JOBS_PER_WORKER), both on the slots
+    assert "evaluating them one at a time" not in caplog.text  # no job fell back to one genome at a time
+    monkeypatch.undo()
     for k, g in tasks:
         _, one = evaluate_task(spec, k, g)
         assert (got[k].fitness, got[k].terms, got[k].info) == (one.fitness, one.terms, one.info)

@@ -47,7 +47,8 @@ def evaluate_task(spec: EvalSpec, key: int, payload: Any, full: bool = False) ->
 
 
 def evaluate_chunk(spec: EvalSpec, tasks: list[Task]) -> list[tuple[int, EvalResult]]:
-    """Evaluate several genomes in this process: GA genomes in lockstep (.batch), others one by one.
+    """Evaluate several genomes in this process: several to one client where the fitness and world allow it
+    (.pendulum_batch; GA and NEAT), other GA genomes in lockstep (.batch), the rest one by one.
 
     The numbers are those of :func:`evaluate_task` for each genome; if the batch fails as a whole,
     its genomes are evaluated one at a time (so one genome's error costs only that genome).

@@ -1,4 +1,5 @@
-"""GA pendulum episodes several to one PyBullet client: K bodies, one ``stepSimulation``, slots refilled.
+"""Pendulum episodes (GA and NEAT genomes) several to one PyBullet client: K bodies, one ``stepSimulation``,
+slots refilled.
 
 The GA study's evaluations (:mod:`.batch` steps K genomes in K clients) spend most of their time in
 per-call overhead: per genome and control step four ``stepSimulation`` calls, four joint-state reads
@@ -86,6 +87,7 @@ class RowControllers:
         """Nothing to do: each row is reset as its genome starts (:meth:`reset_rows`)."""
 
     def reset_rows(self, rows: Sequence[int]) -> None:
+        """Rows ``rows`` start a new episode (each a freshly built controller: its ``reset``, as run_episode's)."""
         for i in rows:
             self.rows[i].reset()
 
