@@ -154,6 +154,10 @@ def log_budget(summ: dict[str, Any]) -> None:
                  "(PD damping did %.1f of the muscle work)", b["swing_energy_gained_J"],
                  b["muscle_positive_work_J"], b["muscle_negative_work_J"], b["friction_work_J"],
                  b["lost_in_stops_J"], b["integrator_residual_J"], b["pd_damping_work_J"])
+        from .energy_budget import drift_warning
+        drift = drift_warning(b)
+        if drift:
+            log.warning("%s", drift)
     if m:
         def f(x: Any, spec: str = ".3g") -> str:
             return "-" if x is None else format(x, spec)
