@@ -47,13 +47,6 @@ STOP_TOL_M = 1e-3  # m: the same for prismatic joints (the pendulum's length)
 RATE_TOL = 0.05  # rad/s or m/s: a joint slower than this is resting, not hitting
 BUDGET_TERMS = ("muscle_positive_work", "muscle_negative_work", "friction_work", "lost_in_stops",
                 "integrator_residual")
-# |integrator residual| / muscle positive work above which a run's time step is flagged as too coarse
-# (:func:`drift_warning`). Measured, the built-in heuristics for 20 s from the default start
-# (``swingbullet simulate --model M --duration 20``): at the default rates 0.15 % (standing rod, 600 Hz), 1.1 %
-# (standing chain), 1.4 % (seated, 960 Hz), 1.7 % (seated with arms), 2.0 % (pendulum, 240 Hz, over the top);
-# the seated rider at 480 / 240 / 120 / 60 Hz: 2.7 / 5.3 / 9.8 / 15.5 %, its amplitude 26.1 / 27.4 / 29.1 /
-# 34.9 deg against 26.1 at 960 and 1920 Hz (the error is first order in the step).
-DRIFT_WARN_SHARE = 0.05
 
 
 @dataclass(frozen=True)
@@ -160,24 +153,3 @@ def cumulative_terms(rec: Recording, stop_tol_rad: float = STOP_TOL_RAD, stop_to
         return {k: np.zeros(n) for k in ("swing_energy_gained",) + BUDGET_TERMS}
     parts, _ = step_terms(rec, stop_tol_rad, stop_tol_m, rate_tol)
     return {k: np.concatenate([[0.0], np.cumsum(v)]) for k, v in parts.items()}
-
-
-def drift_warning(budget: Mapping[str, float]) -> str | None:
-    """One line when the time integration's energy error is large against the muscles' work, else None.
-
-    ``budget``: :meth:`EnergyBudget.as_dict`'s numbers (J). The integrator residual is the energy change no
-    logged force explains outside the joint-stop impacts; Bullet's semi-implicit step makes it first order
-    in the physics step, so a share above :data:`DRIFT_WARN_SHARE` of the muscles' positive work means a
-    step too coarse for the motion: the run's amplitude and energy move with the rate (silent otherwise).
-    Runs with under 1 J of muscle work are not judged."""
-    work = budget.get("muscle_positive_work_J")
-    resid = budget.get("integrator_residual_J")
-    if work is None or resid is None or not (math.isfinite(work) and math.isfinite(resid)) or work < 1.0:
-        return None
-    share = abs(resid) / work
-    if share <= DRIFT_WARN_SHARE:
-        return None
-    return (f"warning: the time integration's energy error is {resid:+.1f} J, {100 * share:.1f} % of the muscles' "
-            f"positive work ({work:.1f} J; the built-in riders at the default rates: at most 2 %): the physics step "
-            f"is too coarse for this motion and the results move with it: raise sim.physics_hz (`swingbullet "
-            f"validate --only convergence` checks the default rates)")

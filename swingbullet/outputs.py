@@ -15,6 +15,7 @@ import numpy as np
 
 from .plots import plot_angle, plot_energy
 from .energy_budget import energy_budget
+from .step_checks import step_warning
 from .inspection.phase_amplitude import phase_vs_amplitude
 from .pump_metrics import posture_switches, pumping_metrics
 from .recording import Recording, summary
@@ -118,7 +119,8 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     muscle_negative_work + friction_work + lost_in_stops + integrator_residual, with the PD
     spring / damping split of the muscle work; swingbullet.energy_budget) and ``pumping``
     (efficiency, posture switches, pump angle, power; swingbullet.pump_metrics) and
-    ``pump_phase_vs_amplitude`` (swingbullet.inspection.phase_amplitude).
+    ``pump_phase_vs_amplitude`` (swingbullet.inspection.phase_amplitude), and ``step_warning`` (a line
+    when the physics step looks too coarse for the motion, swingbullet.step_checks; else null).
     summary.json is strict JSON: a value that is not finite (NaN, infinity) is
     written as null and its name listed under ``non_finite``.
     """
@@ -130,6 +132,7 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     summ["energy_budget"] = energy_budget(rec).as_dict()
     summ["pumping"] = pumping_metrics(rec)
     summ["pump_phase_vs_amplitude"] = phase_vs_amplitude(rec, posture_switches(rec))
+    summ["step_warning"] = step_warning(rec.meta, summ["energy_budget"])  # None, or a line (also logged)
     if extra:
         summ.update(extra)
     found: list[str] = []
@@ -154,10 +157,8 @@ def log_budget(summ: dict[str, Any]) -> None:
                  "(PD damping did %.1f of the muscle work)", b["swing_energy_gained_J"],
                  b["muscle_positive_work_J"], b["muscle_negative_work_J"], b["friction_work_J"],
                  b["lost_in_stops_J"], b["integrator_residual_J"], b["pd_damping_work_J"])
-        from .energy_budget import drift_warning
-        drift = drift_warning(b)
-        if drift:
-            log.warning("%s", drift)
+    if summ.get("step_warning"):
+        log.warning("%s", summ["step_warning"])
     if m:
         def f(x: Any, spec: str = ".3g") -> str:
             return "-" if x is None else format(x, spec)
