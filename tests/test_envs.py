@@ -8,14 +8,15 @@ import warnings
 import numpy as np
 import pytest
 
-import gymnasium
-from gymnasium.utils.env_checker import check_env
+gymnasium = pytest.importorskip("gymnasium", reason="needs the rl extra (pip install -e '.[test,rl]', as CI installs)")
 
-import swingbullet.envs  # noqa: F401  (registers the ids)
-from swingbullet.envs import ENV_IDS
-from swingbullet.episode import run_episode
-from swingbullet.errors import UserError
-from swingbullet.evolution import fitness as F
+from gymnasium.utils.env_checker import check_env  # noqa: E402  (after the skip: gymnasium is the rl extra's)
+
+import swingbullet.envs  # noqa: E402, F401  (registers the ids; imports gymnasium)
+from swingbullet.envs import ENV_IDS  # noqa: E402
+from swingbullet.episode import run_episode  # noqa: E402
+from swingbullet.errors import UserError  # noqa: E402
+from swingbullet.evolution import fitness as F  # noqa: E402
 
 
 def _make(model, **kw):
