@@ -18,6 +18,7 @@ command line's name an option (``resume=True``, not ``--resume``).
 
 from __future__ import annotations
 
+import logging
 import math
 from contextlib import nullcontext
 from pathlib import Path
@@ -26,6 +27,8 @@ from typing import Any, Mapping, Sequence
 from .errors import UserError
 from .recording import Recording
 from .runs import Run, evolve, load_run  # noqa: F401  (the API's evolution half)
+
+log = logging.getLogger(__name__)
 
 
 def _overrides(params: Mapping[str, Any] | None) -> dict[str, str]:
@@ -92,7 +95,18 @@ def _episode(world, controller, duration: float, title: str, clips: Sequence[Any
             for h in hooks:
                 h(n)
         rec = run_episode(world, controller, duration, progress=hook if hooks else None)
+    _say_step(rec)
     return rec, logs
+
+
+def _say_step(rec: Recording) -> None:
+    """Log one warning line when the run's physics step looks too coarse for its motion (swingbullet.step_checks:
+    the rate below the rider's default, or the energy residual large): no silent drift, API or command line."""
+    from .energy_budget import energy_budget
+    from .step_checks import step_warning
+    said = step_warning(rec.meta, energy_budget(rec).as_dict())
+    if said:
+        log.warning("%s", said)
 
 
 def simulate(model: str = "pendulum", controller: str = "heuristic", duration: float | None = None,

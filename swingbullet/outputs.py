@@ -132,7 +132,7 @@ def write_episode(rec: Recording, out: str | Path, extra: dict[str, Any] | None 
     summ["energy_budget"] = energy_budget(rec).as_dict()
     summ["pumping"] = pumping_metrics(rec)
     summ["pump_phase_vs_amplitude"] = phase_vs_amplitude(rec, posture_switches(rec))
-    summ["step_warning"] = step_warning(rec.meta, summ["energy_budget"])  # None, or a line (also logged)
+    summ["step_warning"] = step_warning(rec.meta, summ["energy_budget"])  # None, or the line the run logged
     if extra:
         summ.update(extra)
     found: list[str] = []
@@ -157,8 +157,6 @@ def log_budget(summ: dict[str, Any]) -> None:
                  "(PD damping did %.1f of the muscle work)", b["swing_energy_gained_J"],
                  b["muscle_positive_work_J"], b["muscle_negative_work_J"], b["friction_work_J"],
                  b["lost_in_stops_J"], b["integrator_residual_J"], b["pd_damping_work_J"])
-    if summ.get("step_warning"):
-        log.warning("%s", summ["step_warning"])
     if m:
         def f(x: Any, spec: str = ".3g") -> str:
             return "-" if x is None else format(x, spec)

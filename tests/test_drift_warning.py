@@ -59,3 +59,17 @@ def test_simulate_warns_at_a_coarse_step_and_not_at_the_default(tmp_path, capsys
     assert main(["simulate", "--model", "seated", "--duration", "10", "--out", str(out)]) == 0
     assert "warning" not in capsys.readouterr().err
     assert json.loads((out / "summary.json").read_text())["step_warning"] is None
+
+
+def test_the_api_logs_the_same_line(caplog):
+    import logging
+
+    import swingbullet as sb
+    with caplog.at_level(logging.WARNING, logger="swingbullet"):
+        sb.simulate(model="seated", duration=5, params={"sim.physics_hz": 60})
+    said = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(said) == 1 and said[0].startswith("warning: sim.physics_hz = 60 is below"), said
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="swingbullet"):
+        sb.simulate(model="seated", duration=5)
+    assert not [r for r in caplog.records if r.levelno == logging.WARNING]
