@@ -8,21 +8,15 @@ import math
 import numpy as np
 import pytest
 
-from test_readthrough5 import _swing
+from test_readthrough5 import _lean_backs, _swing
 
 
 def _seated_data():
     """phase_vs_amplitude of a synthetic seated swing (5 -> 15 deg) with one lean-back per cycle, and a body
     phase of four cycles up to 22 deg."""
-    from swingbullet.inspection.phase import PumpEvent
     from swingbullet.inspection.phase_amplitude import phase_vs_amplitude
     rec = _swing()
-    events = []
-    for k in range(1, 9):
-        tk = k + 0.4
-        th, thd = float(np.interp(tk, rec.t, rec.theta)), float(np.interp(tk, rec.t, rec.theta_dot))
-        events.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
-    data = phase_vs_amplitude(rec, events)
+    data = phase_vs_amplitude(rec, _lean_backs(rec))
     data["body_phase"] = {"harmonic": 1, "posture_words": "leaned back", "cycles": [
         {"amplitude_deg": a, "centre_phase_deg": -5.0 - a, "halfway_phase_deg": -60.0 - a, "fitted": True}
         for a in (7.0, 12.0, 17.0, 22.0)]}

@@ -54,6 +54,17 @@ def test_phase_panels_of_a_rider_without_events_say_so(model, kind):
         plt.close(fig)
 
 
+def _lean_backs(rec) -> list:
+    """One hip lean-back event per second of ``rec`` (at k + 0.4 s, k = 1..8), at the swing's state then."""
+    from swingbullet.inspection.phase import PumpEvent
+    events = []
+    for k in range(1, 9):
+        tk = k + 0.4
+        th, thd = float(np.interp(tk, rec.t, rec.theta)), float(np.interp(tk, rec.t, rec.theta_dot))
+        events.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
+    return events
+
+
 def test_phase_panels_name_events_that_could_not_be_placed_and_stay_quiet_with_points():
     """Events only before the first turning point have no amplitude: the panels say how many there were; a
     rider with points gets no such line."""
@@ -64,12 +75,7 @@ def test_phase_panels_name_events_that_could_not_be_placed_and_stay_quiet_with_p
     early = [PumpEvent(0.0, "lean back", "hip", 0.0, 0.0, 0.0, 0.0)]  # at the first sample, before any turning point
     data = phase_vs_amplitude(rec, early)
     assert data["event_count"] == 1 and data["points"] == []
-    later = []
-    for k in range(1, 9):
-        tk = k + 0.4
-        th, thd = float(np.interp(tk, rec.t, rec.theta)), float(np.interp(tk, rec.t, rec.theta_dot))
-        later.append(PumpEvent(tk, "lean back", "hip", th, thd, th * np.sign(thd), 0.0))
-    full = phase_vs_amplitude(rec, later)
+    full = phase_vs_amplitude(rec, _lean_backs(rec))
     assert len(full["points"]) == 8
     plt = pyplot()
     fig, axes = plt.subplots(2, 2)
